@@ -1,0 +1,133 @@
+#pragma once
+/// The daemon's configuration (etc/valved.yaml) as plain typed structs: SI units (m, s, rad)
+/// unless a name says otherwise, defaults as the paper gives them (Faria et al. 2015), every
+/// value range-checked by load_config(). Relative paths in the file are resolved against the
+/// directory of the file that names them.
+
+#include <array>
+#include <string>
+
+namespace valved {
+
+/// sec. 5.2: the kinematic controller, eqs. (11)-(15).
+struct ControlConfig {
+  double period_s = 0.02;             ///< control period (the paper: 20 ms)
+  double kp = 0.8;                    ///< position gain [1/s], eq. (11)
+  double ko = 0.7;                    ///< orientation gain [rad/s], eq. (11)
+  double kj = 20.0;                   ///< joint-limit avoidance gain, eq. (14)
+  double damping_min = 1e-3;          ///< lower bound on lambda of eq. (12)
+  double damping_max = 0.2;           ///< upper bound on lambda of eq. (12)
+  double joint_speed_limit = 1.0;     ///< |qdot| cap [rad/s], below the URDF limits
+  double joint_limit_margin = 0.02;   ///< stay this far inside position limits [rad]
+  double max_measurement_age_s = 0.3; ///< older vision results never move the arm
+  double robot_state_timeout_s = 0.1; ///< no joint reading for this long: fault
+  int overrun_fault_count = 5;        ///< consecutive overruns that raise a fault
+  double position_tolerance_m = 0.001;   ///< "converged" position error
+  double orientation_tolerance_rad = 0.0035;  ///< "converged" orientation error (0.2 deg)
+};
+
+/// Pinhole intrinsics with OpenCV's radial/tangential distortion (k1 k2 p1 p2 k3).
+struct CameraConfig {
+  bool enabled = true;
+  std::string device = "sim";  ///< "sim", or an OpenCV capture source (index or URL)
+  int width = 1280;
+  int height = 800;
+  double fps = 20.0;
+  double fx = 402.3;
+  double fy = 402.3;
+  double cx = 669.6;
+  double cy = 404.3;
+  std::array<double, 5> distortion{0.0, 0.0, 0.0, 0.0, 0.0};
+};
+
+struct CamerasConfig {
+  CameraConfig head;
+  CameraConfig left_hand;
+  CameraConfig right_hand;
+};
+
+/// sec. 4: the hand camera relative to the paper's end-effector frame.
+struct HandCameraConfig {
+  std::array<double, 3> r_ec_rpy{0.0, 0.0, -1.5707963267948966};  ///< R_ec = Rz(-pi/2)
+  double d_y = 0.034;   ///< offset of eq. (5) [m]
+  double d_z = -0.026;  ///< offset of eq. (5) [m]
+};
+
+/// sec. 3.1 and 3.2.
+struct VisionConfig {
+  std::string detector = "fast";  ///< "fast" or "paper"
+  std::string pose = "ippe";      ///< "ippe" (default) or "posit" (the paper's coplanar method)
+  double canny_low = 100.0;       ///< mu_1
+  double canny_high = 200.0;      ///< mu_2
+  double led_radius_min_px = 1.5;
+  double led_radius_max_px = 40.0;
+  double min_solidity = 0.8;
+  double led_square_side_m = 0.0707;  ///< side of the square the four LEDs form
+  double track_window_scale = 2.0;     ///< tracking window = this x the LEDs' bounding box
+};
+
+/// sec. 4: the operating procedure.
+struct ProcedureConfig {
+  double head_sweep_min_rad = -1.3;   ///< head search range (the head's limits are +-1.396)
+  double head_sweep_max_rad = 1.3;
+  double head_speed_rad_s = 0.4;
+  std::array<double, 2> roi_band{0.4, 0.6};  ///< region R of Fig. 8, fraction of image width
+  double looking_radius_m = 0.75;     ///< r of p_l
+  double looking_height_m = 0.30;     ///< z_l of p_l
+  double zoom_distance_m = 0.40;      ///< d
+  double filter_gate_rad = 1.3;       ///< drop |alpha|, |beta| above this
+  double filter_sigmas = 2.0;         ///< drop estimates beyond this many sigma
+  int samples_per_estimate = 20;
+  double t_wait_s = 10.0;             ///< T_wait
+  double occlusion_timeout_s = 5.0;
+  double approach_margin_m = 0.01;    ///< security value subtracted from d_t
+  double default_turn_deg = 90.0;
+  std::string default_direction = "cw";  ///< "cw" or "ccw"
+  double step_timeout_s = 60.0;       ///< any single step taking longer is a failure
+};
+
+struct RobotConfig {
+  std::string model = "robot/baxter.yaml";  ///< resolved to an absolute path by load_config
+};
+
+struct BackendConfig {
+  std::string kind = "sim";                 ///< "sim" (default) or "dds"
+  std::string scene = "scenes/paper.yaml";  ///< sim: resolved path of the scene file
+  long seed = 1;
+  double time_scale = 1.0;                  ///< sim: simulated seconds per wall second
+};
+
+struct DdsConfig {
+  int domain_id = 0;
+  std::string config = "cyclonedds-loopback.xml";  ///< resolved path of the Cyclone XML
+  std::string robot_id = "baxter";
+  double status_rate_hz = 50.0;
+};
+
+struct RtConfig {
+  std::string policy = "try";  ///< "enforce": refuse to run without RT; "try": report and go on
+  int priority = 80;           ///< SCHED_FIFO priority
+  int cpu = -1;                ///< CPU to pin the control thread to; -1: none
+  bool lock_memory = true;     ///< mlockall
+};
+
+struct Config {
+  std::string file;  ///< the file this came from
+  ControlConfig control;
+  CamerasConfig cameras;
+  HandCameraConfig hand_camera;
+  VisionConfig vision;
+  ProcedureConfig procedure;
+  RobotConfig robot;
+  BackendConfig backend;
+  DdsConfig dds;
+  RtConfig rt;
+};
+
+/// Loads and validates a config file; throws ConfigError naming file, line and key.
+Config load_config(const std::string& path);
+
+/// The effective configuration as YAML (every value, defaults included).
+std::string to_yaml(const Config& config);
+
+}  // namespace valved

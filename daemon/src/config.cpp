@@ -1,0 +1,256 @@
+#include "daemon/config.hpp"
+
+#include <filesystem>
+#include <sstream>
+
+#include "daemon/config_error.hpp"
+#include "daemon/config_reader.hpp"
+
+namespace valved {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string resolve(const std::string& file, const std::string& p) {
+  if (p.empty() || fs::path(p).is_absolute()) return p;
+  return (fs::path(file).parent_path() / p).lexically_normal().string();
+}
+
+// Two values that must be ordered: a < b (strict) or a <= b.
+void require_order(ConfigReader& r, std::string_view key_a, double a, std::string_view key_b, double b,
+                   bool strict) {
+  if (strict ? !(a < b) : !(a <= b)) {
+    std::ostringstream s;
+    s << "must be " << (strict ? "below " : "at most ") << r.key_path(key_b) << " (" << b << "), got " << a;
+    r.fail(key_a, s.str());
+  }
+}
+
+ControlConfig read_control(ConfigReader r) {
+  ControlConfig c;
+  c.period_s = r.number("period_s", c.period_s, Range::open_closed(0.0, 1.0));
+  c.kp = r.number("kp", c.kp, Range::positive());
+  c.ko = r.number("ko", c.ko, Range::positive());
+  c.kj = r.number("kj", c.kj, Range::non_negative());
+  c.damping_min = r.number("damping_min", c.damping_min, Range::positive());
+  c.damping_max = r.number("damping_max", c.damping_max, Range::positive());
+  require_order(r, "damping_min", c.damping_min, "damping_max", c.damping_max, false);
+  c.joint_speed_limit = r.number("joint_speed_limit", c.joint_speed_limit, Range::open_closed(0.0, 4.0));
+  c.joint_limit_margin = r.number("joint_limit_margin", c.joint_limit_margin, Range::closed(0.0, 0.3));
+  c.max_measurement_age_s = r.number("max_measurement_age_s", c.max_measurement_age_s, Range::positive());
+  c.robot_state_timeout_s = r.number("robot_state_timeout_s", c.robot_state_timeout_s, Range::positive());
+  c.overrun_fault_count = static_cast<int>(r.integer("overrun_fault_count", c.overrun_fault_count, 1, 1000));
+  c.position_tolerance_m = r.number("position_tolerance_m", c.position_tolerance_m, Range::positive());
+  c.orientation_tolerance_rad = r.number("orientation_tolerance_rad", c.orientation_tolerance_rad, Range::positive());
+  if (!(c.max_measurement_age_s >= c.period_s)) {
+    r.fail("max_measurement_age_s", "must be at least one control period (" + std::to_string(c.period_s) + " s)");
+  }
+  r.finish();
+  return c;
+}
+
+CameraConfig read_camera(ConfigReader r) {
+  CameraConfig c;
+  c.enabled = r.boolean("enabled", c.enabled);
+  c.device = r.string("device", c.device);
+  c.width = static_cast<int>(r.integer("width", c.width, 16, 8192));
+  c.height = static_cast<int>(r.integer("height", c.height, 16, 8192));
+  c.fps = r.number("fps", c.fps, Range::open_closed(0.0, 240.0));
+  c.fx = r.number("fx", c.fx, Range::positive());
+  c.fy = r.number("fy", c.fy, Range::positive());
+  c.cx = r.number("cx", c.cx, Range::closed(0.0, c.width));
+  c.cy = r.number("cy", c.cy, Range::closed(0.0, c.height));
+  if (auto d = r.optional_child("distortion")) {
+    c.distortion[0] = d->number("k1", 0.0, Range::closed(-10.0, 10.0));
+    c.distortion[1] = d->number("k2", 0.0, Range::closed(-10.0, 10.0));
+    c.distortion[2] = d->number("p1", 0.0, Range::closed(-1.0, 1.0));
+    c.distortion[3] = d->number("p2", 0.0, Range::closed(-1.0, 1.0));
+    c.distortion[4] = d->number("k3", 0.0, Range::closed(-10.0, 10.0));
+    d->finish();
+  }
+  r.finish();
+  return c;
+}
+
+CamerasConfig read_cameras(ConfigReader r) {
+  CamerasConfig c;
+  if (auto n = r.optional_child("head")) c.head = read_camera(*n);
+  if (auto n = r.optional_child("left_hand")) c.left_hand = read_camera(*n);
+  if (auto n = r.optional_child("right_hand")) c.right_hand = read_camera(*n);
+  r.finish();
+  return c;
+}
+
+HandCameraConfig read_hand_camera(ConfigReader r) {
+  HandCameraConfig c;
+  c.r_ec_rpy = r.numbers<3>("r_ec_rpy", c.r_ec_rpy, Range::closed(-6.3, 6.3));
+  c.d_y = r.number("d_y", c.d_y, Range::closed(-0.5, 0.5));
+  c.d_z = r.number("d_z", c.d_z, Range::closed(-0.5, 0.5));
+  r.finish();
+  return c;
+}
+
+VisionConfig read_vision(ConfigReader r) {
+  VisionConfig c;
+  c.detector = r.choice("detector", c.detector, {"fast", "paper"});
+  c.pose = r.choice("pose", c.pose, {"ippe", "posit"});
+  c.canny_low = r.number("canny_low", c.canny_low, Range::closed(0.0, 1000.0));
+  c.canny_high = r.number("canny_high", c.canny_high, Range::closed(0.0, 1000.0));
+  require_order(r, "canny_low", c.canny_low, "canny_high", c.canny_high, false);
+  c.led_radius_min_px = r.number("led_radius_min_px", c.led_radius_min_px, Range::positive());
+  c.led_radius_max_px = r.number("led_radius_max_px", c.led_radius_max_px, Range::positive());
+  require_order(r, "led_radius_min_px", c.led_radius_min_px, "led_radius_max_px", c.led_radius_max_px, true);
+  c.min_solidity = r.number("min_solidity", c.min_solidity, Range::closed(0.0, 1.0));
+  c.led_square_side_m = r.number("led_square_side_m", c.led_square_side_m, Range::open_closed(0.0, 1.0));
+  c.track_window_scale = r.number("track_window_scale", c.track_window_scale, Range::closed(1.0, 10.0));
+  r.finish();
+  return c;
+}
+
+ProcedureConfig read_procedure(ConfigReader r) {
+  ProcedureConfig c;
+  c.head_sweep_min_rad = r.number("head_sweep_min_rad", c.head_sweep_min_rad, Range::closed(-3.1416, 3.1416));
+  c.head_sweep_max_rad = r.number("head_sweep_max_rad", c.head_sweep_max_rad, Range::closed(-3.1416, 3.1416));
+  require_order(r, "head_sweep_min_rad", c.head_sweep_min_rad, "head_sweep_max_rad", c.head_sweep_max_rad, true);
+  c.head_speed_rad_s = r.number("head_speed_rad_s", c.head_speed_rad_s, Range::open_closed(0.0, 3.0));
+  c.roi_band = r.numbers<2>("roi_band", c.roi_band, Range::closed(0.0, 1.0));
+  if (!(c.roi_band[0] < c.roi_band[1])) r.fail("roi_band", "the band's left edge must be below its right edge");
+  c.looking_radius_m = r.number("looking_radius_m", c.looking_radius_m, Range::open_closed(0.0, 1.5));
+  c.looking_height_m = r.number("looking_height_m", c.looking_height_m, Range::closed(-1.0, 1.5));
+  c.zoom_distance_m = r.number("zoom_distance_m", c.zoom_distance_m, Range::open_closed(0.05, 2.0));
+  c.filter_gate_rad = r.number("filter_gate_rad", c.filter_gate_rad, Range::open_closed(0.0, 1.5707963267948966));
+  c.filter_sigmas = r.number("filter_sigmas", c.filter_sigmas, Range::positive());
+  c.samples_per_estimate = static_cast<int>(r.integer("samples_per_estimate", c.samples_per_estimate, 1, 1000));
+  c.t_wait_s = r.number("t_wait_s", c.t_wait_s, Range::non_negative());
+  c.occlusion_timeout_s = r.number("occlusion_timeout_s", c.occlusion_timeout_s, Range::positive());
+  c.approach_margin_m = r.number("approach_margin_m", c.approach_margin_m, Range::closed(0.0, 0.2));
+  c.default_turn_deg = r.number("default_turn_deg", c.default_turn_deg, Range::open_closed(0.0, 360.0));
+  c.default_direction = r.choice("default_direction", c.default_direction, {"cw", "ccw"});
+  c.step_timeout_s = r.number("step_timeout_s", c.step_timeout_s, Range::positive());
+  r.finish();
+  return c;
+}
+
+}  // namespace
+
+Config load_config(const std::string& path) {
+  const YamlNode root = parse_yaml_file(path);
+  ConfigReader r(root, path, "");
+  Config c;
+  c.file = path;
+  if (auto n = r.optional_child("control")) c.control = read_control(*n);
+  if (auto n = r.optional_child("cameras")) c.cameras = read_cameras(*n);
+  if (auto n = r.optional_child("hand_camera")) c.hand_camera = read_hand_camera(*n);
+  if (auto n = r.optional_child("vision")) c.vision = read_vision(*n);
+  if (auto n = r.optional_child("procedure")) c.procedure = read_procedure(*n);
+  if (auto n = r.optional_child("robot")) {
+    c.robot.model = n->string("model", c.robot.model);
+    n->finish();
+  }
+  if (auto n = r.optional_child("backend")) {
+    c.backend.kind = n->choice("kind", c.backend.kind, {"sim", "dds"});
+    c.backend.scene = n->string("scene", c.backend.scene);
+    c.backend.seed = n->integer("seed", c.backend.seed, 0, 2147483647L);
+    c.backend.time_scale = n->number("time_scale", c.backend.time_scale, Range::open_closed(0.0, 1000.0));
+    n->finish();
+  }
+  if (auto n = r.optional_child("dds")) {
+    c.dds.domain_id = static_cast<int>(n->integer("domain_id", c.dds.domain_id, 0, 232));
+    c.dds.config = n->string("config", c.dds.config);
+    c.dds.robot_id = n->string("robot_id", c.dds.robot_id);
+    c.dds.status_rate_hz = n->number("status_rate_hz", c.dds.status_rate_hz, Range::open_closed(0.0, 1000.0));
+    n->finish();
+  }
+  if (auto n = r.optional_child("rt")) {
+    c.rt.policy = n->choice("policy", c.rt.policy, {"enforce", "try"});
+    c.rt.priority = static_cast<int>(n->integer("priority", c.rt.priority, 1, 99));
+    c.rt.cpu = static_cast<int>(n->integer("cpu", c.rt.cpu, -1, 1023));
+    c.rt.lock_memory = n->boolean("lock_memory", c.rt.lock_memory);
+    n->finish();
+  }
+  r.finish();
+
+  c.robot.model = resolve(path, c.robot.model);
+  c.backend.scene = resolve(path, c.backend.scene);
+  c.dds.config = resolve(path, c.dds.config);
+  // Files a config names must exist, so a typo fails here and not at start-up of a thread.
+  auto require_file = [&](const std::string& section, const std::string& key, const std::string& file) {
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec)) {
+      const YamlNode* s = nullptr;
+      for (const auto& [k, v] : root.map) {
+        if (k == section) s = &v;
+      }
+      int line = 0;
+      if (s != nullptr) {
+        line = s->key_line;
+        for (const auto& [k, v] : s->map) {
+          if (k == key) line = v.key_line;
+        }
+      }
+      throw ConfigError(path, line, section + "." + key, "no such file: " + file);
+    }
+  };
+  require_file("robot", "model", c.robot.model);
+  if (c.backend.kind == "sim") require_file("backend", "scene", c.backend.scene);
+  require_file("dds", "config", c.dds.config);
+  return c;
+}
+
+std::string to_yaml(const Config& c) {
+  std::ostringstream o;
+  o.precision(10);
+  auto cam = [&](const char* name, const CameraConfig& k) {
+    o << "  " << name << ":\n"
+      << "    enabled: " << (k.enabled ? "true" : "false") << "\n"
+      << "    device: " << k.device << "\n"
+      << "    width: " << k.width << "\n    height: " << k.height << "\n    fps: " << k.fps << "\n"
+      << "    fx: " << k.fx << "\n    fy: " << k.fy << "\n    cx: " << k.cx << "\n    cy: " << k.cy << "\n"
+      << "    distortion: {k1: " << k.distortion[0] << ", k2: " << k.distortion[1] << ", p1: " << k.distortion[2]
+      << ", p2: " << k.distortion[3] << ", k3: " << k.distortion[4] << "}\n";
+  };
+  const auto& ct = c.control;
+  o << "# effective configuration of " << c.file << "\n"
+    << "control:\n  period_s: " << ct.period_s << "\n  kp: " << ct.kp << "\n  ko: " << ct.ko << "\n  kj: " << ct.kj
+    << "\n  damping_min: " << ct.damping_min << "\n  damping_max: " << ct.damping_max
+    << "\n  joint_speed_limit: " << ct.joint_speed_limit << "\n  joint_limit_margin: " << ct.joint_limit_margin
+    << "\n  max_measurement_age_s: " << ct.max_measurement_age_s
+    << "\n  robot_state_timeout_s: " << ct.robot_state_timeout_s
+    << "\n  overrun_fault_count: " << ct.overrun_fault_count
+    << "\n  position_tolerance_m: " << ct.position_tolerance_m
+    << "\n  orientation_tolerance_rad: " << ct.orientation_tolerance_rad << "\n";
+  o << "cameras:\n";
+  cam("head", c.cameras.head);
+  cam("left_hand", c.cameras.left_hand);
+  cam("right_hand", c.cameras.right_hand);
+  const auto& h = c.hand_camera;
+  o << "hand_camera:\n  r_ec_rpy: [" << h.r_ec_rpy[0] << ", " << h.r_ec_rpy[1] << ", " << h.r_ec_rpy[2] << "]\n"
+    << "  d_y: " << h.d_y << "\n  d_z: " << h.d_z << "\n";
+  const auto& v = c.vision;
+  o << "vision:\n  detector: " << v.detector << "\n  pose: " << v.pose << "\n  canny_low: " << v.canny_low
+    << "\n  canny_high: " << v.canny_high << "\n  led_radius_min_px: " << v.led_radius_min_px
+    << "\n  led_radius_max_px: " << v.led_radius_max_px << "\n  min_solidity: " << v.min_solidity
+    << "\n  led_square_side_m: " << v.led_square_side_m << "\n  track_window_scale: " << v.track_window_scale
+    << "\n";
+  const auto& p = c.procedure;
+  o << "procedure:\n  head_sweep_min_rad: " << p.head_sweep_min_rad << "\n  head_sweep_max_rad: "
+    << p.head_sweep_max_rad << "\n  head_speed_rad_s: " << p.head_speed_rad_s << "\n  roi_band: [" << p.roi_band[0]
+    << ", " << p.roi_band[1] << "]\n  looking_radius_m: " << p.looking_radius_m
+    << "\n  looking_height_m: " << p.looking_height_m << "\n  zoom_distance_m: " << p.zoom_distance_m
+    << "\n  filter_gate_rad: " << p.filter_gate_rad << "\n  filter_sigmas: " << p.filter_sigmas
+    << "\n  samples_per_estimate: " << p.samples_per_estimate << "\n  t_wait_s: " << p.t_wait_s
+    << "\n  occlusion_timeout_s: " << p.occlusion_timeout_s << "\n  approach_margin_m: " << p.approach_margin_m
+    << "\n  default_turn_deg: " << p.default_turn_deg << "\n  default_direction: " << p.default_direction
+    << "\n  step_timeout_s: " << p.step_timeout_s << "\n";
+  o << "robot:\n  model: " << c.robot.model << "\n";
+  o << "backend:\n  kind: " << c.backend.kind << "\n  scene: " << c.backend.scene << "\n  seed: " << c.backend.seed
+    << "\n  time_scale: " << c.backend.time_scale << "\n";
+  o << "dds:\n  domain_id: " << c.dds.domain_id << "\n  config: " << c.dds.config << "\n  robot_id: "
+    << c.dds.robot_id << "\n  status_rate_hz: " << c.dds.status_rate_hz << "\n";
+  o << "rt:\n  policy: " << c.rt.policy << "\n  priority: " << c.rt.priority << "\n  cpu: " << c.rt.cpu
+    << "\n  lock_memory: " << (c.rt.lock_memory ? "true" : "false") << "\n";
+  return o.str();
+}
+
+}  // namespace valved

@@ -1,0 +1,104 @@
+# valved configuration. SI units (m, s, rad) unless a key says otherwise.
+# Values marked "paper" are those of Faria et al. 2015. Relative paths are relative to this file.
+
+control:                    # sec. 5.2, eqs. (11)-(15)
+  period_s: 0.02            # paper: 20 ms control loop
+  kp: 0.8                   # paper: position gain [1/s]
+  ko: 0.7                   # paper: orientation gain [rad/s]
+  kj: 20                    # paper: joint-limit avoidance gain of eq. (14)
+  damping_min: 0.001        # bounds on the DLS damping lambda = |e|/w(q) of eq. (12)
+  damping_max: 0.2
+  joint_speed_limit: 1.0    # |qdot| cap [rad/s], below Baxter's 1.5 / 4.0 rad/s
+  joint_limit_margin: 0.02  # keep this far inside the position limits [rad]
+  max_measurement_age_s: 0.3
+  robot_state_timeout_s: 0.1
+  overrun_fault_count: 5
+  position_tolerance_m: 0.001
+  orientation_tolerance_rad: 0.0035
+
+cameras:                    # sec. 5.1: 1280x800 at 20 fps; f = 402.3, cx = 669.6, cy = 404.3 px
+  head:
+    device: sim
+    width: 1280
+    height: 800
+    fps: 20
+    fx: 402.3
+    fy: 402.3
+    cx: 669.6
+    cy: 404.3
+    distortion: {k1: 0.0, k2: 0.0, p1: 0.0, p2: 0.0, k3: 0.0}
+  left_hand:
+    device: sim
+    width: 1280
+    height: 800
+    fps: 20
+    fx: 402.3
+    fy: 402.3
+    cx: 669.6
+    cy: 404.3
+    distortion: {k1: 0.0, k2: 0.0, p1: 0.0, p2: 0.0, k3: 0.0}
+  right_hand:
+    device: sim
+    width: 1280
+    height: 800
+    fps: 20
+    fx: 402.3
+    fy: 402.3
+    cx: 669.6
+    cy: 404.3
+    distortion: {k1: 0.0, k2: 0.0, p1: 0.0, p2: 0.0, k3: 0.0}
+
+hand_camera:                # sec. 4: R_bc = R_be R_ec and the offsets of eq. (5)
+  r_ec_rpy: [0.0, 0.0, -1.5707963267948966]   # paper: R_ec = Rz(-pi/2)
+  d_y: 0.034                # paper
+  d_z: -0.026               # paper
+
+vision:                     # sec. 3.1, 3.2
+  detector: fast            # fast (default) or paper (the four steps of sec. 3.1)
+  pose: ippe                # ippe (default) or posit (the paper's coplanar iterative method)
+  canny_low: 100            # paper: mu_1
+  canny_high: 200           # paper: mu_2
+  led_radius_min_px: 1.5
+  led_radius_max_px: 40
+  min_solidity: 0.8
+  led_square_side_m: 0.0707 # LEDs at 50 mm from the wheel centre, 90 deg apart
+  track_window_scale: 2.0
+
+procedure:                  # sec. 4
+  head_sweep_min_rad: -1.3
+  head_sweep_max_rad: 1.3
+  head_speed_rad_s: 0.4
+  roi_band: [0.4, 0.6]      # region R of Fig. 8, as fractions of the image width
+  looking_radius_m: 0.75    # r of p_l = [r sin(theta), r cos(theta), z_l]
+  looking_height_m: 0.30    # z_l
+  zoom_distance_m: 0.40     # d
+  filter_gate_rad: 1.3      # paper: drop |alpha|, |beta| > 1.3 rad
+  filter_sigmas: 2          # paper: drop estimates beyond two standard deviations
+  samples_per_estimate: 20
+  t_wait_s: 10              # T_wait
+  occlusion_timeout_s: 5
+  approach_margin_m: 0.01
+  default_turn_deg: 90
+  default_direction: cw
+  step_timeout_s: 60
+
+robot:
+  model: robot/baxter.yaml
+
+backend:
+  kind: sim
+  scene: scenes/paper.yaml
+  seed: 1
+  time_scale: 1.0
+
+dds:
+  domain_id: 0
+  config: cyclonedds-loopback.xml
+  robot_id: baxter
+  status_rate_hz: 50
+
+rt:
+  policy: try               # try: report what was refused and run; enforce: refuse to run
+  priority: 80
+  cpu: -1
+  lock_memory: true

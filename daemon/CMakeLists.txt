@@ -1,12 +1,17 @@
-# valved::daemon: configuration, backends and the two drivers of the control core.
-add_library(valved_daemon
-  src/yaml_node.cpp
-  src/config_reader.cpp
-  src/config.cpp
-)
+# valved::daemon: configuration (and the loaders of the robot model and scenes), backends and
+# the two drivers of the control core. Every daemon/src/*.cpp but the executables' mains.
+file(GLOB daemon_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(FILTER daemon_sources EXCLUDE REGEX ".*/src/main\\.cpp$")
+add_library(valved_daemon ${daemon_sources})
 add_library(valved::daemon ALIAS valved_daemon)
 target_include_directories(valved_daemon PUBLIC include)
-target_link_libraries(valved_daemon PUBLIC Eigen3::Eigen PRIVATE PkgConfig::YAML)
+target_link_libraries(valved_daemon PUBLIC Eigen3::Eigen Threads::Threads PRIVATE PkgConfig::YAML)
+# The daemon wires every module; it is configured last, so the ones that exist are known here.
+foreach(module rt kinematics vision sim fsm idl)
+  if(TARGET valved::${module})
+    target_link_libraries(valved_daemon PUBLIC valved::${module})
+  endif()
+endforeach()
 
 add_executable(valved src/main.cpp)
 target_link_libraries(valved PRIVATE valved::daemon)

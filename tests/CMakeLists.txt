@@ -19,6 +19,10 @@ function(valved_add_test)
   endif()
 endfunction()
 
+# Counting operator new: link it to prove a path does not allocate (see alloc_counter.hpp).
+add_library(valved_test_alloc STATIC common/alloc_counter.cpp)
+target_include_directories(valved_test_alloc PUBLIC common)
+
 foreach(module rt kinematics vision sim fsm daemon)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})

@@ -1,0 +1,1 @@
+# Benchmarks of vision. valved_add_bench() is defined in bench/CMakeLists.txt.

@@ -1,0 +1,12 @@
+# valved::sim: the simulated Baxter, valve panels and rendered cameras. Every sim/src/*.cpp.
+file(GLOB sim_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(NOT sim_sources)
+  return()
+endif()
+add_library(valved_sim ${sim_sources})
+add_library(valved::sim ALIAS valved_sim)
+target_include_directories(valved_sim PUBLIC include)
+target_link_libraries(valved_sim PUBLIC Eigen3::Eigen opencv_core opencv_imgproc)
+if(TARGET valved::kinematics)
+  target_link_libraries(valved_sim PUBLIC valved::kinematics)
+endif()

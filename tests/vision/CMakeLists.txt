@@ -1,0 +1,1 @@
+# Tests of vision. valved_add_test() is defined in tests/CMakeLists.txt.

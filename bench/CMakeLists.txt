@@ -14,7 +14,7 @@ function(valved_add_bench)
   set(VALVED_BENCHES ${VALVED_BENCHES} ${B_NAME} CACHE INTERNAL "")
 endfunction()
 
-foreach(module rt kinematics vision sim fsm daemon)
+foreach(module rt kinematics vision sim fsm daemon dds)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -5,7 +5,7 @@ list(FILTER daemon_sources EXCLUDE REGEX ".*/src/main\\.cpp$")
 add_library(valved_daemon ${daemon_sources})
 add_library(valved::daemon ALIAS valved_daemon)
 target_include_directories(valved_daemon PUBLIC include)
-target_link_libraries(valved_daemon PUBLIC Eigen3::Eigen Threads::Threads PRIVATE PkgConfig::YAML)
+target_link_libraries(valved_daemon PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::SYSTEMD PRIVATE PkgConfig::YAML)
 # The daemon wires every module; it is configured last, so the ones that exist are known here.
 foreach(module rt kinematics vision sim fsm idl)
   if(TARGET valved::${module})
@@ -15,3 +15,5 @@ endforeach()
 
 add_executable(valved src/main.cpp)
 target_link_libraries(valved PRIVATE valved::daemon)
+
+add_subdirectory(tools)

@@ -23,7 +23,7 @@ endfunction()
 add_library(valved_test_alloc STATIC common/alloc_counter.cpp)
 target_include_directories(valved_test_alloc PUBLIC common)
 
-foreach(module rt kinematics vision sim fsm daemon)
+foreach(module rt kinematics vision sim fsm daemon dds systemd)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -264,11 +264,15 @@ void ConfigReader::finish() const {
     std::string what = "unknown key";
     std::string best;
     std::size_t best_d = 3;
+    // The likeliest intended key is a near one that the mapping lacks (it was misspelt away).
+    bool best_absent = false;
     for (const auto& a : asked_) {
       const std::size_t d = edit_distance(k, a);
-      if (d < best_d) {
+      const bool absent = !has(a);
+      if (d < best_d || (d == best_d && absent && !best_absent)) {
         best_d = d;
         best = a;
+        best_absent = absent;
       }
     }
     if (!best.empty()) what += " (did you mean '" + best + "'?)";

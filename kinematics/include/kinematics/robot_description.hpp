@@ -3,9 +3,10 @@
 /// conventions, loaded once by the daemon. kinematics::Arm is built from it; the simulator builds
 /// its "true" robot from a perturbed copy.
 
-#include <Eigen/Core>
 #include <array>
 #include <string>
+
+#include <Eigen/Core>
 
 namespace kinematics {
 
@@ -32,11 +33,11 @@ enum class Side { kLeft = 0, kRight = 1 };
 
 struct ArmDescription {
   Side side = Side::kLeft;
-  Origin mount;                                    ///< base -> arm mount
-  std::array<JointDescription, kArmJoints> joints; ///< s0 s1 e0 e1 w0 w1 w2
-  Origin wrist_to_hand;                            ///< last joint's child -> hand
-  Origin hand_to_camera;                           ///< hand -> hand camera optical frame
-  Origin hand_to_gripper;                          ///< hand -> gripper endpoint (between the fingertips)
+  Origin mount;                                     ///< base -> arm mount
+  std::array<JointDescription, kArmJoints> joints;  ///< s0 s1 e0 e1 w0 w1 w2
+  Origin wrist_to_hand;                             ///< last joint's child -> hand
+  Origin hand_to_camera;                            ///< hand -> hand camera optical frame
+  Origin hand_to_gripper;                           ///< hand -> gripper endpoint (between the fingertips)
 };
 
 struct HeadDescription {
@@ -47,8 +48,8 @@ struct HeadDescription {
 struct RobotDescription {
   std::array<ArmDescription, 2> arms;  ///< indexed by Side
   HeadDescription head;
-  double finger_thickness = 0.012;     ///< [m] (paper sec. 5.1)
-  double finger_width = 0.01725;       ///< [m] fingertip offset from the gripper axis
+  double finger_thickness = 0.012;           ///< [m] (paper sec. 5.1)
+  double finger_width = 0.01725;             ///< [m] fingertip offset from the gripper axis
   std::array<double, kArmJoints> neutral{};  ///< a comfortable start posture [rad]
 
   const ArmDescription& arm(Side s) const { return arms[static_cast<int>(s)]; }

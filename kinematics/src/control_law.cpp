@@ -1,0 +1,167 @@
+#include "kinematics/control_law.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "kinematics/jacobian.hpp"
+#include "kinematics/quaternion_error.hpp"
+
+namespace kinematics {
+
+namespace {
+
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+// Velocity bounds that keep each joint inside [lower + margin, upper - margin] over one period.
+// A joint already outside that band may stand still or move back, never further out.
+void position_bounds(const Arm& arm, const ControllerParams& p, const JointVector& q, JointVector& lo,
+                     JointVector& hi) noexcept {
+  const double dt = p.period_s > 0.0 ? p.period_s : 1e-3;
+  for (int i = 0; i < kArmJoints; ++i) {
+    hi[i] = std::max(0.0, (arm.upper()[i] - p.joint_limit_margin - q[i]) / dt);
+    lo[i] = std::min(0.0, (arm.lower()[i] + p.joint_limit_margin - q[i]) / dt);
+  }
+}
+
+// Largest s <= 1 with |s qdot_i| <= cap_i for all i: scaling keeps the direction.
+double velocity_scale(const JointVector& qdot, const JointVector& caps) noexcept {
+  double s = 1.0;
+  for (int i = 0; i < kArmJoints; ++i) {
+    const double a = std::abs(qdot[i]);
+    if (a > caps[i]) s = std::min(s, caps[i] / a);
+  }
+  return s;
+}
+
+// Manipulability from an already factored J J^T (see manipulability()).
+double manipulability_of(const Eigen::LLT<Matrix6d>& llt) noexcept {
+  if (llt.info() != Eigen::Success) return 0.0;
+  return llt.matrixLLT().diagonal().prod();
+}
+
+}  // namespace
+
+JointVector joint_limit_gradient(const Arm& arm, const JointVector& q) noexcept {
+  // eq. (13), component-wise: mu_i = -(1/n) (q_i - qbar_i) / (q_iM - q_im)^2.
+  const JointVector range = arm.upper() - arm.lower();
+  return -(q - arm.middle()).cwiseQuotient(range.cwiseProduct(range)) / static_cast<double>(kArmJoints);
+}
+
+double damping_factor(double error_norm, double w, const ControllerParams& p) noexcept {
+  // eq. (12): lambda = |e| / w(q), kept within [damping_min, damping_max] (see the header).
+  if (!(w > 0.0)) return p.damping_max;
+  const double lambda = error_norm / w;
+  if (!(lambda == lambda)) return p.damping_max;
+  return std::clamp(lambda, p.damping_min, p.damping_max);
+}
+
+JointVector velocity_caps(const Arm& arm, const ControllerParams& p) noexcept {
+  return arm.velocity_limit().cwiseMin(JointVector::Constant(p.joint_speed_limit));
+}
+
+JointVector limit_joint_velocity(const Arm& arm, const ControllerParams& p, const JointVector& q,
+                                 const JointVector& qdot) noexcept {
+  if (!q.allFinite() || !qdot.allFinite()) return JointVector::Zero();
+  JointVector lo, hi;
+  position_bounds(arm, p, q, lo, hi);
+  JointVector out = qdot.cwiseMax(lo).cwiseMin(hi);
+  return out * velocity_scale(out, velocity_caps(arm, p));
+}
+
+ControlStep control_step(const Arm& arm, ArmData& data, const ControllerParams& p, const JointVector& q,
+                         const Pose& target, ToolFrame frame) noexcept {
+  return control_step(arm, data, p, q, target, frame, Twist::Zero());
+}
+
+ControlStep control_step(const Arm& arm, ArmData& data, const ControllerParams& p, const JointVector& q,
+                         const Pose& target, ToolFrame frame, const Twist& feedforward) noexcept {
+  ControlStep s;
+  if (!q.allFinite() || !target.matrix().allFinite() || !feedforward.allFinite()) {
+    s.position_error_m = s.orientation_error_rad = std::nan("");
+    return s;  // qdot stays zero: a bad input never moves the arm
+  }
+  const Jacobian& j = jacobian(arm, data, q, frame);
+  const Pose& tool = data.tool;
+
+  // eqs. (7), (8).
+  const Eigen::Vector3d e_p = target.translation() - tool.translation();
+  const Eigen::Quaterniond q_now(tool.linear());
+  Eigen::Quaterniond q_des(target.linear());
+  q_des.normalize();
+  const Eigen::Vector3d e_o = quaternion_error(q_now, q_des);
+  s.error << e_p, e_o;
+  s.position_error_m = e_p.norm();
+  s.orientation_error_rad = rotation_angle(q_now, q_des);
+  s.converged =
+      s.position_error_m < p.position_tolerance_m && s.orientation_error_rad < p.orientation_tolerance_rad;
+
+  // eq. (11): the task velocity K e, plus the reference's own motion.
+  Twist v;
+  v << p.kp * e_p, p.ko * e_o;
+  v += feedforward;
+  const JointVector mu = p.kj * joint_limit_gradient(arm, q);
+
+  // eq. (12): J* = J^T (J J^T + lambda^2 I)^-1 with lambda from w(q) = sqrt(det(J J^T)).
+  Matrix6d a;
+  a.noalias() = j * j.transpose();
+  Eigen::LLT<Matrix6d> llt(a);
+  s.manipulability = manipulability_of(llt);
+  const double error_norm = s.error.norm();
+  s.damping = damping_factor(error_norm, s.manipulability, p);
+  a.diagonal().array() += s.damping * s.damping;
+  llt.compute(a);
+
+  // eqs. (14), (15): u = J* K e, u_opt = (I - J* J) kj mu = kj mu - J* (J kj mu).
+  s.u.noalias() = j.transpose() * llt.solve(v);
+  Twist j_mu;
+  j_mu.noalias() = j * mu;
+  s.u_opt = mu;
+  s.u_opt.noalias() -= j.transpose() * llt.solve(j_mu);
+  JointVector qdot = s.u + s.u_opt;
+
+  // Position limits: hold each joint that would cross one at the velocity that reaches it and
+  // re-solve the task with the others (saturation in the null space). At most n rounds.
+  JointVector lo, hi;
+  position_bounds(arm, p, q, lo, hi);
+  JointVector q_held = JointVector::Zero();
+  std::uint8_t held = 0;
+  for (int round = 0; round < kArmJoints; ++round) {
+    bool changed = false;
+    for (int i = 0; i < kArmJoints; ++i) {
+      if ((held >> i) & 1u) continue;
+      if (qdot[i] > hi[i] || qdot[i] < lo[i]) {
+        q_held[i] = std::clamp(qdot[i], lo[i], hi[i]);
+        held = static_cast<std::uint8_t>(held | (1u << i));
+        changed = true;
+      }
+    }
+    if (!changed) break;
+    Jacobian j_free = j;
+    JointVector mu_free = mu;
+    for (int i = 0; i < kArmJoints; ++i) {
+      if ((held >> i) & 1u) {
+        j_free.col(i).setZero();
+        mu_free[i] = 0.0;
+      }
+    }
+    Twist v_free = v;
+    v_free.noalias() -= j * q_held;
+    v_free.noalias() -= j_free * mu_free;
+    a.noalias() = j_free * j_free.transpose();
+    llt.compute(a);
+    const double lambda = damping_factor(error_norm, manipulability_of(llt), p);
+    a.diagonal().array() += lambda * lambda;
+    llt.compute(a);
+    qdot = q_held + mu_free;
+    qdot.noalias() += j_free.transpose() * llt.solve(v_free);
+  }
+  s.held_joints = held;
+
+  // Velocity limits, direction kept; the position bounds contain 0, so scaling keeps them.
+  s.velocity_scale = velocity_scale(qdot, velocity_caps(arm, p));
+  s.qdot = qdot * s.velocity_scale;
+  if (!s.qdot.allFinite()) s.qdot.setZero();
+  return s;
+}
+
+}  // namespace kinematics

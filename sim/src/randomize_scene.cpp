@@ -1,0 +1,39 @@
+#include "sim/randomize_scene.hpp"
+
+#include <random>
+
+namespace sim {
+
+Scene randomize_scene(const Scene& scene, std::uint64_t seed) {
+  Scene out = scene;
+  if (seed == 0) return out;
+  std::mt19937_64 rng(seed * 0xD1B54A32D192ED03ULL + 7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Randomization& r = scene.randomize;
+  for (std::size_t p = 0; p < out.panels.size(); ++p) {
+    Panel& panel = out.panels[p];
+    const Eigen::Vector3d centre = panel.T_base_panel.translation();
+    const Eigen::AngleAxisd yaw(r.panel_yaw * u(rng), Eigen::Vector3d::UnitZ());
+    panel.T_base_panel.linear() = yaw.toRotationMatrix() * panel.T_base_panel.linear();
+    panel.T_base_panel.translation() = centre + r.panel_position * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    for (std::size_t v = 0; v < panel.valves.size(); ++v) {
+      Valve& valve = panel.valves[v];
+      const Valve& orig = scene.panels[p].valves[v];
+      // Fixed offsets the file gives (a badly mounted LED) survive the draw.
+      const auto nominal_before = nominal_leds(orig, scene.leds);
+      valve.at_panel += r.valve_position * Eigen::Vector2d(u(rng), u(rng));
+      valve.tilt += r.valve_tilt * Eigen::Vector2d(u(rng), u(rng));
+      valve.spoke_angle0 += r.spoke_angle * u(rng);
+      const auto nominal_after = nominal_leds(valve, scene.leds);
+      for (int i = 0; i < 4; ++i) {
+        const Eigen::Vector3d err(scene.leds.placement_error * n(rng), scene.leds.placement_error * n(rng),
+                                  0.0);
+        valve.leds[i] = nominal_after[i] + (orig.leds[i] - nominal_before[i]) + err;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace sim

@@ -1,0 +1,542 @@
+#include "sim/camera_renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
+namespace sim {
+
+namespace {
+
+constexpr int kMaxPoly = 192;     // vertices after clipping and subdivision
+constexpr double kNear = 0.02;    // near clipping plane [m]
+constexpr int kRimSegments = 48;  // per half of the rim tube
+constexpr int kHubSegments = 24;
+constexpr int kShift = 4;             // fillConvexPoly sub-pixel bits
+constexpr double kShiftScale = 16.0;  // 2^kShift
+constexpr std::size_t kNoiseSlack = std::size_t{1} << 20;
+constexpr int kMaxGlowWindow = 512;
+constexpr double kOccludeFraction = 0.995;  // hits nearer than this fraction of the range hide
+
+struct Poly {
+  std::array<Eigen::Vector3d, kMaxPoly> v;
+  int n = 0;
+};
+
+std::uint64_t splitmix64(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// Sutherland-Hodgman against the half-space plane.head<3>().dot(p) + plane(3) >= 0.
+void clip_polygon(const Poly& in, const Eigen::Vector4d& plane, Poly& out) {
+  out.n = 0;
+  if (in.n == 0) return;
+  for (int i = 0; i < in.n; ++i) {
+    const Eigen::Vector3d& a = in.v[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d& b = in.v[static_cast<std::size_t>((i + 1) % in.n)];
+    const double da = plane.head<3>().dot(a) + plane(3);
+    const double db = plane.head<3>().dot(b) + plane(3);
+    if (da >= 0.0 && out.n < kMaxPoly) out.v[static_cast<std::size_t>(out.n++)] = a;
+    if ((da >= 0.0) != (db >= 0.0) && out.n < kMaxPoly) {
+      const double s = da / (da - db);
+      out.v[static_cast<std::size_t>(out.n++)] = a + s * (b - a);
+    }
+  }
+}
+
+inline std::uint8_t sat_u8(double v) {
+  return static_cast<std::uint8_t>(v <= 0.0 ? 0.0 : (v >= 255.0 ? 255.0 : v + 0.5));
+}
+
+}  // namespace
+
+CameraRenderer::CameraRenderer(const CameraIntrinsics& intrinsics) : k_(intrinsics) {
+  if (k_.width <= 0 || k_.height <= 0 || !(k_.fx > 0.0) || !(k_.fy > 0.0)) {
+    throw std::invalid_argument("CameraRenderer: width, height, fx and fy must be positive");
+  }
+  distorted_ = std::any_of(k_.distortion.begin(), k_.distortion.end(), [](double v) { return v != 0.0; });
+
+  // Frustum for clipping: the undistorted image corners with a margin, limited to where the
+  // distortion polynomial is still monotonic (beyond it points would fold back into view).
+  double corner = 0.0;
+  for (double u : {0.0, static_cast<double>(k_.width)}) {
+    for (double v : {0.0, static_cast<double>(k_.height)}) {
+      const double xd = (u - k_.cx) / k_.fx, yd = (v - k_.cy) / k_.fy;
+      double x = xd, y = yd;
+      const auto& D = k_.distortion;
+      for (int it = 0; it < 20 && distorted_; ++it) {
+        const double r2 = x * x + y * y;
+        const double radial = 1 + D[0] * r2 + D[1] * r2 * r2 + D[4] * r2 * r2 * r2;
+        const double dx = 2 * D[2] * x * y + D[3] * (r2 + 2 * x * x);
+        const double dy = D[2] * (r2 + 2 * y * y) + 2 * D[3] * x * y;
+        x = (xd - dx) / radial;
+        y = (yd - dy) / radial;
+      }
+      corner = std::max({corner, std::abs(x), std::abs(y)});
+    }
+  }
+  max_tan_ = 1.5 * corner;
+  if (distorted_) {
+    const auto& D = k_.distortion;
+    double r_valid = 1e9;
+    for (double r = 0.01; r < 10.0; r += 0.01) {
+      const double r2 = r * r;
+      const double deriv = 1 + 3 * D[0] * r2 + 5 * D[1] * r2 * r2 + 7 * D[4] * r2 * r2 * r2;
+      if (deriv <= 0.05) {
+        r_valid = r;
+        break;
+      }
+    }
+    max_tan_ = std::max(corner * 1.02, std::min(max_tan_, 0.95 * r_valid / std::sqrt(2.0)));
+  }
+
+  // Unit noise field, sigma 32 levels (Irwin-Hall of four bytes: near-Gaussian, bounded).
+  noise_.resize(static_cast<std::size_t>(k_.width) * static_cast<std::size_t>(k_.height) * 3 + kNoiseSlack);
+  std::uint64_t state = 0x5EED5EED12345678ull;
+  for (std::size_t i = 0; i < noise_.size(); i += 2) {
+    const std::uint64_t r = splitmix64(state);
+    for (std::size_t j = 0; j < 2 && i + j < noise_.size(); ++j) {
+      const std::uint64_t q = r >> (32 * j);
+      const int s = static_cast<int>(q & 255) + static_cast<int>((q >> 8) & 255) +
+                    static_cast<int>((q >> 16) & 255) + static_cast<int>((q >> 24) & 255) - 510;
+      const double v = s * (32.0 / 147.8);
+      noise_[i + j] = static_cast<std::int8_t>(std::clamp(std::lround(v), -127L, 127L));
+    }
+  }
+  surfaces_.reserve(256);
+  order_.reserve(256);
+  before_.reserve(256 * 256);
+}
+
+bool CameraRenderer::project_cam(const Eigen::Vector3d& p, Eigen::Vector2d& px) const {
+  if (!(p.z() > 0.0)) return false;
+  double x = p.x() / p.z(), y = p.y() / p.z();
+  if (distorted_) {
+    const auto& D = k_.distortion;
+    const double r2 = x * x + y * y;
+    const double radial = 1 + D[0] * r2 + D[1] * r2 * r2 + D[4] * r2 * r2 * r2;
+    const double xd = x * radial + 2 * D[2] * x * y + D[3] * (r2 + 2 * x * x);
+    const double yd = y * radial + D[2] * (r2 + 2 * y * y) + 2 * D[3] * x * y;
+    x = xd;
+    y = yd;
+  }
+  px = Eigen::Vector2d(k_.fx * x + k_.cx, k_.fy * y + k_.cy);
+  return true;
+}
+
+bool CameraRenderer::project(const Eigen::Vector3d& p_world, const Eigen::Isometry3d& T_world_cam,
+                             Eigen::Vector2d& px) const {
+  return project_cam(T_world_cam.inverse() * p_world, px);
+}
+
+Eigen::Vector3d CameraRenderer::haze_mix(const Eigen::Vector3d& bgr, double depth) const {
+  if (cond_->haze <= 0.0) return bgr;
+  const double t = std::pow(std::clamp(1.0 - cond_->haze, 0.0, 1.0), std::max(depth, 0.0));
+  return bgr * t + cond_->haze_bgr * (1.0 - t);
+}
+
+Eigen::Vector3d CameraRenderer::shade(const Eigen::Vector3d& albedo, const Eigen::Vector3d& normal_cam,
+                                      const Eigen::Vector3d& light_cam, double depth) const {
+  // Lambert plus ambient; the default ambient (0.6) gives a surface facing the light its albedo.
+  const double lam = std::max(0.0, normal_cam.dot(light_cam));
+  const double gain = cond_->exposure * cond_->ambient / 0.6 * (0.45 + 0.55 * lam);
+  Eigen::Vector3d c = (albedo * gain).cwiseMax(0.0).cwiseMin(255.0);
+  return haze_mix(c, depth);
+}
+
+void CameraRenderer::add_planar_polygon(const Eigen::Vector3d* pts, int n, const Eigen::Vector3d& normal_cam,
+                                        const Eigen::Vector3d& bgr, int subdivide, cv::Mat& img) const {
+  (void)normal_cam;
+  Poly a, b;
+  a.n = std::min(n, kMaxPoly);
+  for (int i = 0; i < a.n; ++i) a.v[static_cast<std::size_t>(i)] = pts[i];
+  const Eigen::Vector4d planes[5] = {{0, 0, 1, -kNear},
+                                     {-1, 0, max_tan_, 0},
+                                     {1, 0, max_tan_, 0},
+                                     {0, -1, max_tan_, 0},
+                                     {0, 1, max_tan_, 0}};
+  Poly* src = &a;
+  Poly* dst = &b;
+  for (const auto& pl : planes) {
+    clip_polygon(*src, pl, *dst);
+    std::swap(src, dst);
+    if (src->n < 3) return;
+  }
+  std::array<cv::Point, kMaxPoly> ip;
+  int m = 0;
+  const int sub = distorted_ ? std::max(1, subdivide) : 1;
+  for (int i = 0; i < src->n && m < kMaxPoly; ++i) {
+    const Eigen::Vector3d& p0 = src->v[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d& p1 = src->v[static_cast<std::size_t>((i + 1) % src->n)];
+    for (int s = 0; s < sub && m < kMaxPoly; ++s) {
+      const Eigen::Vector3d p = p0 + (p1 - p0) * (static_cast<double>(s) / sub);
+      Eigen::Vector2d px;
+      project_cam(p, px);
+      ip[static_cast<std::size_t>(m++)] = cv::Point(static_cast<int>(std::lround(px.x() * kShiftScale)),
+                                                    static_cast<int>(std::lround(px.y() * kShiftScale)));
+    }
+  }
+  if (m < 3) return;
+  int u0 = ip[0].x, u1 = ip[0].x, v0 = ip[0].y, v1 = ip[0].y;
+  for (int i = 1; i < m; ++i) {
+    u0 = std::min(u0, ip[static_cast<std::size_t>(i)].x);
+    u1 = std::max(u1, ip[static_cast<std::size_t>(i)].x);
+    v0 = std::min(v0, ip[static_cast<std::size_t>(i)].y);
+    v1 = std::max(v1, ip[static_cast<std::size_t>(i)].y);
+  }
+  const int lim = 1 << 26;
+  mark_dirty(std::max(-lim, u0) >> kShift, std::max(-lim, v0) >> kShift, (std::min(lim, u1) >> kShift) + 1,
+             (std::min(lim, v1) >> kShift) + 1);
+  cv::fillConvexPoly(img, ip.data(), m, cv::Scalar(bgr[0], bgr[1], bgr[2]), cv::LINE_8, kShift);
+}
+
+void CameraRenderer::collect_surfaces(const RenderScene& scene, const Eigen::Isometry3d& T_cam_world) {
+  surfaces_.clear();
+  for (std::size_t i = 0; i < scene.panels.size(); ++i) {
+    const auto& p = scene.panels[i];
+    Surface s;
+    s.kind = Surface::kPanel;
+    s.index = static_cast<int>(i);
+    s.T_cam_obj = T_cam_world * p.T_world_panel;
+    s.centre_cam = s.T_cam_obj.translation();
+    s.normal_cam = s.T_cam_obj.linear().col(2);
+    s.a = 0.5 * p.width_m;
+    s.b = 0.5 * p.height_m;
+    surfaces_.push_back(s);
+  }
+  for (std::size_t i = 0; i < scene.wheels.size(); ++i) {
+    const auto& w = scene.wheels[i];
+    Surface s;
+    s.kind = Surface::kWheel;
+    s.index = static_cast<int>(i);
+    s.T_cam_obj = T_cam_world * w.T_world_valve;
+    s.centre_cam = s.T_cam_obj.translation();
+    s.normal_cam = s.T_cam_obj.linear().col(2);
+    s.a = w.rim_radius_m - 0.5 * w.rim_thickness_m;
+    s.b = w.rim_radius_m + 0.5 * w.rim_thickness_m;
+    s.c = w.hub_radius_m;
+    s.d = w.spoke_angle0_rad;
+    s.e = 0.5 * w.spoke_width_m;
+    s.spokes = w.spoke_count;
+    surfaces_.push_back(s);
+  }
+
+  // Far-to-near order for planar, non-intersecting surfaces: j goes before i when i lies on the
+  // camera's side of j's plane and j does not lie on the camera's side of i's plane; when the
+  // rule cannot decide (or is cyclic) the farther centre goes first.
+  const int n = static_cast<int>(surfaces_.size());
+  auto in_front = [&](int i, int j) {  // i on the camera side of j's plane
+    const auto& sj = surfaces_[static_cast<std::size_t>(j)];
+    const double cam_side = -sj.normal_cam.dot(sj.centre_cam);
+    const double side = sj.normal_cam.dot(surfaces_[static_cast<std::size_t>(i)].centre_cam - sj.centre_cam);
+    return cam_side * side > 1e-9;
+  };
+  before_.assign(static_cast<std::size_t>(n * n), 0);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      if (i != j && in_front(i, j) && !in_front(j, i)) before_[static_cast<std::size_t>(i * n + j)] = 1;
+    }
+  }
+  order_.clear();
+  std::array<bool, 256> done{};
+  for (int k = 0; k < n && k < 256; ++k) {
+    int pick = -1;
+    double pick_depth = -1e300;
+    int fallback = -1;
+    double fallback_depth = -1e300;
+    for (int i = 0; i < n && i < 256; ++i) {
+      if (done[static_cast<std::size_t>(i)]) continue;
+      const double depth = surfaces_[static_cast<std::size_t>(i)].centre_cam.norm();
+      if (depth > fallback_depth) {
+        fallback_depth = depth;
+        fallback = i;
+      }
+      bool ready = true;
+      for (int j = 0; j < n && ready; ++j) {
+        if (!done[static_cast<std::size_t>(j)] && before_[static_cast<std::size_t>(i * n + j)]) ready = false;
+      }
+      if (ready && depth > pick_depth) {
+        pick_depth = depth;
+        pick = i;
+      }
+    }
+    if (pick < 0) pick = fallback;
+    done[static_cast<std::size_t>(pick)] = true;
+    order_.push_back(pick);
+  }
+}
+
+void CameraRenderer::draw_surface(const Surface& s, const RenderScene& scene,
+                                  const Eigen::Isometry3d& T_cam_world, cv::Mat& img) const {
+  Eigen::Vector3d light_cam = T_cam_world.linear() * cond_->light_dir_world;
+  if (light_cam.norm() > 0) light_cam.normalize();
+  // The visible side: flip normals that face away from the camera.
+  Eigen::Vector3d n = s.normal_cam;
+  if (n.dot(-s.centre_cam) < 0.0) n = -n;
+  const Eigen::Matrix3d& R = s.T_cam_obj.linear();
+  const Eigen::Vector3d& o = s.T_cam_obj.translation();
+  std::array<Eigen::Vector3d, 4> q;
+  if (s.kind == Surface::kPanel) {
+    const auto& p = scene.panels[static_cast<std::size_t>(s.index)];
+    q[0] = o + R * Eigen::Vector3d(-s.a, -s.b, 0);
+    q[1] = o + R * Eigen::Vector3d(s.a, -s.b, 0);
+    q[2] = o + R * Eigen::Vector3d(s.a, s.b, 0);
+    q[3] = o + R * Eigen::Vector3d(-s.a, s.b, 0);
+    add_planar_polygon(q.data(), 4, n, shade(p.bgr, n, light_cam, o.norm()), 16, img);
+    return;
+  }
+  const auto& w = scene.wheels[static_cast<std::size_t>(s.index)];
+  const Eigen::Vector3d ex = R.col(0), ey = R.col(1);
+  // Spokes: hub to the rim's inner edge, slightly darker than the rim (they sit behind it).
+  for (int k = 0; k < s.spokes; ++k) {
+    const double ang = s.d + 2.0 * M_PI * k / s.spokes;
+    const Eigen::Vector3d along = std::cos(ang) * ex + std::sin(ang) * ey;
+    const Eigen::Vector3d across = -std::sin(ang) * ex + std::cos(ang) * ey;
+    const double r0 = 0.7 * s.c, r1 = 0.5 * (s.a + w.rim_radius_m);
+    q[0] = o + r0 * along - s.e * across;
+    q[1] = o + r1 * along - s.e * across;
+    q[2] = o + r1 * along + s.e * across;
+    q[3] = o + r0 * along + s.e * across;
+    add_planar_polygon(q.data(), 4, n, shade(0.85 * w.bgr, n, light_cam, o.norm()), 4, img);
+  }
+  // Rim tube as two rings: the outer half's surface normal tilts outward, the inner half's
+  // inward, which gives the tube its shading.
+  const double rm = w.rim_radius_m;
+  for (int half = 0; half < 2; ++half) {
+    const double ra = half == 0 ? s.a : rm, rb = half == 0 ? rm : s.b;
+    const double tilt = half == 0 ? -0.7 : 0.7;
+    for (int k = 0; k < kRimSegments; ++k) {
+      const double a0 = 2.0 * M_PI * k / kRimSegments, a1 = 2.0 * M_PI * (k + 1) / kRimSegments;
+      const Eigen::Vector3d u0 = std::cos(a0) * ex + std::sin(a0) * ey;
+      const Eigen::Vector3d u1 = std::cos(a1) * ex + std::sin(a1) * ey;
+      q[0] = o + ra * u0;
+      q[1] = o + rb * u0;
+      q[2] = o + rb * u1;
+      q[3] = o + ra * u1;
+      const Eigen::Vector3d um = (u0 + u1).normalized();
+      const Eigen::Vector3d nn = (n + tilt * um).normalized();
+      add_planar_polygon(q.data(), 4, nn, shade(w.bgr, nn, light_cam, (q[0] + q[2]).norm() * 0.5), 1, img);
+    }
+  }
+  std::array<Eigen::Vector3d, kHubSegments> hub;
+  for (int k = 0; k < kHubSegments; ++k) {
+    const double a0 = 2.0 * M_PI * k / kHubSegments;
+    hub[static_cast<std::size_t>(k)] = o + s.c * (std::cos(a0) * ex + std::sin(a0) * ey);
+  }
+  add_planar_polygon(hub.data(), kHubSegments, n,
+                     shade(0.7 * w.bgr + Eigen::Vector3d(30, 30, 30), n, light_cam, o.norm()), 1, img);
+}
+
+bool CameraRenderer::occluded(const Eigen::Vector3d& p) const {
+  for (const Surface& s : surfaces_) {
+    const double den = s.normal_cam.dot(p);
+    if (std::abs(den) < 1e-12) continue;
+    const double t = s.normal_cam.dot(s.centre_cam) / den;
+    if (!(t > 0.0 && t < kOccludeFraction)) continue;
+    const Eigen::Vector3d local = s.T_cam_obj.inverse() * (t * p);
+    if (s.kind == Surface::kPanel) {
+      if (std::abs(local.x()) <= s.a && std::abs(local.y()) <= s.b) return true;
+      continue;
+    }
+    const double r = std::hypot(local.x(), local.y());
+    if ((r >= s.a && r <= s.b) || r <= s.c) return true;
+    for (int k = 0; k < s.spokes; ++k) {
+      const double ang = s.d + 2.0 * M_PI * k / s.spokes;
+      const double along = local.x() * std::cos(ang) + local.y() * std::sin(ang);
+      const double across = -local.x() * std::sin(ang) + local.y() * std::cos(ang);
+      if (along >= 0.0 && along <= s.b && std::abs(across) <= s.e) return true;
+    }
+  }
+  return false;
+}
+
+void CameraRenderer::draw_glow(cv::Mat& img, const Eigen::Vector2d& c, double core_r, double core_level,
+                               double halo_sigma, const Eigen::Vector3d& halo_bgr, double halo_level) const {
+  const int half =
+      std::min(kMaxGlowWindow / 2 - 1, static_cast<int>(std::ceil(std::max(core_r + 2.0, 3.5 * halo_sigma))));
+  const int u0 = std::max(0, static_cast<int>(std::floor(c.x())) - half);
+  const int u1 = std::min(img.cols - 1, static_cast<int>(std::floor(c.x())) + half + 1);
+  const int v0 = std::max(0, static_cast<int>(std::floor(c.y())) - half);
+  const int v1 = std::min(img.rows - 1, static_cast<int>(std::floor(c.y())) + half + 1);
+  if (u0 > u1 || v0 > v1) return;
+  mark_dirty(u0, v0, u1, v1);
+  std::array<double, kMaxGlowWindow> gx, gy;
+  const double inv = 1.0 / (2.0 * halo_sigma * halo_sigma);
+  for (int u = u0; u <= u1; ++u) {
+    const double d = u - c.x();
+    gx[static_cast<std::size_t>(u - u0)] = std::exp(-d * d * inv);
+  }
+  for (int v = v0; v <= v1; ++v) {
+    const double d = v - c.y();
+    gy[static_cast<std::size_t>(v - v0)] = std::exp(-d * d * inv);
+  }
+  const Eigen::Vector3d hb = halo_bgr / 255.0 * halo_level;
+  const double core_reach = core_r + 0.75;
+  for (int v = v0; v <= v1; ++v) {
+    std::uint8_t* row = img.ptr<std::uint8_t>(v);
+    const double dy = v - c.y();
+    const double yv = gy[static_cast<std::size_t>(v - v0)];
+    for (int u = u0; u <= u1; ++u) {
+      const double g = yv * gx[static_cast<std::size_t>(u - u0)];
+      double white = 0.0;
+      const double dx = u - c.x();
+      if (std::abs(dx) < core_reach && std::abs(dy) < core_reach && core_level > 0.0) {
+        const double dist = std::sqrt(dx * dx + dy * dy);
+        white = core_level * std::clamp(core_r + 0.5 - dist, 0.0, 1.0);
+      }
+      std::uint8_t* px = row + 3 * u;
+      px[0] = sat_u8(px[0] + white + g * hb[0]);
+      px[1] = sat_u8(px[1] + white + g * hb[1]);
+      px[2] = sat_u8(px[2] + white + g * hb[2]);
+    }
+  }
+}
+
+void CameraRenderer::draw_ellipse_glow(cv::Mat& img, const Eigen::Vector2d& c, double sl, double ss,
+                                       double angle, const Eigen::Vector3d& bgr) const {
+  const double ca = std::cos(angle), sa = std::sin(angle);
+  const int half = std::min(kMaxGlowWindow / 2 - 1, static_cast<int>(std::ceil(3.5 * std::max(sl, ss))));
+  const int u0 = std::max(0, static_cast<int>(std::floor(c.x())) - half);
+  const int u1 = std::min(img.cols - 1, static_cast<int>(std::floor(c.x())) + half + 1);
+  const int v0 = std::max(0, static_cast<int>(std::floor(c.y())) - half);
+  const int v1 = std::min(img.rows - 1, static_cast<int>(std::floor(c.y())) + half + 1);
+  if (u0 > u1 || v0 > v1) return;
+  mark_dirty(u0, v0, u1, v1);
+  const double il = 1.0 / (2.0 * sl * sl), is = 1.0 / (2.0 * ss * ss);
+  for (int v = v0; v <= v1; ++v) {
+    std::uint8_t* row = img.ptr<std::uint8_t>(v);
+    const double dy = v - c.y();
+    for (int u = u0; u <= u1; ++u) {
+      const double dx = u - c.x();
+      const double a = dx * ca + dy * sa, b = -dx * sa + dy * ca;
+      const double e = a * a * il + b * b * is;
+      if (e > 12.0) continue;
+      const double g = std::exp(-e);
+      std::uint8_t* px = row + 3 * u;
+      px[0] = sat_u8(px[0] + g * bgr[0]);
+      px[1] = sat_u8(px[1] + g * bgr[1]);
+      px[2] = sat_u8(px[2] + g * bgr[2]);
+    }
+  }
+}
+
+void CameraRenderer::mark_dirty(int u0, int v0, int u1, int v1) const {
+  const cv::Rect r = cv::Rect(u0, v0, u1 - u0 + 1, v1 - v0 + 1) & cv::Rect(0, 0, k_.width, k_.height);
+  if (r.area() > 0) dirty_ = dirty_.area() > 0 ? (dirty_ | r) : r;
+}
+
+void CameraRenderer::add_noise(cv::Mat& img, double sigma, std::uint64_t seed) {
+  if (sigma != noise_sigma_) {
+    // Rescale the unit field once per sigma; frames then pay two saturating SIMD passes.
+    noise_pos_.resize(noise_.size());
+    noise_neg_.resize(noise_.size());
+    for (std::size_t i = 0; i < noise_.size(); ++i) {
+      const long v = std::lround(noise_[i] * sigma / 32.0);
+      noise_pos_[i] = static_cast<std::uint8_t>(std::clamp(v, 0L, 255L));
+      noise_neg_[i] = static_cast<std::uint8_t>(std::clamp(-v, 0L, 255L));
+    }
+    noise_sigma_ = sigma;
+  }
+  std::uint64_t state = seed ^ 0xA5A5A5A5DEADBEEFull;
+  const std::size_t offset = splitmix64(state) % kNoiseSlack;
+  const cv::Mat pos(img.rows, img.cols, CV_8UC3, noise_pos_.data() + offset);
+  const cv::Mat neg(img.rows, img.cols, CV_8UC3, noise_neg_.data() + offset);
+  cv::add(img, pos, img);
+  cv::subtract(img, neg, img);
+}
+
+void CameraRenderer::render(const RenderScene& scene, const Eigen::Isometry3d& T_world_cam,
+                            std::uint64_t seed, cv::Mat& out) {
+  cond_ = &scene.conditions;
+  out.create(k_.height, k_.width, CV_8UC3);
+  const Eigen::Isometry3d T_cam_world = T_world_cam.inverse();
+  const Eigen::Vector3d bg = haze_mix(scene.background_bgr * cond_->exposure, cond_->background_depth_m)
+                                 .cwiseMax(0.0)
+                                 .cwiseMin(255.0);
+  out.setTo(cv::Scalar(bg[0], bg[1], bg[2]));
+  dirty_ = cv::Rect();
+
+  collect_surfaces(scene, T_cam_world);
+  for (int i : order_) draw_surface(surfaces_[static_cast<std::size_t>(i)], scene, T_cam_world, out);
+
+  const double f = 0.5 * (k_.fx + k_.fy);
+  const double haze = std::clamp(cond_->haze, 0.0, 1.0);
+  auto transmit = [&](double depth) { return haze > 0.0 ? std::pow(1.0 - haze, depth) : 1.0; };
+  const double margin = 64.0;
+  auto in_view = [&](const Eigen::Vector2d& px) {
+    return px.x() > -margin && px.y() > -margin && px.x() < k_.width + margin && px.y() < k_.height + margin;
+  };
+
+  for (const RenderReflection& r : scene.reflections) {
+    const Eigen::Vector3d p = T_cam_world * r.p_world;
+    Eigen::Vector2d px;
+    if (p.z() <= kNear || !project_cam(p, px) || !in_view(px) || occluded(p)) continue;
+    const double ss = std::max(0.7, f * r.radius_m / p.z() / 1.5);
+    const double t = transmit(p.norm());
+    draw_ellipse_glow(out, px, ss * std::max(1.0, r.elongation), ss, r.angle_rad,
+                      r.bgr / 255.0 * (255.0 * 1.6 * r.intensity * cond_->exposure * t));
+  }
+  for (const RenderLight& l : scene.lights) {
+    const Eigen::Vector3d p = T_cam_world * l.p_world;
+    Eigen::Vector2d px;
+    if (p.z() <= kNear || !project_cam(p, px) || !in_view(px) || occluded(p)) continue;
+    const double t = transmit(p.norm());
+    const double r_px = std::max(1.0, f * l.radius_m / p.z());
+    const double level = l.intensity * cond_->exposure * t;
+    const double sigma = (1.5 * r_px + 2.0) * (1.0 + 1.5 * (1.0 - t));
+    draw_glow(out, px, r_px, 255.0 * 1.5 * level, sigma, l.bgr, 255.0 * 0.8 * level);
+  }
+  for (const RenderLed& led : scene.leds) {
+    const Eigen::Vector3d p = T_cam_world * led.p_world;
+    Eigen::Vector2d px;
+    if (p.z() <= kNear || !project_cam(p, px) || !in_view(px)) continue;
+    const Eigen::Vector3d n = T_cam_world.linear() * led.normal_world;
+    const double cosv = n.normalized().dot(-p.normalized());
+    if (cosv <= 0.0 || occluded(p)) continue;
+    const double t = transmit(p.norm());
+    const double r_px = std::max(1.0, f * led.radius_m / p.z());
+    if (led.lit) {
+      const double level = led.intensity * (0.35 + 0.65 * cosv) * cond_->exposure * t;
+      const double sigma = (1.0 * r_px + 1.5) * (1.0 + 1.5 * (1.0 - t));
+      draw_glow(out, px, r_px, 255.0 * 1.5 * level, sigma, led.bgr, 255.0 * 0.9 * level);
+    } else {
+      // A dark lens: blend a disc of the dimmed hue over what is behind.
+      const Eigen::Vector3d col =
+          haze_mix(0.3 * led.bgr * cond_->exposure + Eigen::Vector3d(15, 15, 15), p.norm());
+      const int half = static_cast<int>(std::ceil(r_px + 1.0));
+      for (int v = std::max(0, static_cast<int>(px.y()) - half);
+           v <= std::min(out.rows - 1, static_cast<int>(px.y()) + half); ++v) {
+        std::uint8_t* row = out.ptr<std::uint8_t>(v);
+        for (int u = std::max(0, static_cast<int>(px.x()) - half);
+             u <= std::min(out.cols - 1, static_cast<int>(px.x()) + half); ++u) {
+          const double cov = std::clamp(r_px + 0.5 - std::hypot(u - px.x(), v - px.y()), 0.0, 1.0);
+          if (cov <= 0.0) continue;
+          mark_dirty(u, v, u, v);
+          for (int ch = 0; ch < 3; ++ch)
+            row[3 * u + ch] = sat_u8(row[3 * u + ch] * (1.0 - cov) + col[ch] * cov);
+        }
+      }
+    }
+  }
+
+  if (cond_->blur_sigma_px > 0.05 && dirty_.area() > 0) {
+    // Blurring a flat background changes nothing, so only the drawn part is blurred (its
+    // border pixels read the real neighbours: the ROI is not isolated).
+    const int pad = static_cast<int>(std::ceil(4.0 * cond_->blur_sigma_px)) + 1;
+    const cv::Rect roi =
+        cv::Rect(dirty_.x - pad, dirty_.y - pad, dirty_.width + 2 * pad, dirty_.height + 2 * pad) &
+        cv::Rect(0, 0, k_.width, k_.height);
+    cv::Mat view = out(roi);
+    cv::GaussianBlur(view, view, cv::Size(0, 0), cond_->blur_sigma_px, cond_->blur_sigma_px,
+                     cv::BORDER_REPLICATE);
+  }
+  if (cond_->noise_sigma > 0.0) add_noise(out, cond_->noise_sigma, seed);
+  cond_ = nullptr;
+}
+
+}  // namespace sim

@@ -1,0 +1,33 @@
+#pragma once
+/// A domain participant that never runs with Cyclone's default configuration (which picks the
+/// external interface and multicasts): the XML named by DdsConfig::config (the loopback one in
+/// etc/) is used unless CYCLONEDDS_URI is already set, in which case the caller chose it.
+
+#include <string>
+
+#include "daemon/config.hpp"
+#include "daemon/dds_entity.hpp"
+
+namespace valved {
+
+class DdsParticipant {
+ public:
+  /// Creates the participant on config.domain_id. Throws DdsError (bad XML, no such file,
+  /// domain already created with another configuration).
+  explicit DdsParticipant(const DdsConfig& config);
+  ~DdsParticipant();
+  DdsParticipant(const DdsParticipant&) = delete;
+  DdsParticipant& operator=(const DdsParticipant&) = delete;
+  dds_entity_t get() const noexcept { return participant_.get(); }
+  /// Where the Cyclone configuration came from ("CYCLONEDDS_URI" or the file's URI).
+  const std::string& config_source() const noexcept { return source_; }
+
+ private:
+  void release_domain() noexcept;
+  int domain_id_ = 0;
+  bool uses_registry_ = false;  // the domain was created here from the file
+  DdsEntity participant_;
+  std::string source_;
+};
+
+}  // namespace valved

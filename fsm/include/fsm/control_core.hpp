@@ -1,0 +1,135 @@
+#pragma once
+/// fsm::ControlCore: the one function the 20 ms tick calls. It checks the robot reading, takes
+/// the newest camera observations (a result older than max_measurement_age_s is stale and never
+/// moves the arm), moves them into the base frame with the camera pose at capture time, steps
+/// the Machine, runs the kinematic controller (sec. 5.2) for the requested motion and returns
+/// joint velocity commands that are finite, inside the position and velocity limits and
+/// acceleration-limited (they ramp, they never jump). No allocation, no locks, no I/O: the
+/// real-time daemon and the lock-step runner call the very same code.
+
+#include <array>
+#include <cstdint>
+
+#include "fsm/camera_observation.hpp"
+#include "fsm/faults.hpp"
+#include "fsm/machine.hpp"
+#include "kinematics/arm.hpp"
+#include "kinematics/arm_data.hpp"
+#include "kinematics/control_law.hpp"
+#include "kinematics/head.hpp"
+#include "kinematics/joint_turn.hpp"
+#include "kinematics/line_reference.hpp"
+
+namespace fsm {
+
+struct CoreParams {
+  kinematics::ControllerParams control;
+  MachineParams machine;
+  double max_measurement_age_s = 0.3;  ///< older camera results are stale
+  double robot_state_timeout_s = 0.1;  ///< no joint reading this long: fault
+  double vision_down_s = 2.0;          ///< the active camera silent this long: fault
+  double joint_accel_limit = 6.0;      ///< |d qdot / dt| cap [rad/s^2]: commands ramp
+  double stall_timeout_s = 4.0;        ///< no progress this long toward a pose: unreachable
+  double line_accel_m_s2 = 0.1;        ///< approach/retreat acceleration
+  double head_fx_px = 402.3;           ///< head camera intrinsics, for the bearing of a set
+  double head_cx_px = 669.6;
+  int reached_ticks = 5;  ///< converged this many ticks in a row = reached
+};
+
+/// The robot's joint reading as the backend gives it.
+struct RobotReading {
+  bool valid = false;
+  double stamp_t = 0.0;  ///< when it was read [s], same clock as tick time
+  std::array<kinematics::JointVector, 2> q{kinematics::JointVector::Zero(), kinematics::JointVector::Zero()};
+  double head_pan = 0.0;
+};
+
+struct CoreInputs {
+  double t = 0.0;  ///< tick time [s]
+  RobotReading robot;
+  std::array<CameraObservation, kCameras> cameras;  ///< the newest result of each camera
+  Command command;                                  ///< at most one per tick
+  std::uint32_t missed_periods = 0;                 ///< periods the driver missed before this tick
+  bool overrun_fault = false;                       ///< the driver saw too many overruns in a row
+};
+
+/// What the core tells the outside world about the tick (status, not commands).
+struct CoreStatus {
+  State state = State::kIdle;
+  Reason reason = Reason::kStart;
+  std::uint32_t faults = 0;
+  double position_error_m = 0.0;
+  double orientation_error_rad = 0.0;
+  double damping = 0.0;
+  double manipulability = 0.0;
+  bool stale_hold = false;
+  std::uint64_t ticks = 0;
+  std::uint64_t held_for_missed_period = 0;
+  std::uint64_t stale_ticks = 0;
+};
+
+struct CoreOutputs {
+  std::array<kinematics::JointVector, 2> qdot{kinematics::JointVector::Zero(),
+                                              kinematics::JointVector::Zero()};
+  double head_velocity = 0.0;  ///< [rad/s]
+  Outputs machine;             ///< transitions, job results, acks, notices of this tick
+  CoreStatus status;
+};
+
+class ControlCore {
+ public:
+  /// The arms and head are the controller's nominal model; they must outlive the core.
+  ControlCore(const kinematics::Arm& left, const kinematics::Arm& right, const kinematics::Head& head,
+              const CoreParams& params) noexcept;
+
+  /// One control period. RT-safe: noexcept, no allocation, no locks, no I/O.
+  void tick(const CoreInputs& in, CoreOutputs& out) noexcept;
+
+  const Machine& machine() const noexcept { return machine_; }
+  const CoreParams& params() const noexcept { return params_; }
+
+ private:
+  struct PoseRecord {
+    double t = -1.0;
+    kinematics::Pose camera = kinematics::Pose::Identity();
+  };
+  static constexpr int kHistory = 64;  ///< 1.28 s of camera poses at 20 ms
+
+  const kinematics::Pose& camera_pose_at(int side, double t) const noexcept;
+  double head_pan_at(double t) const noexcept;
+  HandView hand_view(int side, const CameraObservation& o, double now) const noexcept;
+  void run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutputs& out) noexcept;
+  void finish(const CoreInputs& in, CoreOutputs& out) noexcept;
+
+  const kinematics::Arm* arms_[2];
+  const kinematics::Head* head_;
+  CoreParams params_;
+  Machine machine_;
+  kinematics::ArmData data_;
+
+  std::array<std::array<PoseRecord, kHistory>, 2> camera_history_{};
+  std::array<double, kHistory> head_history_t_{};
+  std::array<double, kHistory> head_history_pan_{};
+  int history_next_ = 0;
+
+  Inputs machine_in_;
+  std::array<kinematics::JointVector, 2> last_qdot_{kinematics::JointVector::Zero(),
+                                                    kinematics::JointVector::Zero()};
+  double last_head_velocity_ = 0.0;
+  double last_robot_t_ = -1e9;
+  bool robot_seen_ = false;
+  bool nonfinite_last_tick_ = false;
+
+  // The motion being executed.
+  std::uint32_t active_id_ = 0;
+  kinematics::LineReference line_{kinematics::Pose::Identity(), Eigen::Vector3d::UnitX(), 0.0, 1.0};
+  double line_t0_ = 0.0;
+  kinematics::TurnPlan turn_{};
+  int converged_ticks_ = 0;
+  double best_error_ = 1e9;
+  double best_error_t_ = 0.0;
+  MotionFeedback feedback_;
+  CoreStatus status_;
+};
+
+}  // namespace fsm

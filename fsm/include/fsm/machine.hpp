@@ -1,0 +1,97 @@
+#pragma once
+/// fsm::Machine: the operating procedure of sec. 4 (Fig. 6) as an explicit finite-state machine.
+/// Pure: step() reads the inputs of one tick and writes that tick's outputs; no clock, threads,
+/// I/O or allocation of its own, so the real-time daemon and the lock-step runner drive the very
+/// same object and a test can feed it synthetic inputs step by step.
+
+#include "fsm/alignment.hpp"
+#include "fsm/inputs.hpp"
+#include "fsm/outputs.hpp"
+#include "fsm/params.hpp"
+#include "fsm/sample_filter.hpp"
+#include "fsm/state.hpp"
+
+namespace fsm {
+
+class Machine {
+ public:
+  explicit Machine(const MachineParams& params) noexcept : params_(params) {}
+
+  /// One tick. Never throws; every situation leads to a transition, a request or a counter.
+  void step(const Inputs& in, Outputs& out) noexcept;
+
+  State state() const noexcept { return state_; }
+  Reason last_reason() const noexcept { return last_reason_; }
+  /// The state a pause or fault interrupted.
+  State interrupted_state() const noexcept { return resume_state_; }
+  bool has_job() const noexcept { return job_active_; }
+  const Job& job() const noexcept { return job_; }
+  const JobQueue& queue() const noexcept { return queue_; }
+  kinematics::Side active_arm() const noexcept { return side_; }
+  /// theta saved by Head Search [rad].
+  double theta() const noexcept { return theta_; }
+  const ValveEstimate& estimate() const noexcept { return estimate_; }
+  int samples_collected() const noexcept { return filter_.size(); }
+  /// Assumption A1 broken: more than one lit set seen, the machine refuses to pick one.
+  bool multiple_lit_valves() const noexcept { return multiple_lit_; }
+  /// The active hand camera's data is stale: the arm holds.
+  bool holding_for_stale_data() const noexcept { return stale_hold_; }
+  const MachineParams& params() const noexcept { return params_; }
+
+ private:
+  void step_states(const Inputs& in, Outputs& out) noexcept;
+  void go(State to, Reason why, const Inputs& in, Outputs& out) noexcept;
+  void handle_command(const Inputs& in, Outputs& out) noexcept;
+  void start_next_job(const Inputs& in, Outputs& out, State first) noexcept;
+  void finish_job(bool success, Reason why, Outputs& out) noexcept;
+  void request(ArmMode mode, kinematics::ToolFrame frame, const kinematics::Pose& target, double speed,
+               double turn_rad, bool new_motion) noexcept;
+  void hold() noexcept;
+  bool motion_reached(const Inputs& in) const noexcept;
+  bool motion_unreachable(const Inputs& in) const noexcept;
+  void head_search(const Inputs& in, Outputs& out) noexcept;
+  void try_other_arm(const Inputs& in, Outputs& out) noexcept;
+  bool valve_in_view(const HandView& v) const noexcept { return v.fresh && v.lit_sets == 1 && v.has_pose; }
+  double in_state(const Inputs& in) const noexcept { return in.t - entered_t_; }
+
+  MachineParams params_;
+  State state_ = State::kIdle;
+  State resume_state_ = State::kIdle;
+  Reason last_reason_ = Reason::kStart;
+  double entered_t_ = 0.0;
+
+  JobQueue queue_;
+  Job job_;
+  bool job_active_ = false;
+  std::uint32_t next_job_id_ = 1;
+  int search_attempts_ = 0;
+
+  kinematics::Side side_ = kinematics::Side::kLeft;
+  bool tried_other_arm_ = false;
+  double theta_ = 0.0;
+  double head_direction_ = 1.0;
+  bool multiple_lit_ = false;
+  bool stale_hold_ = false;
+
+  ArmRequest arm_;
+  ArmRequest held_request_;  ///< the request a stale-data hold or pause interrupted
+  std::uint32_t next_request_id_ = 1;
+
+  double reached_t_ = -1.0;   ///< when the current motion was first reported reached
+  double last_leds_t_ = 0.0;  ///< last time the active hand camera saw the valve
+  std::uint64_t last_hand_seq_ = 0;
+  Eigen::Vector3d zoom_valve_ = Eigen::Vector3d::Zero();
+  bool zoom_valve_valid_ = false;
+
+  SampleFilter filter_;
+  ValveEstimate estimate_;
+  kinematics::Pose looking_ = kinematics::Pose::Identity();
+  kinematics::Pose pre_approach_ = kinematics::Pose::Identity();
+  kinematics::Pose inserted_ = kinematics::Pose::Identity();
+  bool inside_wheel_ = false;  ///< the fingers may be in the wheel: leave along the line
+  int abort_phase_ = 0;
+  Reason abort_reason_ = Reason::kNone;
+  bool job_turned_ = false;
+};
+
+}  // namespace fsm

@@ -1,0 +1,77 @@
+#pragma once
+/// What the machine asks for each tick: one arm motion, the head, and what happened (a
+/// transition, a finished job, a command acknowledgement). Plain fixed-size data.
+
+#include <cstdint>
+
+#include "fsm/job.hpp"
+#include "fsm/state.hpp"
+#include "kinematics/types.hpp"
+
+namespace fsm {
+
+enum class ArmMode : std::uint8_t {
+  kHold = 0,  ///< zero velocity
+  kPose,      ///< drive `frame` to `target` with the DLS law, eq. (15)
+  kLine,      ///< move `frame` along the straight line from where it is to `target` at `speed`
+  kTurn,      ///< rotate the last joint by `turn_rad` at `speed` [rad/s]
+};
+
+struct ArmRequest {
+  std::uint32_t id = 0;  ///< changes whenever the request changes, so the core can re-plan
+  kinematics::Side side = kinematics::Side::kLeft;
+  ArmMode mode = ArmMode::kHold;
+  kinematics::ToolFrame frame = kinematics::ToolFrame::kGripper;
+  kinematics::Pose target = kinematics::Pose::Identity();
+  double speed = 0.0;
+  double turn_rad = 0.0;
+};
+
+struct HeadRequest {
+  bool move = false;
+  double target_rad = 0.0;
+  double speed_rad_s = 0.0;
+};
+
+struct Transition {
+  bool happened = false;
+  State from = State::kIdle;
+  State to = State::kIdle;
+  Reason reason = Reason::kNone;
+  double t = 0.0;
+};
+
+struct JobResult {
+  bool happened = false;
+  Job job;
+  bool success = false;
+  Reason reason = Reason::kNone;
+};
+
+struct CommandAck {
+  bool happened = false;
+  std::uint32_t command_id = 0;
+  bool accepted = false;
+  const char* why = "";  ///< a static string: why it was rejected
+};
+
+/// The valve estimate in the base frame that steps 5-6 act on (after the filter of sec. 4).
+struct ValveEstimate {
+  bool valid = false;
+  Eigen::Vector3d p_base = Eigen::Vector3d::Zero();
+  Eigen::Vector3d n_base = -Eigen::Vector3d::UnitX();
+  Eigen::Vector3d led_base = Eigen::Vector3d::UnitZ();
+  double alpha = 0.0, beta = 0.0, phi = 0.0;
+  int samples_used = 0;
+};
+
+struct Outputs {
+  ArmRequest arm;
+  HeadRequest head;
+  Transition transition;
+  JobResult job_result;
+  CommandAck ack;
+  Reason notice = Reason::kNone;  ///< worth an event but not a transition (A1 broken, stale data)
+};
+
+}  // namespace fsm

@@ -1,0 +1,43 @@
+#pragma once
+/// Parameters of the operating procedure (sec. 4). Plain data: the daemon fills it from the
+/// `procedure:` section of its config.
+
+namespace fsm {
+
+struct MachineParams {
+  // Step 1, Head Search.
+  double head_sweep_min_rad = -1.3;
+  double head_sweep_max_rad = 1.3;
+  double head_speed_rad_s = 0.4;
+  // Step 2, Arm Search: p_l = [r cos(theta), r sin(theta), z_l] in the base frame (x forward):
+  // the paper writes [r sin, r cos, z_l] with theta measured from its own y axis.
+  double looking_radius_m = 0.55;
+  double looking_height_m = 0.25;
+  // Step 3, Zoom & Centralization.
+  double zoom_distance_m = 0.40;        ///< d: camera to valve
+  double centring_tolerance_m = 0.004;  ///< lateral valve offset in the camera frame to call it centred
+  // Step 4, Pose Estimation.
+  int samples_per_estimate = 20;
+  double filter_gate_rad = 1.3;  ///< drop |alpha| or |beta| above this (paper)
+  double filter_sigmas = 2.0;    ///< drop samples beyond this many sigma (paper)
+  // Steps 5-6.
+  double approach_standoff_m = 0.15;  ///< gripper endpoint to the wheel plane before the line
+  double insertion_depth_m = 0.035;   ///< fingertips past the wheel plane at the end of the line
+  double approach_margin_m = 0.01;    ///< security value subtracted from d_t (paper)
+  double approach_speed_m_s = 0.05;
+  double turn_speed_rad_s = 0.5;
+  int spoke_count = 4;                ///< the roll phi puts the fingers between spokes
+  double led_spoke_offset_rad = 0.0;  ///< angle from an LED to the nearest spoke
+  int max_search_attempts = 3;        ///< Head Search restarts before a job fails
+  // Timing.
+  double t_wait_s = 10.0;            ///< T_wait watching the same panel
+  double occlusion_timeout_s = 5.0;  ///< LEDs lost this long in steps 2-4: back to Head Search
+  double switched_off_s = 1.0;       ///< no LEDs this long in steps 5-6a: the valve was switched off
+  double step_timeout_s = 60.0;      ///< any step taking longer fails the job
+  // Commands.
+  int panels = 2;                   ///< valid PANEL numbers are 1..panels
+  int valves_per_panel = 4;         ///< valid VALVE numbers are 1..valves_per_panel
+  double max_turn_rad = 6.2831853;  ///< largest accepted turn
+};
+
+}  // namespace fsm

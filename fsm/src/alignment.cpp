@@ -1,0 +1,107 @@
+#include "fsm/alignment.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace fsm {
+
+namespace {
+
+Eigen::Matrix3d rot_x(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix();
+}
+Eigen::Matrix3d rot_y(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix();
+}
+Eigen::Matrix3d rot_z(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
+
+}  // namespace
+
+Eigen::Matrix3d aligned_camera_rotation() noexcept {
+  Eigen::Matrix3d r;
+  r.col(0) = -Eigen::Vector3d::UnitY();  // image right
+  r.col(1) = -Eigen::Vector3d::UnitZ();  // image down
+  r.col(2) = Eigen::Vector3d::UnitX();   // view direction
+  return r;
+}
+
+kinematics::Pose looking_pose(double theta, double radius_m, double height_m) noexcept {
+  kinematics::Pose p = kinematics::Pose::Identity();
+  p.linear() = aligned_camera_rotation();
+  p.translation() = Eigen::Vector3d(radius_m * std::cos(theta), radius_m * std::sin(theta), height_m);
+  return p;
+}
+
+kinematics::Pose zoom_pose(const Eigen::Vector3d& valve_base, double distance_m) noexcept {
+  kinematics::Pose p = kinematics::Pose::Identity();
+  p.linear() = aligned_camera_rotation();
+  p.translation() = valve_base - distance_m * Eigen::Vector3d::UnitX();
+  return p;
+}
+
+Eigen::Matrix3d gripper_rotation(const ValveEstimate& valve, int spoke_count, double led_spoke_offset_rad,
+                                 const Eigen::Matrix3d& current) noexcept {
+  const Eigen::Vector3d z = -valve.n_base.normalized();
+  // The LED direction projected into the wheel plane, then turned to the middle of a gap.
+  Eigen::Vector3d led = valve.led_base - valve.led_base.dot(z) * z;
+  if (led.norm() < 1e-9) led = z.unitOrthogonal();
+  led.normalize();
+  const int spokes = spoke_count > 0 ? spoke_count : 4;
+  const double gap = M_PI / spokes;
+  Eigen::Matrix3d best = Eigen::Matrix3d::Identity();
+  double best_angle = 1e9;
+  // Fingers sit at +-y: the gripper is symmetric under a half turn, the wheel under 2 pi/spokes.
+  for (int k = 0; k < 2 * spokes; ++k) {
+    const double a = led_spoke_offset_rad + gap + (k / 2) * (2.0 * M_PI / spokes);
+    const Eigen::Vector3d y = (k % 2 == 0 ? 1.0 : -1.0) * (Eigen::AngleAxisd(a, z) * led);
+    Eigen::Matrix3d r;
+    r.col(1) = y;
+    r.col(2) = z;
+    r.col(0) = y.cross(z);
+    const double angle = Eigen::AngleAxisd(current.transpose() * r).angle();
+    if (angle < best_angle) {
+      best_angle = angle;
+      best = r;
+    }
+  }
+  return best;
+}
+
+kinematics::Pose alignment_pose(const ValveEstimate& valve, double standoff_m,
+                                const Eigen::Matrix3d& rotation) noexcept {
+  kinematics::Pose p = kinematics::Pose::Identity();
+  p.linear() = rotation;
+  p.translation() = valve.p_base + standoff_m * valve.n_base.normalized();
+  return p;
+}
+
+kinematics::Pose insertion_pose(const ValveEstimate& valve, double depth_m,
+                                const Eigen::Matrix3d& rotation) noexcept {
+  kinematics::Pose p = kinematics::Pose::Identity();
+  p.linear() = rotation;
+  p.translation() = valve.p_base - depth_m * valve.n_base.normalized();
+  return p;
+}
+
+PaperAlignment paper_alignment(const Eigen::Vector3d& p0, double alpha, double beta, double phi, double d,
+                               double d_y, double d_z) noexcept {
+  PaperAlignment a;
+  a.z_d = d * std::tan(alpha);                                           // eq. (4)
+  a.y_d = d * std::tan(beta);                                            // eq. (4)
+  a.p_be = p0 + Eigen::Vector3d(0.0, d_y + a.y_d, d_z + a.z_d);          // eq. (5)
+  a.R_be = rot_y(M_PI / 2.0) * rot_x(beta) * rot_y(alpha) * rot_z(phi);  // eq. (6)
+  return a;
+}
+
+void normal_angles(const Eigen::Vector3d& eta, double& alpha, double& beta) noexcept {
+  // eq. (1): alpha = acos(eta_yz . y_c) - pi/2, eta_yz the unit projection on the y-z plane.
+  const Eigen::Vector3d yz(0.0, eta.y(), eta.z());
+  const Eigen::Vector3d xz(eta.x(), 0.0, eta.z());
+  alpha = yz.norm() > 1e-12 ? std::acos(std::clamp(yz.normalized().y(), -1.0, 1.0)) - M_PI / 2.0 : 0.0;
+  // eq. (2): beta = acos(eta_xz . x_c) - pi/2.
+  beta = xz.norm() > 1e-12 ? std::acos(std::clamp(xz.normalized().x(), -1.0, 1.0)) - M_PI / 2.0 : 0.0;
+}
+
+}  // namespace fsm

@@ -1,0 +1,253 @@
+#include "fsm/control_core.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "kinematics/forward_kinematics.hpp"
+
+namespace fsm {
+
+using kinematics::JointVector;
+using kinematics::Pose;
+
+namespace {
+
+bool finite(const JointVector& v) {
+  return v.allFinite();
+}
+
+}  // namespace
+
+ControlCore::ControlCore(const kinematics::Arm& left, const kinematics::Arm& right,
+                         const kinematics::Head& head, const CoreParams& params) noexcept
+    : arms_{&left, &right}, head_(&head), params_(params), machine_(params.machine) {
+  head_history_t_.fill(-1.0);
+}
+
+const Pose& ControlCore::camera_pose_at(int side, double t) const noexcept {
+  // The newest record taken at or before t; the oldest if t is older than the history.
+  const PoseRecord* best = nullptr;
+  for (const PoseRecord& r : camera_history_[side]) {
+    if (r.t < 0.0) continue;
+    if (r.t <= t + 1e-9) {
+      if (best == nullptr || best->t > t + 1e-9 || r.t > best->t) best = &r;
+    } else if (best == nullptr || (best->t > t + 1e-9 && r.t < best->t)) {
+      best = &r;
+    }
+  }
+  return best != nullptr ? best->camera : machine_in_.arms[side].camera;
+}
+
+double ControlCore::head_pan_at(double t) const noexcept {
+  double best_t = -1e18;
+  double pan = machine_in_.head_angle;
+  for (int i = 0; i < kHistory; ++i) {
+    const double ht = head_history_t_[i];
+    if (ht < 0.0) continue;
+    if (ht <= t + 1e-9 && ht > best_t) {
+      best_t = ht;
+      pan = head_history_pan_[i];
+    }
+  }
+  return pan;
+}
+
+HandView ControlCore::hand_view(int side, const CameraObservation& o, double now) const noexcept {
+  HandView v;
+  v.seq = o.seq;
+  const double age = now - o.capture_t;
+  v.fresh = o.seq > 0 && o.frame_ok && age <= params_.max_measurement_age_s && age >= -0.05;
+  if (!v.fresh) return v;
+  v.lit_sets = o.lit_sets;
+  v.has_pose = o.has_pose && o.lit_sets == 1 && o.p_cam.allFinite() && o.n_cam.allFinite() &&
+               o.led_cam.allFinite() && o.n_cam.norm() > 0.5;
+  if (!v.has_pose) return v;
+  const Pose& t_base_cam = camera_pose_at(side, o.capture_t);
+  v.p_base = t_base_cam * o.p_cam;
+  v.n_base = t_base_cam.linear() * o.n_cam.normalized();
+  v.led_base = t_base_cam.linear() * o.led_cam;
+  v.p_cam = o.p_cam;
+  v.alpha = o.alpha;
+  v.beta = o.beta;
+  v.phi = o.phi;
+  return v;
+}
+
+void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutputs& out) noexcept {
+  const int side = static_cast<int>(req.side);
+  const kinematics::Arm& arm = *arms_[side];
+  const JointVector& q = machine_in_.arms[side].q;
+  const auto& cp = params_.control;
+
+  if (req.id != active_id_) {
+    active_id_ = req.id;
+    converged_ticks_ = 0;
+    best_error_ = 1e9;
+    best_error_t_ = in.t;
+    feedback_ = {req.id, false, false};
+    if (req.mode == ArmMode::kLine) {
+      const Pose start = kinematics::forward(arm, data_, q, req.frame);
+      const Eigen::Vector3d d = req.target.translation() - start.translation();
+      line_ = kinematics::LineReference(start, d, d.norm(), req.speed, params_.line_accel_m_s2);
+      line_t0_ = in.t;
+    } else if (req.mode == ArmMode::kTurn) {
+      turn_ = kinematics::plan_turn(arm, cp, q, std::abs(req.turn_rad),
+                                    req.turn_rad >= 0.0 ? kinematics::TurnDirection::kClockwise
+                                                        : kinematics::TurnDirection::kCounterClockwise);
+    }
+  }
+
+  JointVector desired = JointVector::Zero();
+  bool reached = false;
+  bool unreachable = false;
+  switch (req.mode) {
+    case ArmMode::kHold:
+      reached = true;
+      break;
+    case ArmMode::kPose:
+    case ArmMode::kLine: {
+      kinematics::ControlStep s;
+      double late = 0.0;
+      if (req.mode == ArmMode::kPose) {
+        s = kinematics::control_step(arm, data_, cp, q, req.target, req.frame);
+      } else {
+        const double tr = in.t - line_t0_;
+        s = kinematics::control_step(arm, data_, cp, q, line_.pose(tr), req.frame, line_.twist(tr));
+        late = tr - line_.duration_s();
+        if (late < 0.0) s.converged = false;  // the reference is still moving
+      }
+      desired = s.qdot;
+      status_.position_error_m = s.position_error_m;
+      status_.orientation_error_rad = s.orientation_error_rad;
+      status_.damping = s.damping;
+      status_.manipulability = s.manipulability;
+      converged_ticks_ = s.converged ? converged_ticks_ + 1 : 0;
+      reached = converged_ticks_ >= params_.reached_ticks;
+      // Progress in metres, a radian weighted as 0.1 m: no progress for the stall time while not
+      // converged means the pose is out of reach (or blocked by a limit).
+      const double err = s.position_error_m + 0.1 * s.orientation_error_rad;
+      if (err < best_error_ - 1e-3 || late < 0.0) {
+        best_error_ = std::min(best_error_, err);
+        best_error_t_ = in.t;
+      }
+      unreachable = !reached && in.t - best_error_t_ > params_.stall_timeout_s;
+      break;
+    }
+    case ArmMode::kTurn:
+      desired = kinematics::turn_step(arm, cp, q, turn_, req.speed);
+      reached = kinematics::turn_done(q, turn_, 2e-3);
+      break;
+  }
+  feedback_.reached = reached;
+  feedback_.unreachable = unreachable;
+  out.qdot[side] = desired;
+}
+
+void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
+  out = CoreOutputs{};
+  ++status_.ticks;
+  const double dt = params_.control.period_s;
+  std::uint32_t faults = 0;
+
+  // The robot reading: finite and near the limits, else it is not believed.
+  const RobotReading& r = in.robot;
+  if (r.valid) {
+    bool ok = std::isfinite(r.head_pan) && std::isfinite(r.stamp_t);
+    for (int s = 0; s < 2 && ok; ++s) {
+      ok = finite(r.q[s]) && (r.q[s].array() >= arms_[s]->lower().array() - 0.05).all() &&
+           (r.q[s].array() <= arms_[s]->upper().array() + 0.05).all();
+    }
+    if (ok) {
+      last_robot_t_ = r.stamp_t;
+      robot_seen_ = true;
+      machine_in_.head_angle = r.head_pan;
+      for (int s = 0; s < 2; ++s) {
+        ArmState& a = machine_in_.arms[s];
+        a.valid = true;
+        a.q = r.q[s];
+        a.gripper = kinematics::forward(*arms_[s], data_, a.q, kinematics::ToolFrame::kGripper);
+        a.camera = kinematics::forward(*arms_[s], data_, a.q, kinematics::ToolFrame::kCamera);
+        camera_history_[s][history_next_] = {r.stamp_t, a.camera};
+      }
+      head_history_t_[history_next_] = r.stamp_t;
+      head_history_pan_[history_next_] = r.head_pan;
+      history_next_ = (history_next_ + 1) % kHistory;
+    } else {
+      faults |= Faults::kBadRobotReading;
+    }
+  }
+  if (!robot_seen_ || in.t - last_robot_t_ > params_.robot_state_timeout_s) faults |= Faults::kRobotSilent;
+  if (in.overrun_fault) faults |= Faults::kOverruns;
+  if (nonfinite_last_tick_) faults |= Faults::kNonFiniteCommand;  // reported into the machine once
+  nonfinite_last_tick_ = false;
+
+  // Vision: the newest result of each camera, stale ones marked as such.
+  machine_in_.t = in.t;
+  const CameraObservation& h = in.cameras[static_cast<int>(CameraId::kHead)];
+  HeadView& hv = machine_in_.head;
+  const double head_age = in.t - h.capture_t;
+  hv.seq = h.seq;
+  hv.fresh = h.seq > 0 && h.frame_ok && head_age <= params_.max_measurement_age_s && head_age >= -0.05;
+  hv.lit_sets = hv.fresh ? h.lit_sets : 0;
+  hv.in_roi = hv.fresh && h.in_roi;
+  hv.bearing_rad =
+      head_pan_at(h.capture_t) + std::atan2(params_.head_cx_px - h.centre_u_px, params_.head_fx_px);
+  machine_in_.hands[0] = hand_view(0, in.cameras[static_cast<int>(CameraId::kLeftHand)], in.t);
+  machine_in_.hands[1] = hand_view(1, in.cameras[static_cast<int>(CameraId::kRightHand)], in.t);
+  machine_in_.motion = feedback_;
+  machine_in_.faults = faults;
+  machine_in_.command = in.command;
+
+  machine_.step(machine_in_, out.machine);
+
+  // The requested motion; the other arm holds.
+  const ArmRequest& req = out.machine.arm;
+  const bool may_move = faults == 0 && machine_.state() != State::kFault;
+  if (may_move) run_arm(in, req, out);
+  if (in.missed_periods > 0) {
+    // A missed deadline: this tick's command is stale in time. Ramp toward zero instead.
+    out.qdot[0].setZero();
+    out.qdot[1].setZero();
+    ++status_.held_for_missed_period;
+  }
+
+  // Ramp (acceleration limit, direction of the change kept), then position and velocity limits.
+  for (int s = 0; s < 2; ++s) {
+    JointVector cmd = out.qdot[s];
+    if (!finite(cmd)) {
+      cmd.setZero();
+      faults |= Faults::kNonFiniteCommand;
+      nonfinite_last_tick_ = true;
+    }
+    const JointVector delta = cmd - last_qdot_[s];
+    const double max_step = params_.joint_accel_limit * dt;
+    const double worst = delta.cwiseAbs().maxCoeff();
+    if (worst > max_step) cmd = last_qdot_[s] + delta * (max_step / worst);
+    if (machine_in_.arms[s].valid)
+      cmd = kinematics::limit_joint_velocity(*arms_[s], params_.control, machine_in_.arms[s].q, cmd);
+    if (!finite(cmd) || !machine_in_.arms[s].valid) cmd.setZero();
+    out.qdot[s] = cmd;
+    last_qdot_[s] = cmd;
+  }
+
+  // The head: a rate-limited pan toward the machine's target, held on faults.
+  if (may_move && out.machine.head.move && in.missed_periods == 0) {
+    const auto hc = kinematics::head_pan_step(*head_, machine_in_.head_angle, out.machine.head.target_rad,
+                                              out.machine.head.speed_rad_s, dt);
+    out.head_velocity = std::isfinite(hc.velocity_rad_s) ? hc.velocity_rad_s : 0.0;
+  }
+  last_head_velocity_ = out.head_velocity;
+
+  status_.state = machine_.state();
+  status_.reason = machine_.last_reason();
+  status_.stale_hold = machine_.holding_for_stale_data();
+  if (status_.stale_hold) ++status_.stale_ticks;
+  const bool active_cam_silent =
+      machine_.has_job() &&
+      in.t - in.cameras[1 + static_cast<int>(machine_.active_arm())].capture_t > params_.vision_down_s &&
+      paper_step(machine_.state()) >= 2;
+  status_.faults = faults | (active_cam_silent ? Faults::kVisionDown : 0u);
+  out.status = status_;
+}
+
+}  // namespace fsm

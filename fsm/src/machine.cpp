@@ -1,0 +1,478 @@
+#include "fsm/machine.hpp"
+
+#include <cmath>
+
+namespace fsm {
+
+using kinematics::Pose;
+using kinematics::Side;
+using kinematics::ToolFrame;
+
+namespace {
+
+constexpr int idx(Side s) {
+  return static_cast<int>(s);
+}
+constexpr Side other(Side s) {
+  return s == Side::kLeft ? Side::kRight : Side::kLeft;
+}
+
+bool job_valid(const Job& j, const MachineParams& p, const char** why) {
+  if (j.valve.panel < 1 || j.valve.panel > p.panels) {
+    *why = "unknown panel";
+    return false;
+  }
+  if (j.valve.valve < 1 || j.valve.valve > p.valves_per_panel) {
+    *why = "unknown valve";
+    return false;
+  }
+  if (!std::isfinite(j.angle_rad) || j.angle_rad <= 0.0 || j.angle_rad > p.max_turn_rad) {
+    *why = "turn angle out of range";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void Machine::go(State to, Reason why, const Inputs& in, Outputs& out) noexcept {
+  out.transition = {true, state_, to, why, in.t};
+  state_ = to;
+  last_reason_ = why;
+  entered_t_ = in.t;
+  reached_t_ = -1.0;
+  last_leds_t_ = in.t;
+  stale_hold_ = false;
+}
+
+void Machine::request(ArmMode mode, ToolFrame frame, const Pose& target, double speed, double turn_rad,
+                      bool new_motion) noexcept {
+  if (new_motion || arm_.mode != mode || arm_.frame != frame || arm_.side != side_) {
+    arm_.id = next_request_id_++;
+    reached_t_ = -1.0;
+  }
+  arm_.side = side_;
+  arm_.mode = mode;
+  arm_.frame = frame;
+  arm_.target = target;
+  arm_.speed = speed;
+  arm_.turn_rad = turn_rad;
+}
+
+void Machine::hold() noexcept {
+  if (arm_.mode != ArmMode::kHold) {
+    arm_.id = next_request_id_++;
+    arm_.mode = ArmMode::kHold;
+  }
+}
+
+bool Machine::motion_reached(const Inputs& in) const noexcept {
+  return in.motion.request_id == arm_.id && in.motion.reached;
+}
+
+bool Machine::motion_unreachable(const Inputs& in) const noexcept {
+  return in.motion.request_id == arm_.id && in.motion.unreachable;
+}
+
+void Machine::finish_job(bool success, Reason why, Outputs& out) noexcept {
+  if (!job_active_) return;
+  out.job_result = {true, job_, success, why};
+  job_active_ = false;
+}
+
+void Machine::start_next_job(const Inputs& in, Outputs& out, State first) noexcept {
+  job_ = queue_.front();
+  queue_.pop();
+  job_active_ = true;
+  job_turned_ = false;
+  search_attempts_ = 0;
+  tried_other_arm_ = false;
+  inside_wheel_ = false;
+  estimate_ = {};
+  go(first, first == State::kHeadSearch ? Reason::kNewJob : Reason::kValveOnSamePanel, in, out);
+}
+
+void Machine::try_other_arm(const Inputs& in, Outputs& out) noexcept {
+  if (!tried_other_arm_) {
+    tried_other_arm_ = true;
+    side_ = other(side_);
+    looking_ = looking_pose(theta_, params_.looking_radius_m, params_.looking_height_m);
+    go(State::kArmSearch, Reason::kUnreachable, in, out);
+    request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
+  } else {
+    abort_reason_ = Reason::kNoArmCanReach;
+    abort_phase_ = inside_wheel_ ? 0 : 1;
+    go(State::kAborting, Reason::kNoArmCanReach, in, out);
+  }
+}
+
+void Machine::handle_command(const Inputs& in, Outputs& out) noexcept {
+  const Command& c = in.command;
+  if (c.kind == CommandKind::kNone) return;
+  CommandAck& ack = out.ack;
+  ack.happened = true;
+  ack.command_id = c.id;
+  ack.accepted = false;
+  switch (c.kind) {
+    case CommandKind::kTarget: {
+      if (c.job_count <= 0 || c.job_count > Command::kMaxJobs) {
+        ack.why = "a target needs 1 to 16 valves";
+        return;
+      }
+      if (queue_.size() + c.job_count > JobQueue::kCapacity) {
+        ack.why = "job queue full";
+        return;
+      }
+      for (int i = 0; i < c.job_count; ++i) {
+        if (!job_valid(c.jobs[i], params_, &ack.why)) return;
+      }
+      for (int i = 0; i < c.job_count; ++i) {
+        Job j = c.jobs[i];
+        j.id = next_job_id_++;
+        queue_.push(j);
+      }
+      ack.accepted = true;
+      return;
+    }
+    case CommandKind::kPause:
+      if (state_ == State::kIdle || state_ == State::kPaused || state_ == State::kFault) {
+        ack.why = state_ == State::kPaused ? "already paused" : "nothing to pause";
+        return;
+      }
+      resume_state_ = state_;
+      held_request_ = arm_;
+      hold();
+      ack.accepted = true;
+      go(State::kPaused, Reason::kPauseCommand, in, out);
+      return;
+    case CommandKind::kResume:
+      if (state_ == State::kPaused) {
+        ack.accepted = true;
+        go(resume_state_, Reason::kResumeCommand, in, out);
+        // Re-issue what was interrupted as a new motion: lines re-plan from where the arm is.
+        arm_ = held_request_;
+        arm_.id = next_request_id_++;
+        return;
+      }
+      if (state_ == State::kFault) {
+        if (in.faults != 0) {
+          ack.why = "fault still active";
+          return;
+        }
+        ack.accepted = true;
+        abort_reason_ = Reason::kFault;
+        abort_phase_ = inside_wheel_ ? 0 : 1;
+        go(State::kAborting, Reason::kFaultCleared, in, out);
+        return;
+      }
+      ack.why = "not paused";
+      return;
+    case CommandKind::kAbort:
+      if (!job_active_ || state_ == State::kAborting || state_ == State::kFault) {
+        ack.why = state_ == State::kAborting ? "already aborting" : "no job to abort";
+        return;
+      }
+      ack.accepted = true;
+      abort_reason_ = Reason::kAbortCommand;
+      abort_phase_ = inside_wheel_ ? 0 : 1;
+      go(State::kAborting, Reason::kAbortCommand, in, out);
+      return;
+    case CommandKind::kStop:
+      ack.accepted = true;
+      queue_.clear();
+      finish_job(false, Reason::kStopCommand, out);
+      hold();
+      out.head = {};
+      go(State::kIdle, Reason::kStopCommand, in, out);
+      return;
+    case CommandKind::kNone:
+      return;
+  }
+}
+
+void Machine::head_search(const Inputs& in, Outputs& out) noexcept {
+  hold();
+  const HeadView& h = in.head;
+  if (!h.fresh) {
+    // Never sweep on, or stop, on stale data: hold the head where it is.
+    out.head = {true, in.head_angle, 0.0};
+    return;
+  }
+  if (h.lit_sets > 1) {
+    // A1 broken: refuse to guess which valve is meant; hold and report.
+    if (!multiple_lit_) out.notice = Reason::kMultipleLitValves;
+    multiple_lit_ = true;
+    out.head = {true, in.head_angle, 0.0};
+    return;
+  }
+  multiple_lit_ = false;
+  if (h.lit_sets == 1 && h.in_roi) {
+    theta_ = h.bearing_rad;
+    side_ = theta_ >= 0.0 ? Side::kLeft : Side::kRight;
+    tried_other_arm_ = false;
+    looking_ = looking_pose(theta_, params_.looking_radius_m, params_.looking_height_m);
+    out.head = {true, in.head_angle, 0.0};
+    go(State::kArmSearch, Reason::kValveFoundInRoi, in, out);
+    request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
+    return;
+  }
+  // Sweep back and forth over the configured range (the paper: pi to -pi and back).
+  const double target = head_direction_ > 0 ? params_.head_sweep_max_rad : params_.head_sweep_min_rad;
+  if (std::abs(in.head_angle - target) < 0.01) head_direction_ = -head_direction_;
+  out.head = {true, head_direction_ > 0 ? params_.head_sweep_max_rad : params_.head_sweep_min_rad,
+              params_.head_speed_rad_s};
+}
+
+void Machine::step(const Inputs& in, Outputs& out) noexcept {
+  out = Outputs{};
+  out.head = {false, in.head_angle, 0.0};
+  step_states(in, out);
+  out.arm = arm_;
+}
+
+void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
+  if (in.faults != 0 && state_ != State::kFault) {
+    resume_state_ = state_;
+    hold();
+    go(State::kFault, Reason::kFault, in, out);
+  }
+  handle_command(in, out);
+
+  const HandView& hand = in.hands[idx(side_)];
+  const bool new_hand = hand.fresh && hand.seq != last_hand_seq_;
+  if (hand.fresh) last_hand_seq_ = hand.seq;
+  if (valve_in_view(hand)) last_leds_t_ = in.t;
+
+  // Steps that move on vision hold the arm while the active camera's data is stale.
+  const bool vision_guided = state_ == State::kArmSearch || state_ == State::kZoom ||
+                             state_ == State::kPoseEstimation || state_ == State::kAlignment ||
+                             state_ == State::kApproach;
+  if (vision_guided && !hand.fresh) {
+    if (!stale_hold_) {
+      out.notice = Reason::kStaleMeasurement;
+      held_request_ = arm_;
+    }
+    stale_hold_ = true;
+    hold();
+    return;
+  }
+  if (stale_hold_) {
+    stale_hold_ = false;
+    arm_ = held_request_;
+    arm_.id = next_request_id_++;
+  }
+
+  const bool timed = state_ != State::kIdle && state_ != State::kHeadSearch && state_ != State::kWait &&
+                     state_ != State::kPaused && state_ != State::kFault && state_ != State::kAborting;
+  if (timed && in_state(in) > params_.step_timeout_s) {
+    abort_reason_ = Reason::kStepTimeout;
+    abort_phase_ = inside_wheel_ ? 0 : 1;
+    go(State::kAborting, Reason::kStepTimeout, in, out);
+  }
+
+  switch (state_) {
+    case State::kIdle:
+      hold();
+      if (!queue_.empty()) start_next_job(in, out, State::kHeadSearch);
+      return;
+
+    case State::kHeadSearch:
+      head_search(in, out);
+      return;
+
+    case State::kArmSearch: {
+      request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, false);
+      if (motion_unreachable(in)) {
+        try_other_arm(in, out);
+        return;
+      }
+      if (motion_reached(in) && reached_t_ < 0.0) reached_t_ = in.t;
+      if (hand.lit_sets > 1 && hand.fresh) {
+        if (!multiple_lit_) out.notice = Reason::kMultipleLitValves;
+        multiple_lit_ = true;
+      }
+      if (reached_t_ >= 0.0 && new_hand && valve_in_view(hand)) {
+        multiple_lit_ = false;
+        zoom_valve_ = hand.p_base;
+        zoom_valve_valid_ = true;
+        go(State::kZoom, Reason::kLedsFound, in, out);
+        request(ArmMode::kPose, ToolFrame::kCamera, zoom_pose(zoom_valve_, params_.zoom_distance_m), 0.0, 0.0,
+                true);
+        return;
+      }
+      if (reached_t_ >= 0.0 && in.t - reached_t_ > params_.occlusion_timeout_s) {
+        if (++search_attempts_ >= params_.max_search_attempts) {
+          abort_reason_ = Reason::kLedsLost;
+          abort_phase_ = 1;
+          go(State::kAborting, Reason::kLedsLost, in, out);
+        } else {
+          go(State::kHeadSearch, Reason::kLedsLost, in, out);
+        }
+      }
+      return;
+    }
+
+    case State::kZoom: {
+      if (new_hand && valve_in_view(hand)) {
+        // Closed loop: every new estimate refines the target; low-pass it against jitter.
+        zoom_valve_ = zoom_valve_valid_ ? (0.7 * zoom_valve_ + 0.3 * hand.p_base).eval() : hand.p_base;
+        zoom_valve_valid_ = true;
+      }
+      request(ArmMode::kPose, ToolFrame::kCamera, zoom_pose(zoom_valve_, params_.zoom_distance_m), 0.0, 0.0,
+              false);
+      if (motion_unreachable(in)) {
+        try_other_arm(in, out);
+        return;
+      }
+      if (in.t - last_leds_t_ > params_.occlusion_timeout_s) {
+        go(State::kHeadSearch, Reason::kLedsLost, in, out);
+        return;
+      }
+      if (motion_reached(in) && new_hand && valve_in_view(hand) &&
+          std::hypot(hand.p_cam.x(), hand.p_cam.y()) < params_.centring_tolerance_m) {
+        filter_.clear();
+        go(State::kPoseEstimation, Reason::kCentred, in, out);
+        hold();
+      }
+      return;
+    }
+
+    case State::kPoseEstimation: {
+      hold();
+      if (in.t - last_leds_t_ > params_.occlusion_timeout_s) {
+        go(State::kHeadSearch, Reason::kLedsLost, in, out);
+        return;
+      }
+      if (new_hand && valve_in_view(hand)) filter_.add(hand);
+      if (filter_.size() >= params_.samples_per_estimate || filter_.size() >= SampleFilter::kCapacity) {
+        const ValveEstimate e = filter_.result(params_.filter_gate_rad, params_.filter_sigmas,
+                                               (params_.samples_per_estimate + 1) / 2, params_.spoke_count);
+        filter_.clear();
+        if (!e.valid) {
+          go(State::kZoom, Reason::kEstimateRejected, in, out);
+          return;
+        }
+        estimate_ = e;
+        const Eigen::Matrix3d r =
+            gripper_rotation(estimate_, params_.spoke_count, params_.led_spoke_offset_rad,
+                             in.arms[idx(side_)].gripper.linear());
+        pre_approach_ = alignment_pose(estimate_, params_.approach_standoff_m, r);
+        // d_t of sec. 6 less the security value.
+        inserted_ = insertion_pose(estimate_, params_.insertion_depth_m - params_.approach_margin_m, r);
+        go(State::kAlignment, Reason::kEstimateReady, in, out);
+        request(ArmMode::kPose, ToolFrame::kGripper, pre_approach_, 0.0, 0.0, true);
+      }
+      return;
+    }
+
+    case State::kAlignment:
+      request(ArmMode::kPose, ToolFrame::kGripper, pre_approach_, 0.0, 0.0, false);
+      if (hand.fresh && hand.lit_sets == 0 && in.t - last_leds_t_ > params_.switched_off_s) {
+        abort_reason_ = Reason::kValveSwitchedOff;
+        abort_phase_ = 1;
+        go(State::kAborting, Reason::kValveSwitchedOff, in, out);
+        return;
+      }
+      if (motion_unreachable(in)) {
+        try_other_arm(in, out);
+        return;
+      }
+      if (motion_reached(in)) {
+        go(State::kApproach, Reason::kAligned, in, out);
+        inside_wheel_ = true;
+        request(ArmMode::kLine, ToolFrame::kGripper, inserted_, params_.approach_speed_m_s, 0.0, true);
+      }
+      return;
+
+    case State::kApproach:
+      request(ArmMode::kLine, ToolFrame::kGripper, inserted_, params_.approach_speed_m_s, 0.0, false);
+      if (hand.fresh && hand.lit_sets == 0 && in.t - last_leds_t_ > params_.switched_off_s) {
+        abort_reason_ = Reason::kValveSwitchedOff;
+        abort_phase_ = 0;
+        go(State::kAborting, Reason::kValveSwitchedOff, in, out);
+        return;
+      }
+      if (motion_reached(in)) {
+        go(State::kTurn, Reason::kInserted, in, out);
+        // Clockwise as seen from the robot facing the wheel is a positive turn about the gripper
+        // axis, which points into the wheel.
+        const double sign = job_.direction == Direction::kClockwise ? 1.0 : -1.0;
+        request(ArmMode::kTurn, ToolFrame::kGripper, inserted_, params_.turn_speed_rad_s,
+                sign * job_.angle_rad, true);
+      }
+      return;
+
+    case State::kTurn:
+      if (motion_reached(in)) {
+        job_turned_ = true;
+        go(State::kRetract, Reason::kTurned, in, out);
+        request(ArmMode::kLine, ToolFrame::kGripper, pre_approach_, params_.approach_speed_m_s, 0.0, true);
+      }
+      return;
+
+    case State::kRetract:
+      request(ArmMode::kLine, ToolFrame::kGripper, pre_approach_, params_.approach_speed_m_s, 0.0, false);
+      if (motion_reached(in)) {
+        inside_wheel_ = false;
+        go(State::kReturn, Reason::kRetracted, in, out);
+        request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
+      }
+      return;
+
+    case State::kReturn:
+      request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, false);
+      if (motion_reached(in)) {
+        finish_job(true, Reason::kJobDone, out);
+        go(State::kWait, Reason::kReturned, in, out);
+        hold();
+      }
+      return;
+
+    case State::kWait:
+      hold();
+      if (!queue_.empty() && new_hand && valve_in_view(hand)) {
+        // A valve lit on the panel the camera watches: straight to Arm Search (sec. 4).
+        start_next_job(in, out, State::kArmSearch);
+        request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
+        return;
+      }
+      if (in_state(in) > params_.t_wait_s) {
+        if (!queue_.empty()) {
+          start_next_job(in, out, State::kHeadSearch);
+        } else {
+          go(State::kIdle, Reason::kNoMoreJobs, in, out);
+        }
+      }
+      return;
+
+    case State::kPaused:
+    case State::kFault:
+      hold();
+      return;
+
+    case State::kAborting:
+      if (abort_phase_ == 0) {
+        // Inside or near the wheel: leave along the approach line first.
+        request(ArmMode::kLine, ToolFrame::kGripper, pre_approach_, params_.approach_speed_m_s, 0.0, false);
+        if (motion_reached(in)) {
+          inside_wheel_ = false;
+          abort_phase_ = 1;
+          request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
+        }
+        return;
+      }
+      request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, false);
+      if (motion_reached(in) || motion_unreachable(in)) {
+        finish_job(false, abort_reason_, out);
+        if (!queue_.empty()) {
+          start_next_job(in, out, State::kHeadSearch);
+        } else {
+          go(State::kIdle, Reason::kAborted, in, out);
+          hold();
+        }
+      }
+      return;
+  }
+}
+
+}  // namespace fsm

@@ -1,0 +1,548 @@
+// The operating procedure of sec. 4, fed synthetic inputs tick by tick: every transition, every
+// timeout and the situations the paper leaves open (occlusion, a valve switched off, A1 broken,
+// stale data, unreachable valves).
+#include "fsm/machine.hpp"
+
+#include <gtest/gtest.h>
+
+using fsm::ArmMode;
+using fsm::CommandKind;
+using fsm::Direction;
+using fsm::Machine;
+using fsm::Reason;
+using fsm::State;
+using kinematics::Side;
+
+namespace {
+
+constexpr double kDt = 0.02;
+
+/// Drives a Machine with a stand-in for the control core: a motion is "reached" a few ticks after
+/// it is requested unless the test says the arm cannot get there.
+class Driver {
+ public:
+  explicit Driver(fsm::MachineParams p = params()) : m(p) { in.arms[0].valid = in.arms[1].valid = true; }
+
+  static fsm::MachineParams params() {
+    fsm::MachineParams p;
+    p.samples_per_estimate = 10;
+    p.t_wait_s = 2.0;
+    p.occlusion_timeout_s = 1.0;
+    p.switched_off_s = 0.5;
+    p.step_timeout_s = 30.0;
+    return p;
+  }
+
+  void tick(int n = 1) {
+    for (int i = 0; i < n; ++i) {
+      in.t += kDt;
+      ++seq;
+      for (auto& h : in.hands) {
+        if (hands_live) h.seq = seq;
+      }
+      if (head_live) in.head.seq = seq;
+      // Feedback about the request of the last tick, as the core gives it.
+      in.motion.request_id = out.arm.id;
+      if (out.arm.id != last_id) {
+        last_id = out.arm.id;
+        ticks_on_request = 0;
+      }
+      ++ticks_on_request;
+      in.motion.reached = !unreachable && ticks_on_request > reach_after;
+      in.motion.unreachable = unreachable && ticks_on_request > reach_after;
+      m.step(in, out);
+      if (out.transition.happened) last_transition = out.transition;
+      if (out.job_result.happened) last_result = out.job_result;
+      if (out.ack.happened) last_ack = out.ack;
+      if (out.notice != Reason::kNone) last_notice = out.notice;
+      in.command = {};
+      in.head_angle = out.head.move ? out.head.target_rad : in.head_angle;
+    }
+  }
+
+  /// Ticks until the machine is in `s` (or gives up).
+  bool until(State s, int max_ticks = 5000) {
+    for (int i = 0; i < max_ticks && m.state() != s; ++i) tick();
+    return m.state() == s;
+  }
+
+  void command(CommandKind k) {
+    in.command.kind = k;
+    in.command.id = ++command_id;
+  }
+  void target(int panel, int valve, Direction d = Direction::kClockwise, double angle = 1.57) {
+    in.command.kind = CommandKind::kTarget;
+    in.command.id = ++command_id;
+    in.command.job_count = 1;
+    in.command.jobs[0].valve = {static_cast<std::uint8_t>(panel), static_cast<std::uint8_t>(valve)};
+    in.command.jobs[0].direction = d;
+    in.command.jobs[0].angle_rad = angle;
+  }
+
+  void head_sees(int sets, bool in_roi, double bearing) {
+    in.head.fresh = true;
+    in.head.lit_sets = sets;
+    in.head.in_roi = in_roi;
+    in.head.bearing_rad = bearing;
+  }
+
+  /// The hand camera of `side` sees the valve at p (base), centred when `centred`.
+  void hand_sees(Side side, bool centred = true, Eigen::Vector3d p = {0.8, 0.3, 0.1}) {
+    auto& h = in.hands[static_cast<int>(side)];
+    h.fresh = true;
+    h.lit_sets = 1;
+    h.has_pose = true;
+    h.p_base = p;
+    h.n_base = Eigen::Vector3d(-1, 0, 0);
+    h.led_base = Eigen::Vector3d(0, 0, 1);
+    h.p_cam = centred ? Eigen::Vector3d(0.001, -0.001, 0.4) : Eigen::Vector3d(0.05, 0.0, 0.4);
+  }
+  void hand_sees_nothing(Side side) {
+    auto& h = in.hands[static_cast<int>(side)];
+    h.fresh = true;
+    h.lit_sets = 0;
+    h.has_pose = false;
+  }
+
+  /// Runs a job from a target command to the Wait state.
+  void run_to(State s) {
+    target(1, 2);
+    ASSERT_TRUE(until(State::kHeadSearch));
+    head_sees(1, true, 0.4);
+    ASSERT_TRUE(until(State::kArmSearch));
+    hand_sees(Side::kLeft);
+    if (s == State::kArmSearch) return;
+    ASSERT_TRUE(until(State::kZoom));
+    if (s == State::kZoom) return;
+    ASSERT_TRUE(until(State::kPoseEstimation));
+    if (s == State::kPoseEstimation) return;
+    ASSERT_TRUE(until(State::kAlignment));
+    if (s == State::kAlignment) return;
+    ASSERT_TRUE(until(State::kApproach));
+    if (s == State::kApproach) return;
+    ASSERT_TRUE(until(State::kTurn));
+    if (s == State::kTurn) return;
+    ASSERT_TRUE(until(State::kWait));
+  }
+
+  Machine m;
+  fsm::Inputs in;
+  fsm::Outputs out;
+  fsm::Transition last_transition;
+  fsm::JobResult last_result;
+  fsm::CommandAck last_ack;
+  Reason last_notice = Reason::kNone;
+  std::uint64_t seq = 0;
+  std::uint32_t command_id = 0;
+  std::uint32_t last_id = 0;
+  int ticks_on_request = 0;
+  int reach_after = 3;
+  bool unreachable = false;
+  bool hands_live = true;
+  bool head_live = true;
+};
+
+}  // namespace
+
+TEST(Machine, StartsIdleAndHoldsWithoutAJob) {
+  Driver d;
+  d.tick(50);
+  EXPECT_EQ(d.m.state(), State::kIdle);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kHold);
+  EXPECT_FALSE(d.out.head.move && d.out.head.speed_rad_s > 0.0);
+}
+
+TEST(Machine, TargetCommandIsAcknowledgedAndStartsHeadSearch) {
+  Driver d;
+  d.target(1, 3);
+  d.tick();
+  EXPECT_TRUE(d.last_ack.accepted);
+  EXPECT_EQ(d.last_ack.command_id, d.command_id);
+  EXPECT_EQ(d.m.state(), State::kHeadSearch);
+  EXPECT_EQ(d.last_transition.reason, Reason::kNewJob);
+  EXPECT_EQ(d.m.job().valve.valve, 3);
+}
+
+TEST(Machine, HeadSweepsBackAndForthUntilSomethingIsLit) {
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(0, false, 0.0);
+  double min_seen = 0.0, max_seen = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    d.tick();
+    ASSERT_TRUE(d.out.head.move);
+    min_seen = std::min(min_seen, d.out.head.target_rad);
+    max_seen = std::max(max_seen, d.out.head.target_rad);
+  }
+  EXPECT_DOUBLE_EQ(max_seen, d.m.params().head_sweep_max_rad);
+  EXPECT_DOUBLE_EQ(min_seen, d.m.params().head_sweep_min_rad);
+  EXPECT_EQ(d.m.state(), State::kHeadSearch);
+}
+
+TEST(Machine, LitSetOutsideTheRoiDoesNotStopTheSweep) {
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(1, false, 0.3);
+  d.tick(100);
+  EXPECT_EQ(d.m.state(), State::kHeadSearch);
+}
+
+TEST(Machine, ValveInRoiSavesThetaAndPicksTheArmBySign) {
+  for (double theta : {0.45, -0.45, 0.0}) {
+    Driver d;
+    d.target(1, 1);
+    d.tick();
+    d.head_sees(1, true, theta);
+    ASSERT_TRUE(d.until(State::kArmSearch));
+    EXPECT_EQ(d.last_transition.reason, Reason::kValveFoundInRoi);
+    EXPECT_DOUBLE_EQ(d.m.theta(), theta);
+    EXPECT_EQ(d.m.active_arm(), theta >= 0.0 ? Side::kLeft : Side::kRight);
+    // Looking position p_l = [r cos(theta), r sin(theta), z_l], camera aligned with y-z.
+    EXPECT_EQ(d.out.arm.mode, ArmMode::kPose);
+    EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
+    const auto& p = d.m.params();
+    EXPECT_NEAR(d.out.arm.target.translation().x(), p.looking_radius_m * std::cos(theta), 1e-12);
+    EXPECT_NEAR(d.out.arm.target.translation().y(), p.looking_radius_m * std::sin(theta), 1e-12);
+    EXPECT_NEAR(d.out.arm.target.translation().z(), p.looking_height_m, 1e-12);
+    EXPECT_NEAR((d.out.arm.target.linear().col(2) - Eigen::Vector3d::UnitX()).norm(), 0.0, 1e-12);
+  }
+}
+
+TEST(Machine, SecondLitValveBreaksA1AndTheMachineRefusesToGuess) {
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(2, true, 0.2);
+  d.tick(100);
+  EXPECT_EQ(d.m.state(), State::kHeadSearch);
+  EXPECT_TRUE(d.m.multiple_lit_valves());
+  EXPECT_EQ(d.last_notice, Reason::kMultipleLitValves);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kHold);
+  EXPECT_EQ(d.out.head.speed_rad_s, 0.0);  // the head holds too
+  // Once only one is lit the procedure goes on.
+  d.head_sees(1, true, 0.2);
+  EXPECT_TRUE(d.until(State::kArmSearch, 10));
+  EXPECT_FALSE(d.m.multiple_lit_valves());
+}
+
+TEST(Machine, ArmSearchFindsTheLedsAndZooms) {
+  Driver d;
+  d.run_to(State::kZoom);
+  EXPECT_EQ(d.last_transition.reason, Reason::kLedsFound);
+  EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
+  // Zoom target: the aligned camera at distance d in front of the valve.
+  const Eigen::Vector3d expected =
+      Eigen::Vector3d(0.8, 0.3, 0.1) - d.m.params().zoom_distance_m * Eigen::Vector3d::UnitX();
+  EXPECT_LT((d.out.arm.target.translation() - expected).norm(), 1e-9);
+}
+
+TEST(Machine, OcclusionInArmSearchBeyondTheTimeoutReturnsToHeadSearch) {
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(1, true, 0.3);
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  d.head_sees(0, false, 0.0);
+  d.hand_sees_nothing(Side::kLeft);
+  const double t0 = d.in.t;
+  ASSERT_TRUE(d.until(State::kHeadSearch));
+  EXPECT_EQ(d.last_transition.reason, Reason::kLedsLost);
+  EXPECT_GE(d.in.t - t0, d.m.params().occlusion_timeout_s);
+  EXPECT_LT(d.in.t - t0, d.m.params().occlusion_timeout_s + 0.5);
+  EXPECT_TRUE(d.m.has_job());  // the job is still wanted
+}
+
+TEST(Machine, RepeatedSearchFailuresFailTheJob) {
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  for (int attempt = 0; attempt < d.m.params().max_search_attempts; ++attempt) {
+    d.head_sees(1, true, 0.3);
+    ASSERT_TRUE(d.until(State::kArmSearch));
+    d.head_sees(0, false, 0.0);
+    d.hand_sees_nothing(Side::kLeft);
+    ASSERT_TRUE(
+        d.until(attempt + 1 < d.m.params().max_search_attempts ? State::kHeadSearch : State::kAborting));
+  }
+  ASSERT_TRUE(d.until(State::kIdle));
+  EXPECT_TRUE(d.last_result.happened);
+  EXPECT_FALSE(d.last_result.success);
+  EXPECT_EQ(d.last_result.reason, Reason::kLedsLost);
+}
+
+TEST(Machine, ZoomWaitsUntilCentredThenEstimatesAndFilters) {
+  Driver d;
+  d.run_to(State::kZoom);
+  d.hand_sees(Side::kLeft, false);
+  d.tick(50);
+  EXPECT_EQ(d.m.state(), State::kZoom);  // reached but not centred
+  d.hand_sees(Side::kLeft, true);
+  ASSERT_TRUE(d.until(State::kPoseEstimation, 20));
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kHold);
+  ASSERT_TRUE(d.until(State::kAlignment, 100));
+  EXPECT_EQ(d.last_transition.reason, Reason::kEstimateReady);
+  const auto& e = d.m.estimate();
+  ASSERT_TRUE(e.valid);
+  EXPECT_LT((e.p_base - Eigen::Vector3d(0.8, 0.3, 0.1)).norm(), 1e-9);
+  // Alignment: the gripper on the normal line at the standoff, pointing into the wheel.
+  EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kGripper);
+  const Eigen::Vector3d pre = e.p_base + d.m.params().approach_standoff_m * e.n_base;
+  EXPECT_LT((d.out.arm.target.translation() - pre).norm(), 1e-9);
+  EXPECT_LT((d.out.arm.target.linear().col(2) + e.n_base).norm(), 1e-9);
+}
+
+TEST(Machine, FullJobTurnsInTheCommandedDirectionAndReturns) {
+  for (Direction dir : {Direction::kClockwise, Direction::kCounterClockwise}) {
+    Driver d;
+    d.target(2, 4, dir, 1.2);
+    d.tick();
+    d.head_sees(1, true, -0.4);
+    ASSERT_TRUE(d.until(State::kArmSearch));
+    EXPECT_EQ(d.m.active_arm(), Side::kRight);
+    d.hand_sees(Side::kRight);
+    ASSERT_TRUE(d.until(State::kApproach));
+    EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
+    ASSERT_TRUE(d.until(State::kTurn));
+    EXPECT_EQ(d.out.arm.mode, ArmMode::kTurn);
+    EXPECT_DOUBLE_EQ(d.out.arm.turn_rad, dir == Direction::kClockwise ? 1.2 : -1.2);
+    ASSERT_TRUE(d.until(State::kRetract));
+    EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
+    ASSERT_TRUE(d.until(State::kReturn));
+    EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
+    ASSERT_TRUE(d.until(State::kWait));
+    EXPECT_TRUE(d.last_result.happened);
+    EXPECT_TRUE(d.last_result.success);
+    EXPECT_EQ(d.last_result.job.valve.panel, 2);
+    // No more jobs: T_wait, then Idle.
+    const double t0 = d.in.t;
+    ASSERT_TRUE(d.until(State::kIdle));
+    EXPECT_NEAR(d.in.t - t0, d.m.params().t_wait_s, 0.05);
+    EXPECT_EQ(d.last_transition.reason, Reason::kNoMoreJobs);
+  }
+}
+
+TEST(Machine, ValveLitOnTheSamePanelDuringWaitGoesStraightToArmSearch) {
+  Driver d;
+  d.run_to(State::kWait);
+  d.hand_sees_nothing(Side::kLeft);
+  d.tick(5);
+  d.target(1, 3);
+  d.tick(5);
+  EXPECT_EQ(d.m.state(), State::kWait);
+  d.hand_sees(Side::kLeft);
+  ASSERT_TRUE(d.until(State::kArmSearch, 5));
+  EXPECT_EQ(d.last_transition.reason, Reason::kValveOnSamePanel);
+  EXPECT_EQ(d.m.job().valve.valve, 3);
+}
+
+TEST(Machine, AfterTWaitAPendingJobStartsAHeadSearch) {
+  Driver d;
+  d.run_to(State::kWait);
+  d.hand_sees_nothing(Side::kLeft);
+  d.target(2, 1);
+  d.tick();
+  ASSERT_TRUE(d.until(State::kHeadSearch));
+  EXPECT_EQ(d.last_transition.reason, Reason::kNewJob);
+}
+
+TEST(Machine, ValveSwitchedOffMidApproachRetractsAlongTheLine) {
+  Driver d;
+  d.reach_after = 200;  // a slow approach
+  d.run_to(State::kAlignment);
+  d.reach_after = 3;
+  ASSERT_TRUE(d.until(State::kApproach));
+  d.reach_after = 200;
+  d.tick(5);
+  d.hand_sees_nothing(Side::kLeft);
+  ASSERT_TRUE(d.until(State::kAborting, 100));
+  EXPECT_EQ(d.last_transition.reason, Reason::kValveSwitchedOff);
+  d.tick();
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);  // out along the approach line first
+  d.reach_after = 3;
+  ASSERT_TRUE(d.until(State::kIdle));
+  EXPECT_FALSE(d.last_result.success);
+  EXPECT_EQ(d.last_result.reason, Reason::kValveSwitchedOff);
+}
+
+TEST(Machine, StaleHandDataHoldsTheArmAndReportsIt) {
+  Driver d;
+  d.run_to(State::kZoom);
+  d.hand_sees(Side::kLeft, false);
+  d.tick(3);
+  ASSERT_EQ(d.out.arm.mode, ArmMode::kPose);
+  d.in.hands[0].fresh = false;
+  d.tick();
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kHold);
+  EXPECT_TRUE(d.m.holding_for_stale_data());
+  EXPECT_EQ(d.last_notice, Reason::kStaleMeasurement);
+  d.tick(20);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kHold);
+  d.in.hands[0].fresh = true;
+  d.tick();
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kPose);
+  EXPECT_FALSE(d.m.holding_for_stale_data());
+}
+
+TEST(Machine, StaleHeadDataHoldsTheHead) {
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(0, false, 0.0);
+  d.tick(5);
+  EXPECT_GT(d.out.head.speed_rad_s, 0.0);
+  d.in.head.fresh = false;
+  d.tick();
+  EXPECT_EQ(d.out.head.speed_rad_s, 0.0);
+}
+
+TEST(Machine, UnreachableValveTriesTheOtherArmThenFails) {
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(1, true, 0.3);
+  d.hand_sees_nothing(Side::kLeft);
+  d.hand_sees_nothing(Side::kRight);
+  d.unreachable = true;
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  EXPECT_EQ(d.m.active_arm(), Side::kLeft);
+  for (int i = 0; i < 50 && d.m.active_arm() == Side::kLeft; ++i) d.tick();
+  EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+  EXPECT_EQ(d.m.state(), State::kArmSearch);
+  EXPECT_EQ(d.m.active_arm(), Side::kRight);
+  EXPECT_EQ(d.out.arm.side, Side::kRight);
+  ASSERT_TRUE(d.until(State::kAborting, 50));
+  EXPECT_EQ(d.last_transition.reason, Reason::kNoArmCanReach);
+  d.unreachable = false;
+  ASSERT_TRUE(d.until(State::kIdle));
+  EXPECT_FALSE(d.last_result.success);
+  EXPECT_EQ(d.last_result.reason, Reason::kNoArmCanReach);
+}
+
+TEST(Machine, BadCommandsAreRejectedWithAReasonAndChangeNothing) {
+  Driver d;
+  d.run_to(State::kZoom);
+  d.reach_after = 1000000;
+  d.tick();
+  const State before = d.m.state();
+  const int queued = d.m.queue().size();
+  d.target(3, 1);
+  d.tick();
+  EXPECT_FALSE(d.last_ack.accepted);
+  EXPECT_STREQ(d.last_ack.why, "unknown panel");
+  d.target(1, 9);
+  d.tick();
+  EXPECT_STREQ(d.last_ack.why, "unknown valve");
+  d.target(1, 1, Direction::kClockwise, -1.0);
+  d.tick();
+  EXPECT_STREQ(d.last_ack.why, "turn angle out of range");
+  d.target(1, 1, Direction::kClockwise, std::nan(""));
+  d.tick();
+  EXPECT_STREQ(d.last_ack.why, "turn angle out of range");
+  d.command(CommandKind::kResume);
+  d.tick();
+  EXPECT_FALSE(d.last_ack.accepted);
+  EXPECT_STREQ(d.last_ack.why, "not paused");
+  EXPECT_EQ(d.m.state(), before);
+  EXPECT_EQ(d.m.queue().size(), queued);
+}
+
+TEST(Machine, PauseHoldsAndResumeContinuesWhereItWas) {
+  Driver d;
+  d.reach_after = 1000;
+  d.run_to(State::kArmSearch);
+  d.tick(3);
+  d.command(CommandKind::kPause);
+  d.tick();
+  EXPECT_TRUE(d.last_ack.accepted);
+  EXPECT_EQ(d.m.state(), State::kPaused);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kHold);
+  d.command(CommandKind::kPause);
+  d.tick();
+  EXPECT_FALSE(d.last_ack.accepted);
+  d.command(CommandKind::kResume);
+  d.tick();
+  EXPECT_TRUE(d.last_ack.accepted);
+  EXPECT_EQ(d.m.state(), State::kArmSearch);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kPose);
+}
+
+TEST(Machine, AbortInsideTheWheelLeavesAlongTheLine) {
+  Driver d;
+  d.reach_after = 3;
+  d.run_to(State::kTurn);
+  d.reach_after = 100;
+  d.tick(2);
+  d.command(CommandKind::kAbort);
+  d.tick();
+  EXPECT_TRUE(d.last_ack.accepted);
+  EXPECT_EQ(d.m.state(), State::kAborting);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
+  d.reach_after = 3;
+  ASSERT_TRUE(d.until(State::kIdle));
+  EXPECT_EQ(d.last_result.reason, Reason::kAbortCommand);
+}
+
+TEST(Machine, AbortWithoutAJobIsRejected) {
+  Driver d;
+  d.command(CommandKind::kAbort);
+  d.tick();
+  EXPECT_FALSE(d.last_ack.accepted);
+  EXPECT_STREQ(d.last_ack.why, "no job to abort");
+}
+
+TEST(Machine, StopHoldsAtOnceAndClearsTheQueue) {
+  Driver d;
+  d.run_to(State::kZoom);
+  d.target(1, 3);
+  d.tick();
+  d.command(CommandKind::kStop);
+  d.tick();
+  EXPECT_TRUE(d.last_ack.accepted);
+  EXPECT_EQ(d.m.state(), State::kIdle);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kHold);
+  EXPECT_TRUE(d.m.queue().empty());
+  EXPECT_EQ(d.last_result.reason, Reason::kStopCommand);
+}
+
+TEST(Machine, FaultHoldsUntilClearedAndResumed) {
+  Driver d;
+  d.run_to(State::kZoom);
+  d.in.faults = 1;
+  d.tick();
+  EXPECT_EQ(d.m.state(), State::kFault);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kHold);
+  d.command(CommandKind::kResume);
+  d.tick();
+  EXPECT_FALSE(d.last_ack.accepted);
+  EXPECT_STREQ(d.last_ack.why, "fault still active");
+  d.in.faults = 0;
+  d.tick(10);
+  EXPECT_EQ(d.m.state(), State::kFault);  // clearing alone does not move the arm
+  d.command(CommandKind::kResume);
+  d.tick();
+  EXPECT_TRUE(d.last_ack.accepted);
+  EXPECT_EQ(d.m.state(), State::kAborting);
+  ASSERT_TRUE(d.until(State::kIdle));
+  EXPECT_EQ(d.last_result.reason, Reason::kFault);
+}
+
+TEST(Machine, StepTimeoutAbortsTheJob) {
+  Driver d;
+  d.reach_after = 1000000;
+  d.run_to(State::kArmSearch);
+  const double t0 = d.in.t;
+  ASSERT_TRUE(d.until(State::kAborting, 3000));
+  EXPECT_EQ(d.last_transition.reason, Reason::kStepTimeout);
+  EXPECT_NEAR(d.in.t - t0, d.m.params().step_timeout_s, 0.1);
+}
+
+TEST(Machine, EveryStateAndReasonPrintsAsAWord) {
+  for (int s = 0; s < fsm::kStateCount; ++s) {
+    EXPECT_STRNE(fsm::to_string(static_cast<State>(s)), "unknown");
+  }
+  EXPECT_STREQ(fsm::to_string(Reason::kMultipleLitValves), "multiple_lit_valves");
+  EXPECT_EQ(fsm::paper_step(State::kZoom), 3);
+  EXPECT_EQ(fsm::paper_step(State::kTurn), 6);
+}

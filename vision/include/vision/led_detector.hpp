@@ -1,0 +1,117 @@
+#pragma once
+/// vision::LedDetector: finds the four LEDs of the lit valve in a BGR frame (sec. 3.1).
+///
+/// Two modes behind one interface:
+/// - kPaper: the paper's four steps, faithfully: BGR -> CIE Luv (OpenCV 8-bit), the third
+///   ("V") channel, Canny(mu1, mu2), contours kept by enclosing radius and solidity, centroids of
+///   one LED merged by their mean. Exactly four merged centroids = found; more = ambiguous (the
+///   paper assumes one lit valve, A1, and has no geometric check). Known weakness, kept on
+///   purpose: in 8-bit Luv a white-saturated core with a red halo gives Canny too small a step,
+///   so red LEDs are often missed; distractors and reflections pass too. It allocates (OpenCV's
+///   cvtColor/Canny/findContours manage their own memory).
+/// - kFast (default): saturated cores found by a strided scan and a flood fill at full
+///   resolution; blobs kept by size, compactness and a coloured halo (red or green) against the
+///   local background, so white lamps and specular reflections - even brighter than the LEDs -
+///   are rejected; sub-pixel brightness-weighted centroids; of all same-coloured quadruples, the
+///   one that best fits a square seen by this calibrated camera (the plane homography's first
+///   two columns orthogonal and of equal length, a plausible distance and tilt); two disjoint
+///   such squares = ambiguous. After a success the next frame is searched first in a window
+///   around the previous LEDs (falling back to the full frame). Allocation-free after
+///   construction for frames of the configured size.
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "vision/camera_model.hpp"
+#include "vision/led_detection.hpp"
+
+namespace vision {
+
+enum class DetectorMode { kPaper, kFast };
+
+struct LedDetectorParams {
+  DetectorMode mode = DetectorMode::kFast;
+  // Paper mode (sec. 3.1).
+  double canny_low = 100.0;        ///< mu_1
+  double canny_high = 200.0;       ///< mu_2
+  double led_radius_min_px = 1.5;  ///< feasible LED radius range (both modes)
+  double led_radius_max_px = 40.0;
+  double min_solidity = 0.8;        ///< contour area / convex hull area
+  double merge_distance_px = 12.0;  ///< centroids closer than this are one LED
+  // Fast mode.
+  int core_level = 200;               ///< min(B,G,R) of a saturated core [0..255]
+  int core_level_retry = 150;         ///< second pass (haze) when the first finds fewer than four
+  double halo_min_excess = 18.0;      ///< halo's dominant channel above the local background
+  double halo_dominance = 1.5;        ///< dominant channel excess / the other channels' excess
+  double max_elongation = 2.2;        ///< blob's principal axes ratio (streaks are longer)
+  double led_square_side_m = 0.0707;  ///< side of the LEDs' square, for the distance check
+  double min_distance_m = 0.12;       ///< plausible camera-valve distances
+  double max_distance_m = 4.0;
+  double max_tilt_rad = 1.3;       ///< valve normal vs line of sight
+  double square_tolerance = 0.25;  ///< metric misfit accepted as a square
+  double max_size_ratio = 2.6;     ///< largest / smallest core radius of one valve's LEDs
+  bool tracking = true;
+  double track_window_scale = 2.0;  ///< window = this x the previous LEDs' bounding box
+  int track_window_min_px = 64;
+};
+
+/// One LED-like blob (fast mode), for diagnostics.
+struct LedCandidate {
+  Eigen::Vector2d px = Eigen::Vector2d::Zero();  ///< sub-pixel centroid [px]
+  double radius_px = 0.0;                        ///< equivalent core radius
+  int colour = 0;                                ///< 1 red, 2 green
+  double halo = 0.0;                             ///< dominant halo excess [levels]
+};
+
+class LedDetector {
+ public:
+  /// Throws std::invalid_argument on inconsistent parameters.
+  LedDetector(const CameraModel& camera, const LedDetectorParams& params);
+
+  /// Detects the four LEDs. Fast mode: allocation-free on frames of the camera's size. Never
+  /// throws on bad input (kBadImage).
+  LedDetection detect(const cv::Mat& bgr);
+
+  /// Forgets the previous detection (the next frame is searched in full).
+  void reset_tracking() { have_track_ = false; }
+
+  const LedDetectorParams& params() const { return params_; }
+  const CameraModel& camera() const { return camera_; }
+
+  /// Fast mode: the candidates of the last detect() (valid until the next call).
+  const std::vector<LedCandidate>& candidates() const { return cands_; }
+
+ private:
+  struct Blob {
+    int n = 0, u0 = 0, v0 = 0, u1 = 0, v1 = 0;
+    double su = 0, sv = 0, suu = 0, svv = 0, suv = 0;
+  };
+
+  LedDetection detect_fast(const cv::Mat& bgr, const cv::Rect& window, int level);
+  LedDetection detect_paper(const cv::Mat& bgr);
+  void find_blobs(const cv::Mat& bgr, const cv::Rect& window, int level);
+  bool make_candidate(const cv::Mat& bgr, const Blob& b, LedCandidate& out) const;
+  LedDetection choose_square();
+
+  CameraModel camera_;
+  LedDetectorParams params_;
+  bool have_track_ = false;
+  std::array<Eigen::Vector2d, 4> last_{};
+
+  std::vector<std::uint8_t> visited_;
+  std::vector<int> stack_;
+  std::vector<Blob> blobs_;
+  std::vector<LedCandidate> cands_;
+  std::vector<Eigen::Vector2d> norm_;  ///< candidates in normalized coordinates
+
+  // Paper mode buffers.
+  cv::Mat luv_, v_, edges_;
+  std::vector<std::vector<cv::Point>> contours_;
+  std::vector<cv::Point> hull_;
+  std::vector<Eigen::Vector2d> centroids_;
+  std::vector<Eigen::Vector2d> merged_;
+  std::vector<int> merged_count_;
+};
+
+}  // namespace vision

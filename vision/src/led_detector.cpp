@@ -1,0 +1,336 @@
+#include "vision/led_detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "square_fit.hpp"
+
+namespace vision {
+
+namespace {
+
+constexpr std::size_t kMaxBlobs = 512;
+constexpr std::size_t kMaxCandidates = 24;
+constexpr int kRingSamples = 16;
+constexpr std::size_t kMaxValidQuads = 64;
+
+inline int min3(const std::uint8_t* p) {
+  return std::min(p[0], std::min(p[1], p[2]));
+}
+
+}  // namespace
+
+const char* to_string(DetectReason reason) {
+  switch (reason) {
+    case DetectReason::kFound:
+      return "found";
+    case DetectReason::kFewerThanFour:
+      return "fewer_than_four";
+    case DetectReason::kAmbiguous:
+      return "ambiguous";
+    case DetectReason::kNotASquare:
+      return "not_a_square";
+    case DetectReason::kBadImage:
+      return "bad_image";
+  }
+  return "unknown";
+}
+
+LedDetector::LedDetector(const CameraModel& camera, const LedDetectorParams& params)
+    : camera_(camera), params_(params) {
+  if (camera_.width <= 0 || camera_.height <= 0) throw std::invalid_argument("LedDetector: bad image size");
+  if (!(params_.led_radius_min_px > 0.0) || !(params_.led_radius_max_px > params_.led_radius_min_px)) {
+    throw std::invalid_argument("LedDetector: need 0 < led_radius_min_px < led_radius_max_px");
+  }
+  if (params_.core_level < 1 || params_.core_level > 255 || params_.core_level_retry < 1 ||
+      params_.core_level_retry > params_.core_level) {
+    throw std::invalid_argument("LedDetector: need 1 <= core_level_retry <= core_level <= 255");
+  }
+  if (!(params_.led_square_side_m > 0.0) || !(params_.track_window_scale >= 1.0)) {
+    throw std::invalid_argument("LedDetector: need led_square_side_m > 0 and track_window_scale >= 1");
+  }
+  const std::size_t pixels =
+      static_cast<std::size_t>(camera_.width) * static_cast<std::size_t>(camera_.height);
+  visited_.assign(pixels, 0);
+  stack_.resize(pixels);
+  blobs_.reserve(kMaxBlobs);
+  cands_.reserve(kMaxBlobs);
+  norm_.reserve(kMaxBlobs);
+  centroids_.reserve(1024);
+  merged_.reserve(1024);
+  merged_count_.reserve(1024);
+}
+
+LedDetection LedDetector::detect(const cv::Mat& bgr) {
+  LedDetection bad;
+  bad.reason = DetectReason::kBadImage;
+  if (bgr.empty() || bgr.type() != CV_8UC3 || bgr.cols != camera_.width || bgr.rows != camera_.height) {
+    have_track_ = false;
+    return bad;
+  }
+  if (params_.mode == DetectorMode::kPaper) return detect_paper(bgr);
+
+  const cv::Rect full(0, 0, bgr.cols, bgr.rows);
+  if (params_.tracking && have_track_) {
+    Eigen::Vector2d lo = last_[0], hi = last_[0];
+    for (const auto& p : last_) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    const Eigen::Vector2d c = 0.5 * (lo + hi);
+    const double half =
+        std::max(0.5 * params_.track_window_min_px, 0.5 * params_.track_window_scale * (hi - lo).maxCoeff());
+    const cv::Rect win = cv::Rect(static_cast<int>(c.x() - half), static_cast<int>(c.y() - half),
+                                  static_cast<int>(2 * half) + 1, static_cast<int>(2 * half) + 1) &
+                         full;
+    if (win.area() > 0) {
+      LedDetection t = detect_fast(bgr, win, params_.core_level);
+      if (t.found) {
+        t.tracked = true;
+        last_ = t.points;
+        return t;
+      }
+    }
+  }
+  LedDetection r = detect_fast(bgr, full, params_.core_level);
+  if (!r.found && r.reason == DetectReason::kFewerThanFour && params_.core_level_retry < params_.core_level) {
+    r = detect_fast(bgr, full, params_.core_level_retry);
+  }
+  have_track_ = r.found;
+  if (r.found) last_ = r.points;
+  return r;
+}
+
+LedDetection LedDetector::detect_fast(const cv::Mat& bgr, const cv::Rect& window, int level) {
+  find_blobs(bgr, window, level);
+  cands_.clear();
+  for (const Blob& b : blobs_) {
+    LedCandidate c;
+    if (make_candidate(bgr, b, c)) cands_.push_back(c);
+  }
+  // Strongest halos first; the square search looks at the first kMaxCandidates.
+  std::sort(cands_.begin(), cands_.end(),
+            [](const LedCandidate& a, const LedCandidate& b) { return a.halo > b.halo; });
+  if (cands_.size() > kMaxCandidates) cands_.resize(kMaxCandidates);
+  return choose_square();
+}
+
+void LedDetector::find_blobs(const cv::Mat& bgr, const cv::Rect& w, int level) {
+  const int W = camera_.width;
+  for (int v = w.y; v < w.y + w.height; ++v) {
+    std::memset(visited_.data() + static_cast<std::size_t>(v) * W + w.x, 0,
+                static_cast<std::size_t>(w.width));
+  }
+  blobs_.clear();
+  const auto lv = static_cast<std::uint8_t>(level);
+  const double max_area = 2.0 * M_PI * params_.led_radius_max_px * params_.led_radius_max_px;
+  // A stride of 2 in both directions meets every core of radius >= 1.5 px (the lattice's
+  // covering radius is sqrt(2)); the fill then runs at full resolution.
+  for (int v = w.y; v < w.y + w.height; v += 2) {
+    const std::uint8_t* row = bgr.ptr<std::uint8_t>(v);
+    for (int u = w.x; u < w.x + w.width; u += 2) {
+      const std::uint8_t* p = row + 3 * u;
+      if (p[1] < lv || p[2] < lv || p[0] < lv) continue;
+      const int seed = v * W + u;
+      if (visited_[static_cast<std::size_t>(seed)]) continue;
+      Blob b;
+      b.u0 = b.u1 = u;
+      b.v0 = b.v1 = v;
+      int top = 0;
+      stack_[static_cast<std::size_t>(top++)] = seed;
+      visited_[static_cast<std::size_t>(seed)] = 1;
+      while (top > 0) {
+        const int idx = stack_[static_cast<std::size_t>(--top)];
+        const int pu = idx % W, pv = idx / W;
+        ++b.n;
+        if (b.n <= max_area) {
+          b.su += pu;
+          b.sv += pv;
+          b.suu += static_cast<double>(pu) * pu;
+          b.svv += static_cast<double>(pv) * pv;
+          b.suv += static_cast<double>(pu) * pv;
+          b.u0 = std::min(b.u0, pu);
+          b.u1 = std::max(b.u1, pu);
+          b.v0 = std::min(b.v0, pv);
+          b.v1 = std::max(b.v1, pv);
+        }
+        for (int dv = -1; dv <= 1; ++dv) {
+          const int qv = pv + dv;
+          if (qv < w.y || qv >= w.y + w.height) continue;
+          const std::uint8_t* qrow = bgr.ptr<std::uint8_t>(qv);
+          for (int du = -1; du <= 1; ++du) {
+            const int qu = pu + du;
+            if ((du == 0 && dv == 0) || qu < w.x || qu >= w.x + w.width) continue;
+            const int q = qv * W + qu;
+            if (visited_[static_cast<std::size_t>(q)]) continue;
+            const std::uint8_t* qp = qrow + 3 * qu;
+            if (qp[0] < lv || qp[1] < lv || qp[2] < lv) continue;
+            visited_[static_cast<std::size_t>(q)] = 1;
+            stack_[static_cast<std::size_t>(top++)] = q;
+          }
+        }
+      }
+      if (blobs_.size() < kMaxBlobs) blobs_.push_back(b);
+    }
+  }
+}
+
+bool LedDetector::make_candidate(const cv::Mat& bgr, const Blob& b, LedCandidate& out) const {
+  const double max_area = M_PI * params_.led_radius_max_px * params_.led_radius_max_px;
+  if (b.n < 2 || b.n > max_area) return false;
+  const double r = std::sqrt(b.n / M_PI);
+  const int bw = b.u1 - b.u0 + 1, bh = b.v1 - b.v0 + 1;
+  if (static_cast<double>(b.n) / (bw * bh) < 0.35) return false;
+  if (b.n >= 9) {  // compactness: reflections are streaks
+    const double mu = b.su / b.n, mv = b.sv / b.n;
+    const double cuu = b.suu / b.n - mu * mu, cvv = b.svv / b.n - mv * mv, cuv = b.suv / b.n - mu * mv;
+    const double tr = cuu + cvv, dt = cuu * cvv - cuv * cuv;
+    const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - dt));
+    const double l1 = 0.5 * tr + disc, l2 = std::max(1e-9, 0.5 * tr - disc);
+    if (std::sqrt(l1 / l2) > params_.max_elongation) return false;
+  }
+  const int W = bgr.cols, H = bgr.rows;
+  // Sub-pixel centroid: brightness above the local floor, over the core and its fringe.
+  const int u0 = std::max(0, b.u0 - 2), u1 = std::min(W - 1, b.u1 + 2);
+  const int v0 = std::max(0, b.v0 - 2), v1 = std::min(H - 1, b.v1 + 2);
+  double border = 0.0;
+  int nb = 0;
+  for (int u = u0; u <= u1; ++u) {
+    border += min3(bgr.ptr<std::uint8_t>(v0) + 3 * u) + min3(bgr.ptr<std::uint8_t>(v1) + 3 * u);
+    nb += 2;
+  }
+  for (int v = v0 + 1; v < v1; ++v) {
+    border += min3(bgr.ptr<std::uint8_t>(v) + 3 * u0) + min3(bgr.ptr<std::uint8_t>(v) + 3 * u1);
+    nb += 2;
+  }
+  border /= std::max(1, nb);
+  const double floor = border + 0.3 * (255.0 - border);
+  double sw = 0, swu = 0, swv = 0;
+  for (int v = v0; v <= v1; ++v) {
+    const std::uint8_t* row = bgr.ptr<std::uint8_t>(v);
+    for (int u = u0; u <= u1; ++u) {
+      const double wgt = min3(row + 3 * u) - floor;
+      if (wgt <= 0.0) continue;
+      sw += wgt;
+      swu += wgt * u;
+      swv += wgt * v;
+    }
+  }
+  if (sw <= 0.0) return false;
+  out.px = Eigen::Vector2d(swu / sw, swv / sw);
+  out.radius_px = r;
+
+  // Halo: mean colour on rings just outside the core against a ring farther out.
+  static const auto kRing = [] {
+    std::array<std::array<double, 2>, kRingSamples> t{};
+    for (int i = 0; i < kRingSamples; ++i)
+      t[i] = {std::cos(2 * M_PI * i / kRingSamples), std::sin(2 * M_PI * i / kRingSamples)};
+    return t;
+  }();
+  auto ring_mean = [&](double radius, std::array<double, 3>& m) {
+    m = {0, 0, 0};
+    for (const auto& cs : kRing) {
+      const int u = std::clamp(static_cast<int>(std::lround(out.px.x() + radius * cs[0])), 0, W - 1);
+      const int v = std::clamp(static_cast<int>(std::lround(out.px.y() + radius * cs[1])), 0, H - 1);
+      const std::uint8_t* p = bgr.ptr<std::uint8_t>(v) + 3 * u;
+      for (int c = 0; c < 3; ++c) m[c] += p[c];
+    }
+    for (double& x : m) x /= kRingSamples;
+  };
+  std::array<double, 3> h1, h2, bg;
+  ring_mean(r + 1.5, h1);
+  ring_mean(r + 3.0, h2);
+  ring_mean(2.5 * r + 9.0, bg);
+  std::array<double, 3> e;
+  for (int c = 0; c < 3; ++c) e[c] = 0.5 * (h1[c] + h2[c]) - bg[c];
+  const double eb = e[0], eg = e[1], er = e[2];
+  out.colour = 0;
+  if (er >= params_.halo_min_excess && er >= params_.halo_dominance * std::max({eb, eg, 1.0})) {
+    out.colour = 1;
+    out.halo = er;
+  } else if (eg >= params_.halo_min_excess && eg >= params_.halo_dominance * std::max({eb, er, 1.0})) {
+    out.colour = 2;
+    out.halo = eg;
+  }
+  return out.colour != 0;
+}
+
+LedDetection LedDetector::choose_square() {
+  LedDetection res;
+  const int n = static_cast<int>(cands_.size());
+  res.candidates = n;
+  if (n < 4) {
+    res.reason = DetectReason::kFewerThanFour;
+    return res;
+  }
+  norm_.clear();
+  for (const auto& c : cands_) norm_.push_back(camera_.normalize(c.px));
+  struct Quad {
+    std::array<int, 4> idx;
+    double score;
+  };
+  std::array<Quad, kMaxValidQuads> valid;
+  std::size_t nvalid = 0;
+  int best = -1;
+  const double s = params_.led_square_side_m;
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      if (cands_[j].colour != cands_[i].colour) continue;
+      for (int k = j + 1; k < n; ++k) {
+        if (cands_[k].colour != cands_[i].colour) continue;
+        for (int l = k + 1; l < n; ++l) {
+          if (cands_[l].colour != cands_[i].colour) continue;
+          const std::array<int, 4> id{i, j, k, l};
+          double rmin = 1e9, rmax = 0;
+          for (int t : id) {
+            rmin = std::min(rmin, cands_[t].radius_px);
+            rmax = std::max(rmax, cands_[t].radius_px);
+          }
+          // Quantisation makes tiny cores' radii noisy: allow one pixel of slack.
+          if (rmax > params_.max_size_ratio * rmin + 1.0) continue;
+          std::array<Eigen::Vector2d, 4> q{norm_[i], norm_[j], norm_[k], norm_[l]};
+          if (!detail::order_square(q)) continue;
+          const detail::SquareFit f = detail::fit_square(q, s);
+          if (f.error > params_.square_tolerance || f.distance < params_.min_distance_m ||
+              f.distance > params_.max_distance_m || f.tilt > params_.max_tilt_rad) {
+            continue;
+          }
+          const double score = f.error + 0.05 * std::log(rmax / rmin);
+          if (nvalid < kMaxValidQuads) {
+            valid[nvalid] = Quad{id, score};
+            if (best < 0 || score < valid[static_cast<std::size_t>(best)].score)
+              best = static_cast<int>(nvalid);
+            ++nvalid;
+          }
+        }
+      }
+    }
+  }
+  if (best < 0) {
+    res.reason = DetectReason::kNotASquare;
+    return res;
+  }
+  const Quad& b = valid[static_cast<std::size_t>(best)];
+  for (std::size_t v = 0; v < nvalid; ++v) {
+    bool disjoint = true;
+    for (int a : valid[v].idx) {
+      for (int c : b.idx) disjoint = disjoint && a != c;
+    }
+    if (disjoint) {
+      res.reason = DetectReason::kAmbiguous;
+      return res;
+    }
+  }
+  std::array<Eigen::Vector2d, 4> px{cands_[b.idx[0]].px, cands_[b.idx[1]].px, cands_[b.idx[2]].px,
+                                    cands_[b.idx[3]].px};
+  detail::order_square(px);
+  res.points = px;
+  res.found = true;
+  res.reason = DetectReason::kFound;
+  res.square_error = b.score;
+  return res;
+}
+
+}  // namespace vision

@@ -1,9 +1,9 @@
 #include "daemon/systemd_notify.hpp"
 
-#include <systemd/sd-daemon.h>
-
 #include <cstdlib>
 #include <cstring>
+
+#include <systemd/sd-daemon.h>
 
 namespace valved {
 
@@ -47,11 +47,17 @@ NotifyResult SystemdNotifier::send(std::string_view state) {
   return r;
 }
 
-NotifyResult SystemdNotifier::ready() { return send("READY=1"); }
+NotifyResult SystemdNotifier::ready() {
+  return send("READY=1");
+}
 
-NotifyResult SystemdNotifier::stopping() { return send("STOPPING=1"); }
+NotifyResult SystemdNotifier::stopping() {
+  return send("STOPPING=1");
+}
 
-NotifyResult SystemdNotifier::watchdog() { return send("WATCHDOG=1"); }
+NotifyResult SystemdNotifier::watchdog() {
+  return send("WATCHDOG=1");
+}
 
 NotifyResult SystemdNotifier::status(std::string_view text) {
   std::string line = "STATUS=";

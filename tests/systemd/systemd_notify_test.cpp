@@ -1,16 +1,16 @@
 // SystemdNotifier against a real notification socket, as systemd would provide it.
 #include "daemon/systemd_notify.hpp"
 
-#include <gtest/gtest.h>
-#include <sys/socket.h>
-#include <sys/un.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <string>
+
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
 
 namespace {
 
@@ -93,7 +93,7 @@ TEST_F(SystemdNotify, WatchdogPingsOnlyWhileTheControlLoopAdvancesHealthily) {
   EXPECT_EQ(n.watchdog_if_alive(0, true).kind, K::kSkipped);  // no cycle yet
   EXPECT_EQ(n.watchdog_if_alive(50, true).kind, K::kSent);
   EXPECT_EQ(systemd.receive(), "WATCHDOG=1");
-  EXPECT_EQ(n.watchdog_if_alive(50, true).kind, K::kSkipped);   // stalled: systemd must notice
+  EXPECT_EQ(n.watchdog_if_alive(50, true).kind, K::kSkipped);    // stalled: systemd must notice
   EXPECT_EQ(n.watchdog_if_alive(100, false).kind, K::kSkipped);  // running but faulted
   EXPECT_EQ(n.watchdog_if_alive(150, true).kind, K::kSent);
   EXPECT_EQ(systemd.receive(), "WATCHDOG=1");

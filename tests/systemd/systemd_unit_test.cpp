@@ -1,8 +1,5 @@
 // The shipped unit passes `systemd-analyze verify` and stays under an exposure threshold of
 // `systemd-analyze security --offline=yes`, with and without the USB camera drop-in.
-#include <gtest/gtest.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +8,9 @@
 #include <set>
 #include <sstream>
 #include <string>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
 
 namespace {
 
@@ -28,13 +28,13 @@ std::string read_file(const fs::path& p) {
   return s.str();
 }
 
-struct Run {
+struct CommandResult {
   int status = -1;
   std::string output;
 };
 
-Run run(const std::string& command) {
-  Run r;
+CommandResult run(const std::string& command) {
+  CommandResult r;
   std::FILE* pipe = popen((command + " 2>&1").c_str(), "r");
   if (pipe == nullptr) return r;
   char buffer[4096];
@@ -95,7 +95,8 @@ class SystemdUnit : public ::testing::Test {
     const std::string installed = "ExecStart=/usr/bin/valved ";
     const std::size_t at = text.find(installed);
     EXPECT_NE(at, std::string::npos);
-    if (at != std::string::npos) text.replace(at, installed.size(), std::string("ExecStart=") + VALVED_EXE + " ");
+    if (at != std::string::npos)
+      text.replace(at, installed.size(), std::string("ExecStart=") + VALVED_EXE + " ");
     if (!dropin.empty()) {
       const std::size_t install = text.find("\n[Install]");
       std::string service_lines = dropin.substr(dropin.find("[Service]") + 9);
@@ -107,14 +108,14 @@ class SystemdUnit : public ::testing::Test {
   }
 
   void expect_verifies(const fs::path& unit) {
-    const Run r = run(analyze_ + " verify --man=no '" + unit.string() + "'");
+    const CommandResult r = run(analyze_ + " verify --man=no '" + unit.string() + "'");
     EXPECT_EQ(r.status, 0) << r.output;
     // Complaints about the unit name it; noise about unrelated host units does not.
     EXPECT_EQ(r.output.find("valved"), std::string::npos) << r.output;
   }
 
   double exposure(const fs::path& unit) {
-    const Run r = run(analyze_ + " security --offline=yes --no-pager '" + unit.string() + "'");
+    const CommandResult r = run(analyze_ + " security --offline=yes --no-pager '" + unit.string() + "'");
     std::smatch m;
     const std::regex overall(R"(Overall exposure level for valved\.service:\s*([0-9.]+))");
     if (!std::regex_search(r.output, m, overall)) {

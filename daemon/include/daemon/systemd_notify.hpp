@@ -34,10 +34,10 @@ class SystemdNotifier {
   /// The watchdog interval systemd expects pings within (WatchdogSec=); zero when disabled.
   std::chrono::microseconds watchdog_interval() const noexcept { return watchdog_; }
 
-  NotifyResult ready();                       ///< READY=1: start-up done, the control loop runs
+  NotifyResult ready();                        ///< READY=1: start-up done, the control loop runs
   NotifyResult status(std::string_view text);  ///< STATUS=<text> (one line; newlines become spaces)
-  NotifyResult stopping();                    ///< STOPPING=1: shutdown begun
-  NotifyResult watchdog();                    ///< WATCHDOG=1, unconditionally
+  NotifyResult stopping();                     ///< STOPPING=1: shutdown begun
+  NotifyResult watchdog();                     ///< WATCHDOG=1, unconditionally
 
   /// WATCHDOG=1 only if the control loop has run cycles since the last call (control_cycles grew)
   /// and reports itself healthy; otherwise kSkipped, so a stalled or faulted loop lets systemd's

@@ -1,0 +1,250 @@
+// The control thread's wake-up latency and compute time at the paper's 20 ms period, idle and with
+// both cores loaded, side by side with cyclictest (rt-tests) at the same period and priority,
+// running at the same time in the same run. Figures (all us unless named otherwise):
+//   rt.{idle,loaded}.{wake,compute,cyclictest}_{p50,p99,max}_us,
+//   rt.{idle,loaded}.wake_p99_ratio_vs_cyclictest, and the headline rt.wake_p99_us, rt.wake_max_us,
+//   rt.cyclictest_p99_us, rt.cyclictest_max_us, rt.wake_p99_ratio_vs_cyclictest, rt.compute_p99_us (worst of
+//   the two phases), rt.missed_periods (sum).
+// --mode=full measures 5 minutes (150 s per phase), --mode=quick 30 s; --seconds=N sets each phase.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <pthread.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "bench_report.hpp"
+#include "control_workload.hpp"
+#include "rt/latency_histogram.hpp"
+#include "rt/periodic_thread.hpp"
+
+namespace {
+
+constexpr std::int64_t kPeriodNs = 20'000'000;  // the paper's 20 ms control period
+constexpr int kPriority = 80;                   // etc/valved.yaml rt.priority
+constexpr int kHistogramUs = 20'000;            // cyclictest -h: one bucket per us up to a period
+
+struct Figures {
+  rt::LatencySummary wake;
+  rt::LatencySummary compute;
+  rt::LatencySummary cyclictest;  // from its histogram, in ns for symmetry
+  std::uint64_t missed = 0;
+  std::uint64_t overruns = 0;
+  bool cyclictest_ok = false;
+  std::string rt_outcome;
+};
+
+// Busy loops at normal priority, touching a few MiB so caches and memory bandwidth are loaded too.
+class CpuLoad {
+ public:
+  void start(unsigned threads) {
+    stop_ = false;
+    for (unsigned i = 0; i < threads; ++i) {
+      workers_.emplace_back([this] {
+        std::vector<std::uint64_t> buffer(512 * 1024, 1);  // 4 MiB
+        std::uint64_t x = 1;
+        while (!stop_.load(std::memory_order_relaxed)) {
+          for (std::size_t k = 0; k < buffer.size(); k += 8) {
+            x = x * 6364136223846793005ull + buffer[k];
+            buffer[k] = x;
+          }
+        }
+        sink_.fetch_add(x, std::memory_order_relaxed);
+      });
+    }
+  }
+  void stop() {
+    stop_ = true;
+    for (auto& t : workers_) t.join();
+    workers_.clear();
+  }
+
+ private:
+  std::vector<std::thread> workers_;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> sink_{0};
+};
+
+// cyclictest's histogram output (-q -h N): "BUCKET_US COUNT" lines, then "# ..." summary lines.
+bool parse_cyclictest(const std::string& out, rt::LatencySummary& s) {
+  std::vector<std::uint64_t> counts;
+  long long max_us = -1, min_us = -1;
+  std::uint64_t overflows = 0;
+  std::size_t pos = 0;
+  while (pos < out.size()) {
+    const std::size_t end = std::min(out.find('\n', pos), out.size());
+    const std::string line = out.substr(pos, end - pos);
+    pos = end + 1;
+    long long a = 0;
+    unsigned long long b = 0;
+    if (line.rfind("# Max Latencies:", 0) == 0) {
+      max_us = std::atoll(line.c_str() + 16);
+    } else if (line.rfind("# Min Latencies:", 0) == 0) {
+      min_us = std::atoll(line.c_str() + 16);
+    } else if (line.rfind("# Histogram Overflows:", 0) == 0) {
+      overflows = std::strtoull(line.c_str() + 22, nullptr, 10);
+    } else if (!line.empty() && line[0] != '#' && std::sscanf(line.c_str(), "%lld %llu", &a, &b) == 2) {
+      if (a >= 0 && a < kHistogramUs) {
+        if (counts.size() <= static_cast<std::size_t>(a)) counts.resize(static_cast<std::size_t>(a) + 1, 0);
+        counts[static_cast<std::size_t>(a)] += b;
+      }
+    }
+  }
+  std::uint64_t total = overflows;
+  for (auto c : counts) total += c;
+  if (total == 0 || max_us < 0) return false;
+  auto quantile_us = [&](double q) -> long long {
+    const auto rank =
+        std::max<std::uint64_t>(1, static_cast<std::uint64_t>(q * static_cast<double>(total) + 0.999999));
+    std::uint64_t seen = 0;
+    for (std::size_t i = 0; i < counts.size(); ++i) {
+      seen += counts[i];
+      if (seen >= rank) return static_cast<long long>(i);
+    }
+    return max_us;  // in the overflow: at most the max
+  };
+  s.count = total;
+  s.min_ns = min_us * 1000;
+  s.max_ns = max_us * 1000;
+  s.p50_ns = quantile_us(0.50) * 1000;
+  s.p99_ns = quantile_us(0.99) * 1000;
+  return true;
+}
+
+std::string run_capture(const std::string& command) {
+  std::string out;
+  std::FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return out;
+  char buffer[65536];
+  std::size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) out.append(buffer, n);
+  pclose(pipe);
+  return out;
+}
+
+// One phase: cyclictest and the control thread run together for `seconds`.
+Figures run_phase(int seconds, bool loaded, rt::CycleCallback callback) {
+  Figures f;
+  CpuLoad load;
+  if (loaded) load.start(std::max(2u, std::thread::hardware_concurrency()));
+
+  std::string cyclictest_out;
+  std::thread cyclictest([&] {
+    const std::string cmd = "cyclictest -q -m -t1 -p" + std::to_string(kPriority) + " -i" +
+                            std::to_string(kPeriodNs / 1000) + " -h" + std::to_string(kHistogramUs) + " -D" +
+                            std::to_string(seconds) + " 2>&1";
+    cyclictest_out = run_capture(cmd);
+  });
+
+  rt::ThreadConfig config;
+  config.name = "valved-control";
+  config.loop.period_ns = kPeriodNs;
+  config.rt.mode = rt::RtMode::kTry;
+  config.rt.priority = kPriority;
+  config.rt.lock_memory = true;
+  rt::PeriodicThread thread;
+  f.rt_outcome = thread.start(config, callback).describe();
+  std::this_thread::sleep_for(std::chrono::seconds(seconds));
+  thread.stop();
+  cyclictest.join();
+  if (loaded) load.stop();
+
+  const rt::LoopStats& s = thread.stats();
+  f.wake = s.wake_latency.summary();
+  f.compute = s.compute.summary();
+  f.missed = s.missed_periods;
+  f.overruns = s.overruns;
+  f.cyclictest_ok = parse_cyclictest(cyclictest_out, f.cyclictest);
+  if (!f.cyclictest_ok)
+    std::fprintf(stderr, "bench_rt_latency: no cyclictest result:\n%.2000s\n", cyclictest_out.c_str());
+  return f;
+}
+
+double us(std::int64_t ns) {
+  return static_cast<double>(ns) / 1000.0;
+}
+
+void print_row(const char* what, const rt::LatencySummary& s) {
+  std::printf("  %-22s %9.1f %9.1f %9.1f  (n=%llu)\n", what, us(s.p50_ns), us(s.p99_ns), us(s.max_ns),
+              static_cast<unsigned long long>(s.count));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bench::Options options = bench::parse_options(argc, argv);
+  int seconds = options.quick ? 15 : 150;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strncmp(argv[i], "--seconds=", 10) == 0) seconds = std::max(1, std::atoi(argv[i] + 10));
+  }
+  if (std::system("command -v cyclictest >/dev/null 2>&1") != 0) {
+    std::fprintf(stderr, "bench_rt_latency: cyclictest not found (Debian package rt-tests)\n");
+    return 1;
+  }
+
+  bench_rt::ControlWorkload workload;
+  bench::Report report;
+  double worst_ratio = 0.0, worst_wake_p99 = 0.0, worst_wake_max = 0.0, worst_ct_p99 = 0.0,
+         worst_ct_max = 0.0, worst_compute_p99 = 0.0;
+  std::uint64_t missed = 0;
+  bool ok = true;
+  for (const bool loaded : {false, true}) {
+    const char* phase = loaded ? "loaded" : "idle";
+    std::printf("rt latency, %s, %d s at 20 ms, SCHED_FIFO %d, cyclictest alongside...\n", phase, seconds,
+                kPriority);
+    std::fflush(stdout);
+    const Figures f = run_phase(seconds, loaded, rt::CycleCallback::bind(workload));
+    std::printf("  %s\n  %-22s %9s %9s %9s\n", f.rt_outcome.c_str(), "us", "p50", "p99", "max");
+    print_row("valved wake-up", f.wake);
+    print_row("cyclictest", f.cyclictest);
+    print_row("valved compute", f.compute);
+    const std::string p = std::string("rt.") + phase + ".";
+    report.set(p + "wake_p50_us", us(f.wake.p50_ns));
+    report.set(p + "wake_p99_us", us(f.wake.p99_ns));
+    report.set(p + "wake_max_us", us(f.wake.max_ns));
+    report.set(p + "compute_p50_us", us(f.compute.p50_ns));
+    report.set(p + "compute_p99_us", us(f.compute.p99_ns));
+    report.set(p + "compute_max_us", us(f.compute.max_ns));
+    report.set(p + "missed_periods", static_cast<double>(f.missed));
+    report.set(p + "overruns", static_cast<double>(f.overruns));
+    report.set(p + "cycles", static_cast<double>(f.wake.count));
+    worst_wake_p99 = std::max(worst_wake_p99, us(f.wake.p99_ns));
+    worst_wake_max = std::max(worst_wake_max, us(f.wake.max_ns));
+    worst_compute_p99 = std::max(worst_compute_p99, us(f.compute.p99_ns));
+    missed += f.missed;
+    if (f.cyclictest_ok) {
+      const double ratio = static_cast<double>(f.wake.p99_ns) /
+                           static_cast<double>(std::max<std::int64_t>(f.cyclictest.p99_ns, 1000));
+      report.set(p + "cyclictest_p50_us", us(f.cyclictest.p50_ns));
+      report.set(p + "cyclictest_p99_us", us(f.cyclictest.p99_ns));
+      report.set(p + "cyclictest_max_us", us(f.cyclictest.max_ns));
+      report.set(p + "wake_p99_ratio_vs_cyclictest", ratio);
+      std::printf("  wake p99 / cyclictest p99 = %.2f\n", ratio);
+      worst_ratio = std::max(worst_ratio, ratio);
+      worst_ct_p99 = std::max(worst_ct_p99, us(f.cyclictest.p99_ns));
+      worst_ct_max = std::max(worst_ct_max, us(f.cyclictest.max_ns));
+    } else {
+      ok = false;
+    }
+  }
+  report.set("rt.wake_p99_us", worst_wake_p99);
+  report.set("rt.wake_max_us", worst_wake_max);
+  report.set("rt.compute_p99_us", worst_compute_p99);
+  report.set("rt.missed_periods", static_cast<double>(missed));
+  report.set("rt.phase_seconds", seconds);
+  if (ok) {
+    report.set("rt.cyclictest_p99_us", worst_ct_p99);
+    report.set("rt.cyclictest_max_us", worst_ct_max);
+    report.set("rt.wake_p99_ratio_vs_cyclictest", worst_ratio);
+  }
+  std::printf("workload check: %.3g\n", workload.error());
+  if (!report.finish(options)) return 1;
+  return ok ? 0 : 1;
+}

@@ -11,7 +11,8 @@ namespace {
 std::string normalized(std::string_view state) {
   std::string s;
   for (char c : state) {
-    if (c != '_' && c != ' ' && c != '-') s.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
+    if (c != '_' && c != ' ' && c != '-')
+      s.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
   }
   return s;
 }
@@ -41,7 +42,8 @@ std::optional<std::string> validate_command(const Command& c, const CommandRules
       for (std::size_t i = 0; i < c.target_count; ++i) {
         const ValveTarget& t = c.targets[i];
         if (!known(rules, t.valve.view())) return "unknown valve " + std::string(t.valve.view());
-        if (!std::isfinite(t.angle_rad) || t.angle_rad < rules.min_angle_rad || t.angle_rad > rules.max_angle_rad) {
+        if (!std::isfinite(t.angle_rad) || t.angle_rad < rules.min_angle_rad ||
+            t.angle_rad > rules.max_angle_rad) {
           return "angle " + deg(t.angle_rad) + " for " + std::string(t.valve.view()) + " out of range [" +
                  deg(rules.min_angle_rad) + ", " + deg(rules.max_angle_rad) + "]";
         }
@@ -65,7 +67,8 @@ std::optional<std::string> validate_command(const Command& c, const CommandRules
       if (!latest->simulator) return std::string(to_string(c.kind)) + ": only with the simulator backend";
       if (!known(rules, c.valve.view())) return "unknown valve " + std::string(c.valve.view());
       return std::nullopt;
-    case CommandKind::kStop: break;
+    case CommandKind::kStop:
+      break;
   }
   return std::nullopt;
 }

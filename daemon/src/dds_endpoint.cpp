@@ -1,12 +1,12 @@
 #include "daemon/dds_endpoint.hpp"
 
-#include <time.h>
-
 #include <chrono>
 #include <cmath>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+
+#include <time.h>
 
 #include "daemon/dds_participant.hpp"
 #include "daemon/dds_topic.hpp"
@@ -31,8 +31,10 @@ struct DdsEndpoint::Impl {
         event_topic(participant, valved_msg_Event_desc, kEventTopic, DdsTopicKind::kEvent),
         command_topic(participant, valved_msg_Command_desc, kCommandTopic, DdsTopicKind::kCommand),
         ack_topic(participant, valved_msg_Ack_desc, kAckTopic, DdsTopicKind::kAck),
-        joint_topic(participant, sensor_msgs_msg_dds__JointState__desc, kRosJointStatesTopic, DdsTopicKind::kRos),
-        pose_topic(participant, geometry_msgs_msg_dds__PoseStamped__desc, kRosValvePoseTopic, DdsTopicKind::kRos),
+        joint_topic(participant, sensor_msgs_msg_dds__JointState__desc, kRosJointStatesTopic,
+                    DdsTopicKind::kRos),
+        pose_topic(participant, geometry_msgs_msg_dds__PoseStamped__desc, kRosValvePoseTopic,
+                   DdsTopicKind::kRos),
         status_writer(status_topic),
         event_writer(event_topic),
         ack_writer(ack_topic),
@@ -97,7 +99,8 @@ struct DdsEndpoint::Impl {
     }
     command_reader.take([this](const valved_msg_Command& m, const dds_sample_info_t& info) {
       if (!info.valid_data) return;
-      if (options.dds.robot_id != std::string_view(m.robot_id, ::strnlen(m.robot_id, sizeof m.robot_id))) return;
+      if (options.dds.robot_id != std::string_view(m.robot_id, ::strnlen(m.robot_id, sizeof m.robot_id)))
+        return;
       Command c;
       std::optional<std::string> reason;
       if (!from_dds(m, c)) {
@@ -214,7 +217,9 @@ DdsEndpoint::~DdsEndpoint() {
   if (impl_->thread.joinable()) impl_->thread.join();
 }
 
-void DdsEndpoint::offer_status(const StatusSnapshot& snapshot) noexcept { impl_->latest_box.store(snapshot); }
+void DdsEndpoint::offer_status(const StatusSnapshot& snapshot) noexcept {
+  impl_->latest_box.store(snapshot);
+}
 
 bool DdsEndpoint::push_event(const Event& event) noexcept {
   if (impl_->events.push(event)) return true;
@@ -222,7 +227,9 @@ bool DdsEndpoint::push_event(const Event& event) noexcept {
   return false;
 }
 
-bool DdsEndpoint::pop_command(Command& out) noexcept { return impl_->commands.pop(out); }
+bool DdsEndpoint::pop_command(Command& out) noexcept {
+  return impl_->commands.pop(out);
+}
 
 DdsEndpointStats DdsEndpoint::stats() const noexcept {
   DdsEndpointStats s;

@@ -114,8 +114,8 @@ void to_dds(const StatusSnapshot& s, std::string_view robot_id, DdsStatusSample&
   to_dds(s.filtered, m.filtered);
   m.e_p_m = s.e_p_m;
   m.e_o_rad = s.e_o_rad;
-  m.timing = {s.timing.cycles,         s.timing.overruns,    s.timing.missed_periods,
-              s.timing.wake_p50_us,    s.timing.wake_p99_us, s.timing.wake_max_us,
+  m.timing = {s.timing.cycles,         s.timing.overruns,       s.timing.missed_periods,
+              s.timing.wake_p50_us,    s.timing.wake_p99_us,    s.timing.wake_max_us,
               s.timing.compute_p50_us, s.timing.compute_p99_us, s.timing.compute_max_us};
   m.rt.ok = s.rt.ok;
   m.rt.enforced = s.rt.enforced;
@@ -150,8 +150,8 @@ void from_dds(const valved_msg_Status& m, StatusSnapshot& s) noexcept {
   from_dds(m.filtered, s.filtered);
   s.e_p_m = m.e_p_m;
   s.e_o_rad = m.e_o_rad;
-  s.timing = {m.timing.cycles,         m.timing.overruns,    m.timing.missed_periods,
-              m.timing.wake_p50_us,    m.timing.wake_p99_us, m.timing.wake_max_us,
+  s.timing = {m.timing.cycles,         m.timing.overruns,       m.timing.missed_periods,
+              m.timing.wake_p50_us,    m.timing.wake_p99_us,    m.timing.wake_max_us,
               m.timing.compute_p50_us, m.timing.compute_p99_us, m.timing.compute_max_us};
   s.rt.ok = m.rt.ok;
   s.rt.enforced = m.rt.enforced;
@@ -208,7 +208,7 @@ void from_dds(const valved_msg_Event& m, Event& e) noexcept {
   e.stamp_ns = m.stamp_ns;
   const int kind = static_cast<int>(m.kind);
   e.kind = kind >= 0 && kind <= static_cast<int>(EventKind::kFault) ? static_cast<EventKind>(kind)
-                                                                     : EventKind::kFault;
+                                                                    : EventKind::kFault;
   copy_chars(e.from_state, m.from_state);
   copy_chars(e.to_state, m.to_state);
   copy_chars(e.reason, m.reason);
@@ -245,7 +245,8 @@ builtin_interfaces_msg_dds__Time_ ros_time(std::int64_t stamp_ns) noexcept {
   return t;
 }
 
-RosJointStateSample::RosJointStateSample(const std::array<std::string, kRosJointCount>& names) : names_(names) {
+RosJointStateSample::RosJointStateSample(const std::array<std::string, kRosJointCount>& names)
+    : names_(names) {
   for (std::size_t i = 0; i < kRosJointCount; ++i) name_ptrs_[i] = names_[i].data();
   msg_.header.frame_id = frame_id_;
   msg_.name = {kRosJointCount, kRosJointCount, name_ptrs_.data(), false};

@@ -12,7 +12,8 @@ namespace valved::detail {
 template <class T>
 class SpscRing {
  public:
-  explicit SpscRing(std::size_t capacity) : size_(capacity + 1), slots_(std::make_unique<T[]>(capacity + 1)) {}
+  explicit SpscRing(std::size_t capacity)
+      : size_(capacity + 1), slots_(std::make_unique<T[]>(capacity + 1)) {}
   bool push(const T& v) noexcept {
     const std::size_t h = head_.load(std::memory_order_relaxed);
     const std::size_t next = h + 1 == size_ ? 0 : h + 1;

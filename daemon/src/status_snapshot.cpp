@@ -9,44 +9,64 @@ namespace valved {
 
 std::string_view to_string(CommandKind kind) noexcept {
   switch (kind) {
-    case CommandKind::kTarget: return "target";
-    case CommandKind::kPause: return "pause";
-    case CommandKind::kResume: return "resume";
-    case CommandKind::kAbort: return "abort";
-    case CommandKind::kStop: return "stop";
-    case CommandKind::kLight: return "light";
-    case CommandKind::kDarken: return "darken";
+    case CommandKind::kTarget:
+      return "target";
+    case CommandKind::kPause:
+      return "pause";
+    case CommandKind::kResume:
+      return "resume";
+    case CommandKind::kAbort:
+      return "abort";
+    case CommandKind::kStop:
+      return "stop";
+    case CommandKind::kLight:
+      return "light";
+    case CommandKind::kDarken:
+      return "darken";
   }
   return "unknown";
 }
 
-std::string_view to_string(Direction direction) noexcept { return direction == Direction::kCw ? "cw" : "ccw"; }
+std::string_view to_string(Direction direction) noexcept {
+  return direction == Direction::kCw ? "cw" : "ccw";
+}
 
 std::string_view to_string(EventKind kind) noexcept {
   switch (kind) {
-    case EventKind::kTransition: return "transition";
-    case EventKind::kValveFinished: return "valve_finished";
-    case EventKind::kCommandRejected: return "command_rejected";
-    case EventKind::kFault: return "fault";
+    case EventKind::kTransition:
+      return "transition";
+    case EventKind::kValveFinished:
+      return "valve_finished";
+    case EventKind::kCommandRejected:
+      return "command_rejected";
+    case EventKind::kFault:
+      return "fault";
   }
   return "unknown";
 }
 
 std::string_view to_string(Outcome outcome) noexcept {
   switch (outcome) {
-    case Outcome::kNone: return "none";
-    case Outcome::kSuccess: return "success";
-    case Outcome::kFailure: return "failure";
-    case Outcome::kAborted: return "aborted";
+    case Outcome::kNone:
+      return "none";
+    case Outcome::kSuccess:
+      return "success";
+    case Outcome::kFailure:
+      return "failure";
+    case Outcome::kAborted:
+      return "aborted";
   }
   return "unknown";
 }
 
 std::string_view to_string(ActiveArm arm) noexcept {
   switch (arm) {
-    case ActiveArm::kNone: return "none";
-    case ActiveArm::kLeft: return "left";
-    case ActiveArm::kRight: return "right";
+    case ActiveArm::kNone:
+      return "none";
+    case ActiveArm::kLeft:
+      return "left";
+    case ActiveArm::kRight:
+      return "right";
   }
   return "unknown";
 }

@@ -15,7 +15,7 @@
 namespace valved {
 
 struct CommandRules {
-  std::vector<std::string> valves;  ///< every "PANEL/VALVE" the daemon knows; empty: none
+  std::vector<std::string> valves;              ///< every "PANEL/VALVE" the daemon knows; empty: none
   double min_angle_rad = 0.017453292519943295;  ///< 1 deg: smaller turns are a typo
   double max_angle_rad = 6.283185307179586;     ///< one full turn per command
 };

@@ -23,12 +23,13 @@ namespace valved {
 
 /// Decides a command on the DDS thread: a reason to reject it, or nothing to accept it.
 /// latest is nullptr until the control core offered a first snapshot.
-using CommandValidator = std::function<std::optional<std::string>(const Command&, const StatusSnapshot* latest)>;
+using CommandValidator =
+    std::function<std::optional<std::string>(const Command&, const StatusSnapshot* latest)>;
 
 struct DdsEndpointOptions {
-  DdsConfig dds;                  ///< domain, Cyclone XML, robot id, status rate
-  CommandRules rules;             ///< used by the default validator
-  CommandValidator validator;     ///< empty: validate_command(command, rules, latest)
+  DdsConfig dds;               ///< domain, Cyclone XML, robot id, status rate
+  CommandRules rules;          ///< used by the default validator
+  CommandValidator validator;  ///< empty: validate_command(command, rules, latest)
   std::array<std::string, kRosJointCount> joint_names = baxter_joint_names();
   std::string frame_id = "base";  ///< frame of rt/valved/valve_pose
   double event_poll_s = 0.002;    ///< how often queued events are looked for [s]

@@ -2,9 +2,9 @@
 /// RAII ownership of one Cyclone entity handle (participant, topic, reader, writer, waitset,
 /// condition): deleted, with its children, when the owner goes. Move-only.
 
-#include <dds/dds.h>
-
 #include <utility>
+
+#include <dds/dds.h>
 
 namespace valved {
 

@@ -3,10 +3,10 @@
 /// call and Cyclone's return code; operations that run every period (write, take, wait) return
 /// their outcome as a value instead.
 
-#include <dds/dds.h>
-
 #include <stdexcept>
 #include <string>
+
+#include <dds/dds.h>
 
 namespace valved {
 

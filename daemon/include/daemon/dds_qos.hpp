@@ -7,9 +7,9 @@
 ///   acks     reliable, keep-all, volatile.
 ///   ros      reliable, keep-last 1, volatile, XCDR1: what ROS 2 tools expect of sensor topics.
 
-#include <dds/dds.h>
-
 #include <memory>
+
+#include <dds/dds.h>
 
 namespace valved {
 

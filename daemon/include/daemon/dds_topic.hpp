@@ -3,9 +3,9 @@
 /// T (valved_msg_Status, sensor_msgs_msg_dds__JointState_, ...). Set-up throws DdsError;
 /// write/take/wait return values. Not RT-safe: dds_write allocates, keep it off the control thread.
 
-#include <dds/dds.h>
-
 #include <array>
+
+#include <dds/dds.h>
 
 #include "daemon/dds_error.hpp"
 #include "daemon/dds_participant.hpp"
@@ -44,8 +44,8 @@ class DdsWriter {
  public:
   explicit DdsWriter(const DdsTopic& topic) {
     const DdsQos qos = make_qos(topic.kind());
-    writer_ = DdsEntity(
-        dds_check(dds_create_writer(topic.participant(), topic.get(), qos.get(), nullptr), "dds_create_writer"));
+    writer_ = DdsEntity(dds_check(dds_create_writer(topic.participant(), topic.get(), qos.get(), nullptr),
+                                  "dds_create_writer"));
   }
   /// Publishes one sample; DDS_RETCODE_OK or the error. Allocates: never on the control thread.
   dds_return_t write(const T& sample) noexcept { return dds_write(writer_.get(), &sample); }
@@ -65,9 +65,10 @@ class DdsReader {
  public:
   explicit DdsReader(const DdsTopic& topic) {
     const DdsQos qos = make_qos(topic.kind());
-    reader_ = DdsEntity(
-        dds_check(dds_create_reader(topic.participant(), topic.get(), qos.get(), nullptr), "dds_create_reader"));
-    condition_ = DdsEntity(dds_check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE), "readcondition"));
+    reader_ = DdsEntity(dds_check(dds_create_reader(topic.participant(), topic.get(), qos.get(), nullptr),
+                                  "dds_create_reader"));
+    condition_ =
+        DdsEntity(dds_check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE), "readcondition"));
     waitset_ = DdsEntity(dds_check(dds_create_waitset(topic.participant()), "dds_create_waitset"));
     dds_check(dds_waitset_attach(waitset_.get(), condition_.get(), 0), "dds_waitset_attach");
   }

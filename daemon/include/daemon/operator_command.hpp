@@ -27,9 +27,9 @@ constexpr std::size_t kMaxValveTargets = 16;  ///< per command and in the pendin
 struct Command {
   std::uint64_t id = 0;  ///< chosen by the sender, echoed in the acknowledgement
   CommandKind kind = CommandKind::kStop;
-  std::uint8_t target_count = 0;                    ///< kTarget: entries used in targets
+  std::uint8_t target_count = 0;                        ///< kTarget: entries used in targets
   std::array<ValveTarget, kMaxValveTargets> targets{};  ///< kTarget: highest priority first
-  ValveString valve;                                ///< kLight / kDarken (simulator only)
+  ValveString valve;                                    ///< kLight / kDarken (simulator only)
 };
 
 /// "target", "pause", ... RT-safe.

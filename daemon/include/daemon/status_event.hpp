@@ -18,10 +18,10 @@ struct Event {
   NameString from_state;
   NameString to_state;
   ReasonString reason;
-  ValveString valve;              ///< kValveFinished, kCommandRejected: the valve concerned
+  ValveString valve;                 ///< kValveFinished, kCommandRejected: the valve concerned
   Outcome outcome = Outcome::kNone;  ///< kValveFinished
-  std::uint64_t command_id = 0;   ///< kCommandRejected
-  double e_p_m = 0.0;             ///< errors of eq. (11) at the time [m], [rad]
+  std::uint64_t command_id = 0;      ///< kCommandRejected
+  double e_p_m = 0.0;                ///< errors of eq. (11) at the time [m], [rad]
   double e_o_rad = 0.0;
 };
 

@@ -3,9 +3,10 @@
 /// thread to the DDS thread through a wait-free latest-value box and never allocates to copy.
 /// Frames: base (x forward, y left, z up). SI units.
 
-#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+
+#include <Eigen/Geometry>
 
 #include "daemon/fixed_string.hpp"
 #include "daemon/operator_command.hpp"
@@ -17,7 +18,7 @@ enum class ActiveArm : std::uint8_t { kNone, kLeft, kRight };
 /// A valve pose estimate (sec. 3.2) in the base frame.
 struct ValveEstimateSnapshot {
   bool valid = false;
-  double age_s = 0.0;                                          ///< since the images it came from
+  double age_s = 0.0;  ///< since the images it came from
   Eigen::Vector3d p_base = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_base = Eigen::Quaterniond::Identity();  ///< wheel orientation
   double alpha_rad = 0.0;                                      ///< angles of sec. 3.2
@@ -58,7 +59,7 @@ struct StatusSnapshot {
   bool simulator = false;     ///< the backend is the simulator (light/darken allowed)
   NameString state;
   NameString previous_state;
-  ReasonString reason;        ///< of the last transition
+  ReasonString reason;  ///< of the last transition
   double state_elapsed_s = 0.0;
   bool has_target = false;
   ValveTarget target;

@@ -7,7 +7,7 @@ control:                    # sec. 5.2, eqs. (11)-(15)
   ko: 0.7                   # paper: orientation gain [rad/s]
   kj: 20                    # paper: joint-limit avoidance gain of eq. (14)
   damping_min: 0.001        # bounds on the DLS damping lambda = |e|/w(q) of eq. (12)
-  damping_max: 0.2
+  damping_max: 0.05         # 0.2 stalls near-singular targets: lambda = |e|/w hits the cap long before |e| is small
   joint_speed_limit: 1.0    # |qdot| cap [rad/s], below Baxter's 1.5 / 4.0 rad/s
   joint_limit_margin: 0.02  # keep this far inside the position limits [rad]
   max_measurement_age_s: 0.3
@@ -15,6 +15,9 @@ control:                    # sec. 5.2, eqs. (11)-(15)
   overrun_fault_count: 5
   position_tolerance_m: 0.001
   orientation_tolerance_rad: 0.0035
+  joint_accel_limit: 6.0    # commands ramp (never jump) at most this fast [rad/s^2]
+  stall_timeout_s: 4.0      # no progress toward a pose this long: unreachable
+  vision_down_s: 2.0        # an active camera silent this long is reported as a fault
 
 cameras:                    # sec. 5.1: 1280x800 at 20 fps; f = 402.3, cx = 669.6, cy = 404.3 px
   head:
@@ -63,14 +66,15 @@ vision:                     # sec. 3.1, 3.2
   min_solidity: 0.8
   led_square_side_m: 0.0707 # LEDs at 50 mm from the wheel centre, 90 deg apart
   track_window_scale: 2.0
+  led_front_m: 0.006        # LEDs stand this far in front of the wheel's mid-plane
 
 procedure:                  # sec. 4
   head_sweep_min_rad: -1.3
   head_sweep_max_rad: 1.3
   head_speed_rad_s: 0.4
   roi_band: [0.4, 0.6]      # region R of Fig. 8, as fractions of the image width
-  looking_radius_m: 0.75    # r of p_l = [r sin(theta), r cos(theta), z_l]
-  looking_height_m: 0.30    # z_l
+  looking_radius_m: 0.45    # r of p_l = [r cos(theta), r sin(theta), z_l] (base x forward; the paper measures theta from y)
+  looking_height_m: 0.25    # z_l
   zoom_distance_m: 0.40     # d
   filter_gate_rad: 1.3      # paper: drop |alpha|, |beta| > 1.3 rad
   filter_sigmas: 2          # paper: drop estimates beyond two standard deviations
@@ -81,6 +85,18 @@ procedure:                  # sec. 4
   default_turn_deg: 90
   default_direction: cw
   step_timeout_s: 60
+  centring_tolerance_m: 0.004   # step 3: the valve this close to the optical axis is centred
+  approach_standoff_m: 0.15     # step 5: gripper endpoint to the wheel before the straight line
+  insertion_depth_m: 0.035      # step 6: fingertips past the wheel plane, less approach_margin_m
+  approach_speed_m_s: 0.05
+  turn_speed_rad_s: 0.5
+  switched_off_s: 1.0           # steps 5-6: no LEDs this long means the valve was switched off
+  max_search_attempts: 3
+  spoke_count: 4                # the wheel type: spokes, and the LEDs' angle from the first spoke
+  led_spoke_offset_rad: 0.0
+  panels: 2                     # operator names PANEL/VALVE: 1..panels, 1..valves_per_panel
+  valves_per_panel: 4
+  max_turn_deg: 360
 
 robot:
   model: robot/baxter.yaml

@@ -111,12 +111,17 @@ ControlStep control_step(const Arm& arm, ArmData& data, const ControllerParams& 
   a.diagonal().array() += s.damping * s.damping;
   llt.compute(a);
 
-  // eqs. (14), (15): u = J* K e, u_opt = (I - J* J) kj mu = kj mu - J* (J kj mu).
+  // eq. (11): u = J* K e.
   s.u.noalias() = j.transpose() * llt.solve(v);
+  // eq. (14): u_opt = (I - J# J) kj mu, with the projector's own damping damping_min (see the
+  // header): I - J^T (J J^T + d^2 I)^-1 J = d^2 (J^T J + d^2 I)^-1 is bounded for any d > 0.
+  a.noalias() = j * j.transpose();
+  a.diagonal().array() += p.damping_min * p.damping_min;
+  const Eigen::LLT<Matrix6d> llt_null(a);
   Twist j_mu;
   j_mu.noalias() = j * mu;
   s.u_opt = mu;
-  s.u_opt.noalias() -= j.transpose() * llt.solve(j_mu);
+  s.u_opt.noalias() -= j.transpose() * llt_null.solve(j_mu);
   JointVector qdot = s.u + s.u_opt;
 
   // Position limits: hold each joint that would cross one at the velocity that reaches it and
@@ -146,14 +151,19 @@ ControlStep control_step(const Arm& arm, ArmData& data, const ControllerParams& 
     }
     Twist v_free = v;
     v_free.noalias() -= j * q_held;
-    v_free.noalias() -= j_free * mu_free;
-    a.noalias() = j_free * j_free.transpose();
-    llt.compute(a);
+    Matrix6d a_free;
+    a_free.noalias() = j_free * j_free.transpose();
+    llt.compute(a_free);
     const double lambda = damping_factor(error_norm, manipulability_of(llt), p);
+    a = a_free;
     a.diagonal().array() += lambda * lambda;
     llt.compute(a);
+    a_free.diagonal().array() += p.damping_min * p.damping_min;
+    const Eigen::LLT<Matrix6d> llt_free_null(a_free);
+    j_mu.noalias() = j_free * mu_free;
     qdot = q_held + mu_free;
     qdot.noalias() += j_free.transpose() * llt.solve(v_free);
+    qdot.noalias() -= j_free.transpose() * llt_free_null.solve(j_mu);
   }
   s.held_joints = held;
 

@@ -16,7 +16,7 @@ struct ControlConfig {
   double ko = 0.7;                    ///< orientation gain [rad/s], eq. (11)
   double kj = 20.0;                   ///< joint-limit avoidance gain, eq. (14)
   double damping_min = 1e-3;          ///< lower bound on lambda of eq. (12)
-  double damping_max = 0.2;           ///< upper bound on lambda of eq. (12)
+  double damping_max = 0.05;          ///< upper bound on lambda of eq. (12)
   double joint_speed_limit = 1.0;     ///< |qdot| cap [rad/s], below the URDF limits
   double joint_limit_margin = 0.02;   ///< stay this far inside position limits [rad]
   double max_measurement_age_s = 0.3; ///< older vision results never move the arm
@@ -24,6 +24,9 @@ struct ControlConfig {
   int overrun_fault_count = 5;        ///< consecutive overruns that raise a fault
   double position_tolerance_m = 0.001;   ///< "converged" position error
   double orientation_tolerance_rad = 0.0035;  ///< "converged" orientation error (0.2 deg)
+  double joint_accel_limit = 6.0;     ///< commands ramp at most this fast [rad/s^2]
+  double stall_timeout_s = 4.0;       ///< no progress toward a pose this long: unreachable
+  double vision_down_s = 2.0;         ///< an active camera silent this long is reported as a fault
 };
 
 /// Pinhole intrinsics with OpenCV's radial/tangential distortion (k1 k2 p1 p2 k3).
@@ -64,6 +67,7 @@ struct VisionConfig {
   double min_solidity = 0.8;
   double led_square_side_m = 0.0707;  ///< side of the square the four LEDs form
   double track_window_scale = 2.0;     ///< tracking window = this x the LEDs' bounding box
+  double led_front_m = 0.006;          ///< LEDs stand this far in front of the wheel's mid-plane
 };
 
 /// sec. 4: the operating procedure.
@@ -84,6 +88,18 @@ struct ProcedureConfig {
   double default_turn_deg = 90.0;
   std::string default_direction = "cw";  ///< "cw" or "ccw"
   double step_timeout_s = 60.0;       ///< any single step taking longer is a failure
+  double centring_tolerance_m = 0.004;   ///< step 3: lateral offset in the camera frame that is "centred"
+  double approach_standoff_m = 0.15;     ///< step 5: gripper endpoint to the wheel plane before the line
+  double insertion_depth_m = 0.035;      ///< step 6: fingertips past the wheel plane (less the margin)
+  double approach_speed_m_s = 0.05;
+  double turn_speed_rad_s = 0.5;
+  double switched_off_s = 1.0;           ///< steps 5-6: no LEDs this long = the valve was switched off
+  int max_search_attempts = 3;           ///< Head Search restarts before a job fails
+  int spoke_count = 4;                   ///< the wheel type: spokes, and the LEDs' angle from them
+  double led_spoke_offset_rad = 0.0;
+  int panels = 2;                        ///< valid operator names are PANEL/VALVE in 1..panels, 1..valves
+  int valves_per_panel = 4;
+  double max_turn_deg = 360.0;
 };
 
 struct RobotConfig {

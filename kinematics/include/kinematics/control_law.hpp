@@ -21,8 +21,14 @@
 ///   w(q) = -1/(2n) sum_i ((q_i - qbar_i) / (q_iM - q_im))^2,
 /// whose i-th component is the printed summand: mu = grad w, with
 ///   mu_i = -(1/n) (q_i - qbar_i) / (q_iM - q_im)^2.
-/// Projected through (I - J* J) it moves the joints towards mid-range without disturbing the
-/// tool (exactly so when lambda = 0).
+/// Projected through (I - J# J) it moves the joints towards mid-range without disturbing the
+/// tool.
+///
+/// Why the projector has its own damping: with the task's J* the projection leaks into the task
+/// space, J (I - J* J) mu = lambda^2 (J J^T + lambda^2 I)^-1 J mu, and with kj = 20 that leak
+/// balances K e centimetres from the target (measured: 496 of 500 random targets stalled at
+/// 2-5 cm). J# uses damping_min instead: I - J#J = d^2 (J^T J + d^2 I)^-1 stays bounded in
+/// [0, I] at any singularity and leaks at most d/2 per unit of mu.
 ///
 /// Limits, beyond the paper: a joint whose qdot would carry it past its position limit (minus
 /// joint_limit_margin) within the next period is held at the velocity that just reaches it, and

@@ -10,7 +10,7 @@ struct ControllerParams {
   double ko = 0.7;                            ///< orientation gain of eq. (11) [rad/s] (paper)
   double kj = 20.0;                           ///< joint-limit avoidance gain of eq. (14) (paper)
   double damping_min = 1e-3;                  ///< lower clamp of lambda in eq. (12)
-  double damping_max = 0.2;                   ///< upper clamp of lambda in eq. (12)
+  double damping_max = 0.05;                  ///< upper clamp of lambda in eq. (12)
   double joint_speed_limit = 1.0;             ///< |qdot_i| cap [rad/s]; the URDF limit applies if lower
   double joint_limit_margin = 0.02;           ///< keep this far inside the position limits [rad]
   double position_tolerance_m = 0.001;        ///< "converged" when |e_p| is below this [m]

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
@@ -14,8 +15,6 @@ constexpr int kMaxPoly = 192;     // vertices after clipping and subdivision
 constexpr double kNear = 0.02;    // near clipping plane [m]
 constexpr int kRimSegments = 48;  // per half of the rim tube
 constexpr int kHubSegments = 24;
-constexpr int kShift = 4;             // fillConvexPoly sub-pixel bits
-constexpr double kShiftScale = 16.0;  // 2^kShift
 constexpr std::size_t kNoiseSlack = std::size_t{1} << 20;
 constexpr int kMaxGlowWindow = 512;
 constexpr double kOccludeFraction = 0.995;  // hits nearer than this fraction of the range hide
@@ -167,7 +166,7 @@ void CameraRenderer::add_planar_polygon(const Eigen::Vector3d* pts, int n, const
     std::swap(src, dst);
     if (src->n < 3) return;
   }
-  std::array<cv::Point, kMaxPoly> ip;
+  std::array<Eigen::Vector2d, kMaxPoly> ip;
   int m = 0;
   const int sub = distorted_ ? std::max(1, subdivide) : 1;
   for (int i = 0; i < src->n && m < kMaxPoly; ++i) {
@@ -175,24 +174,59 @@ void CameraRenderer::add_planar_polygon(const Eigen::Vector3d* pts, int n, const
     const Eigen::Vector3d& p1 = src->v[static_cast<std::size_t>((i + 1) % src->n)];
     for (int s = 0; s < sub && m < kMaxPoly; ++s) {
       const Eigen::Vector3d p = p0 + (p1 - p0) * (static_cast<double>(s) / sub);
-      Eigen::Vector2d px;
-      project_cam(p, px);
-      ip[static_cast<std::size_t>(m++)] = cv::Point(static_cast<int>(std::lround(px.x() * kShiftScale)),
-                                                    static_cast<int>(std::lround(px.y() * kShiftScale)));
+      project_cam(p, ip[static_cast<std::size_t>(m++)]);
     }
   }
   if (m < 3) return;
-  int u0 = ip[0].x, u1 = ip[0].x, v0 = ip[0].y, v1 = ip[0].y;
-  for (int i = 1; i < m; ++i) {
-    u0 = std::min(u0, ip[static_cast<std::size_t>(i)].x);
-    u1 = std::max(u1, ip[static_cast<std::size_t>(i)].x);
-    v0 = std::min(v0, ip[static_cast<std::size_t>(i)].y);
-    v1 = std::max(v1, ip[static_cast<std::size_t>(i)].y);
+  fill_convex(img, ip.data(), m, bgr);
+}
+
+void CameraRenderer::fill_convex(cv::Mat& img, const Eigen::Vector2d* p, int n,
+                                 const Eigen::Vector3d& bgr) const {
+  // Scanline fill of a convex polygon at pixel centres (integer coordinates), without
+  // cv::fillConvexPoly, which allocates on every call. Slightly concave outlines (distorted
+  // edges) fill their row-wise hull.
+  double ymin = p[0].y(), ymax = p[0].y();
+  for (int i = 1; i < n; ++i) {
+    ymin = std::min(ymin, p[i].y());
+    ymax = std::max(ymax, p[i].y());
   }
-  const int lim = 1 << 26;
-  mark_dirty(std::max(-lim, u0) >> kShift, std::max(-lim, v0) >> kShift, (std::min(lim, u1) >> kShift) + 1,
-             (std::min(lim, v1) >> kShift) + 1);
-  cv::fillConvexPoly(img, ip.data(), m, cv::Scalar(bgr[0], bgr[1], bgr[2]), cv::LINE_8, kShift);
+  const int v0 = std::max(0, static_cast<int>(std::ceil(ymin)));
+  const int v1 = std::min(img.rows - 1, static_cast<int>(std::floor(ymax)));
+  if (v0 > v1) return;
+  const std::uint8_t c0 = sat_u8(bgr[0]), c1 = sat_u8(bgr[1]), c2 = sat_u8(bgr[2]);
+  int du0 = img.cols, du1 = -1;
+  for (int v = v0; v <= v1; ++v) {
+    double xl = 1e300, xr = -1e300;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d& a = p[i];
+      const Eigen::Vector2d& b = p[(i + 1) % n];
+      const double lo = std::min(a.y(), b.y()), hi = std::max(a.y(), b.y());
+      if (v < lo || v > hi) continue;
+      double x;
+      if (hi - lo < 1e-12) {
+        xl = std::min({xl, a.x(), b.x()});
+        xr = std::max({xr, a.x(), b.x()});
+        continue;
+      }
+      x = a.x() + (b.x() - a.x()) * ((v - a.y()) / (b.y() - a.y()));
+      xl = std::min(xl, x);
+      xr = std::max(xr, x);
+    }
+    if (xl > xr) continue;
+    const int u0 = std::max(0, static_cast<int>(std::ceil(std::max(xl, -1e9))));
+    const int u1 = std::min(img.cols - 1, static_cast<int>(std::floor(std::min(xr, 1e9))));
+    if (u0 > u1) continue;
+    du0 = std::min(du0, u0);
+    du1 = std::max(du1, u1);
+    std::uint8_t* row = img.ptr<std::uint8_t>(v) + 3 * u0;
+    for (int u = u0; u <= u1; ++u, row += 3) {
+      row[0] = c0;
+      row[1] = c1;
+      row[2] = c2;
+    }
+  }
+  if (du1 >= du0) mark_dirty(du0, v0, du1, v1);
 }
 
 void CameraRenderer::collect_surfaces(const RenderScene& scene, const Eigen::Isometry3d& T_cam_world) {
@@ -458,7 +492,18 @@ void CameraRenderer::render(const RenderScene& scene, const Eigen::Isometry3d& T
   const Eigen::Vector3d bg = haze_mix(scene.background_bgr * cond_->exposure, cond_->background_depth_m)
                                  .cwiseMax(0.0)
                                  .cwiseMin(255.0);
-  out.setTo(cv::Scalar(bg[0], bg[1], bg[2]));
+  {
+    // cv::Mat::setTo allocates; fill one row, copy it down.
+    const std::uint8_t b0 = sat_u8(bg[0]), b1 = sat_u8(bg[1]), b2 = sat_u8(bg[2]);
+    std::uint8_t* first = out.ptr<std::uint8_t>(0);
+    for (int u = 0; u < out.cols; ++u) {
+      first[3 * u] = b0;
+      first[3 * u + 1] = b1;
+      first[3 * u + 2] = b2;
+    }
+    for (int v = 1; v < out.rows; ++v)
+      std::memcpy(out.ptr<std::uint8_t>(v), first, static_cast<std::size_t>(out.cols) * 3);
+  }
   dirty_ = cv::Rect();
 
   collect_surfaces(scene, T_cam_world);

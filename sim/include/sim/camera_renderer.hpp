@@ -85,6 +85,7 @@ class CameraRenderer {
                          double angle, const Eigen::Vector3d& bgr) const;
   void add_noise(cv::Mat& img, double sigma, std::uint64_t seed);
   void mark_dirty(int u0, int v0, int u1, int v1) const;
+  void fill_convex(cv::Mat& img, const Eigen::Vector2d* p, int n, const Eigen::Vector3d& bgr) const;
   Eigen::Vector3d shade(const Eigen::Vector3d& albedo, const Eigen::Vector3d& normal_cam,
                         const Eigen::Vector3d& light_cam, double depth) const;
   Eigen::Vector3d haze_mix(const Eigen::Vector3d& bgr, double depth) const;

@@ -30,8 +30,8 @@ class ControlWorkload {
 
   rt::CycleAction on_cycle(const rt::CycleInfo& info) noexcept {
     // A Jacobian that depends on q (so nothing is hoisted out of the loop), then
-    // eq. (12): qdot = J^T (J J^T + lambda^2 I)^-1 e, repeated for the few solves a cycle does.
-    constexpr int kSolvesPerCycle = 4;
+    // eq. (12): qdot = J^T (J J^T + lambda^2 I)^-1 e, one solve, as one cycle of the paper's controller does.
+    constexpr int kSolvesPerCycle = 1;
     const double dt = info.late() ? 0.0 : 0.02;  // a late cycle holds the command
     for (int s = 0; s < kSolvesPerCycle; ++s) {
       for (int c = 0; c < 7; ++c) {

@@ -166,6 +166,21 @@ TEST(PeriodicLoop, RunHonoursTheStopFlagAndCycleLimit) {
   EXPECT_EQ(rec.seen.size(), 5u);
 }
 
+TEST(PeriodicLoop, SummaryPrintsAsOneStatusLine) {
+  rt::SimulatedClock clock;
+  rt::PeriodicLoop loop(clock, config(/*max_late=*/0));
+  loop.start_at(kPeriod);
+  clock.inject_wake_latency(76'000);
+  cycle(loop, clock, 45'000'000);
+  cycle(loop, clock, 13'000);
+  const std::string text = rt::describe(rt::summarize(loop.stats()));
+  EXPECT_EQ(
+      text,
+      "cycles 2, wake p50/p99/max 76/76/76 us, compute 13/45000/45000 us, overruns 1, missed periods 1, "
+      "late 1 (longest run 1), overrun fault: yes")
+      << text;
+}
+
 TEST(PeriodicLoop, RejectsANonPositivePeriod) {
   rt::SimulatedClock clock;
   rt::LoopConfig c;

@@ -3,6 +3,7 @@
 /// small trivially-copyable summary published while it runs (for status).
 
 #include <cstdint>
+#include <string>
 
 #include "rt/latency_histogram.hpp"
 
@@ -46,5 +47,9 @@ inline LoopSummary summarize(const LoopStats& stats) noexcept {
   s.compute = stats.compute.summary();
   return s;
 }
+
+/// One status line, e.g. "cycles 1500, wake p50/p99/max 76/446/993 us, compute 13/40/962 us,
+/// overruns 0, missed periods 0, late 0 (longest run 0), overrun fault: no". Not RT-safe (allocates).
+std::string describe(const LoopSummary& summary);
 
 }  // namespace rt

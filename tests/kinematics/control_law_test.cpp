@@ -76,7 +76,7 @@ TEST(Damping, IsErrorOverManipulabilityWithinTheConfiguredBounds) {
 //   orientation: |e_o| = sin(theta/2) and w = ko e_o -> d/dt theta = -ko sin(theta/2), which is
 //                -(ko/2) theta for small theta       -> T_o = ln(theta_0 / tol_o) / (ko/2)
 // Away from it, three effects only slow the loop, each bounded:
-//   * sin(theta/2) >= (theta/2) (2/pi)^... : at theta = pi the rate is (2/pi) of the linear one,
+//   * sin(x) >= (2/pi) x on [0, pi/2]: at theta = pi the rate is 2/pi of the linear one,
 //     so the nonlinearity costs at most a factor pi/2 on T_o;
 //   * damping: lambda <= damping_max scales each singular direction's rate by
 //     s^2/(s^2+lambda^2); with the targets kept at w(q) >= 0.02 this costs at most a few seconds;

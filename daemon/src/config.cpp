@@ -43,6 +43,9 @@ ControlConfig read_control(ConfigReader r) {
   c.overrun_fault_count = static_cast<int>(r.integer("overrun_fault_count", c.overrun_fault_count, 1, 1000));
   c.position_tolerance_m = r.number("position_tolerance_m", c.position_tolerance_m, Range::positive());
   c.orientation_tolerance_rad = r.number("orientation_tolerance_rad", c.orientation_tolerance_rad, Range::positive());
+  c.joint_accel_limit = r.number("joint_accel_limit", c.joint_accel_limit, Range::positive());
+  c.stall_timeout_s = r.number("stall_timeout_s", c.stall_timeout_s, Range::positive());
+  c.vision_down_s = r.number("vision_down_s", c.vision_down_s, Range::positive());
   if (!(c.max_measurement_age_s >= c.period_s)) {
     r.fail("max_measurement_age_s", "must be at least one control period (" + std::to_string(c.period_s) + " s)");
   }
@@ -104,6 +107,7 @@ VisionConfig read_vision(ConfigReader r) {
   c.min_solidity = r.number("min_solidity", c.min_solidity, Range::closed(0.0, 1.0));
   c.led_square_side_m = r.number("led_square_side_m", c.led_square_side_m, Range::open_closed(0.0, 1.0));
   c.track_window_scale = r.number("track_window_scale", c.track_window_scale, Range::closed(1.0, 10.0));
+  c.led_front_m = r.number("led_front_m", c.led_front_m, Range::closed(-0.1, 0.1));
   r.finish();
   return c;
 }
@@ -128,6 +132,22 @@ ProcedureConfig read_procedure(ConfigReader r) {
   c.default_turn_deg = r.number("default_turn_deg", c.default_turn_deg, Range::open_closed(0.0, 360.0));
   c.default_direction = r.choice("default_direction", c.default_direction, {"cw", "ccw"});
   c.step_timeout_s = r.number("step_timeout_s", c.step_timeout_s, Range::positive());
+  c.centring_tolerance_m = r.number("centring_tolerance_m", c.centring_tolerance_m, Range::open_closed(0.0, 0.1));
+  c.approach_standoff_m = r.number("approach_standoff_m", c.approach_standoff_m, Range::open_closed(0.0, 1.0));
+  c.insertion_depth_m = r.number("insertion_depth_m", c.insertion_depth_m, Range::closed(0.0, 0.2));
+  c.approach_speed_m_s = r.number("approach_speed_m_s", c.approach_speed_m_s, Range::open_closed(0.0, 0.5));
+  c.turn_speed_rad_s = r.number("turn_speed_rad_s", c.turn_speed_rad_s, Range::open_closed(0.0, 4.0));
+  c.switched_off_s = r.number("switched_off_s", c.switched_off_s, Range::positive());
+  c.max_search_attempts = static_cast<int>(r.integer("max_search_attempts", c.max_search_attempts, 1, 100));
+  c.spoke_count = static_cast<int>(r.integer("spoke_count", c.spoke_count, 2, 12));
+  c.led_spoke_offset_rad = r.number("led_spoke_offset_rad", c.led_spoke_offset_rad, Range::closed(-3.1416, 3.1416));
+  c.panels = static_cast<int>(r.integer("panels", c.panels, 1, 255));
+  c.valves_per_panel = static_cast<int>(r.integer("valves_per_panel", c.valves_per_panel, 1, 255));
+  c.max_turn_deg = r.number("max_turn_deg", c.max_turn_deg, Range::open_closed(0.0, 3600.0));
+  if (c.insertion_depth_m < c.approach_margin_m) {
+    r.fail("insertion_depth_m", "must be at least procedure.approach_margin_m (" + std::to_string(c.approach_margin_m) + ")");
+  }
+  if (c.default_turn_deg > c.max_turn_deg) r.fail("default_turn_deg", "must be at most procedure.max_turn_deg");
   r.finish();
   return c;
 }
@@ -219,7 +239,9 @@ std::string to_yaml(const Config& c) {
     << "\n  robot_state_timeout_s: " << ct.robot_state_timeout_s
     << "\n  overrun_fault_count: " << ct.overrun_fault_count
     << "\n  position_tolerance_m: " << ct.position_tolerance_m
-    << "\n  orientation_tolerance_rad: " << ct.orientation_tolerance_rad << "\n";
+    << "\n  orientation_tolerance_rad: " << ct.orientation_tolerance_rad
+    << "\n  joint_accel_limit: " << ct.joint_accel_limit << "\n  stall_timeout_s: " << ct.stall_timeout_s
+    << "\n  vision_down_s: " << ct.vision_down_s << "\n";
   o << "cameras:\n";
   cam("head", c.cameras.head);
   cam("left_hand", c.cameras.left_hand);
@@ -232,7 +254,7 @@ std::string to_yaml(const Config& c) {
     << "\n  canny_high: " << v.canny_high << "\n  led_radius_min_px: " << v.led_radius_min_px
     << "\n  led_radius_max_px: " << v.led_radius_max_px << "\n  min_solidity: " << v.min_solidity
     << "\n  led_square_side_m: " << v.led_square_side_m << "\n  track_window_scale: " << v.track_window_scale
-    << "\n";
+    << "\n  led_front_m: " << v.led_front_m << "\n";
   const auto& p = c.procedure;
   o << "procedure:\n  head_sweep_min_rad: " << p.head_sweep_min_rad << "\n  head_sweep_max_rad: "
     << p.head_sweep_max_rad << "\n  head_speed_rad_s: " << p.head_speed_rad_s << "\n  roi_band: [" << p.roi_band[0]
@@ -242,7 +264,13 @@ std::string to_yaml(const Config& c) {
     << "\n  samples_per_estimate: " << p.samples_per_estimate << "\n  t_wait_s: " << p.t_wait_s
     << "\n  occlusion_timeout_s: " << p.occlusion_timeout_s << "\n  approach_margin_m: " << p.approach_margin_m
     << "\n  default_turn_deg: " << p.default_turn_deg << "\n  default_direction: " << p.default_direction
-    << "\n  step_timeout_s: " << p.step_timeout_s << "\n";
+    << "\n  step_timeout_s: " << p.step_timeout_s << "\n  centring_tolerance_m: " << p.centring_tolerance_m
+    << "\n  approach_standoff_m: " << p.approach_standoff_m << "\n  insertion_depth_m: " << p.insertion_depth_m
+    << "\n  approach_speed_m_s: " << p.approach_speed_m_s << "\n  turn_speed_rad_s: " << p.turn_speed_rad_s
+    << "\n  switched_off_s: " << p.switched_off_s << "\n  max_search_attempts: " << p.max_search_attempts
+    << "\n  spoke_count: " << p.spoke_count << "\n  led_spoke_offset_rad: " << p.led_spoke_offset_rad
+    << "\n  panels: " << p.panels << "\n  valves_per_panel: " << p.valves_per_panel
+    << "\n  max_turn_deg: " << p.max_turn_deg << "\n";
   o << "robot:\n  model: " << c.robot.model << "\n";
   o << "backend:\n  kind: " << c.backend.kind << "\n  scene: " << c.backend.scene << "\n  seed: " << c.backend.seed
     << "\n  time_scale: " << c.backend.time_scale << "\n";

@@ -81,17 +81,24 @@ TEST(PeriodicThread, DoesNotAllocateOverThousandsOfRealCycles) {
 
 struct Ticker {
   std::atomic<std::uint64_t> cycles{0};
-  std::atomic<std::int64_t> first_wake{0};
+  std::atomic<std::int64_t> first_release{0};
+  std::atomic<std::int64_t> last_release{0};
   std::atomic<std::int64_t> last_wake{0};
+  std::atomic<std::int64_t> worst_offset{0};  // wake_ns - release_ns, must stay in [0, period)
+  std::atomic<bool> woke_early{false};
   rt::CycleAction on_cycle(const rt::CycleInfo& info) noexcept {
-    if (info.cycle == 0) first_wake.store(info.wake_ns);
+    if (info.cycle == 0) first_release.store(info.release_ns);
+    last_release.store(info.release_ns);
     last_wake.store(info.wake_ns);
+    const std::int64_t offset = info.wake_ns - info.release_ns;
+    if (offset < 0) woke_early.store(true);
+    if (offset > worst_offset.load()) worst_offset.store(offset);
     cycles.fetch_add(1);
     return rt::CycleAction::kContinue;
   }
 };
 
-TEST(PeriodicThread, KeepsThePeriodOnAverageAndStopsWithinAPeriod) {
+TEST(PeriodicThread, WakesOnAnAbsoluteGridAndStopsWithinAPeriod) {
   constexpr std::int64_t kPeriod = 20'000'000;
   Ticker ticker;
   rt::PeriodicThread thread;
@@ -101,10 +108,12 @@ TEST(PeriodicThread, KeepsThePeriodOnAverageAndStopsWithinAPeriod) {
   thread.stop();
   const auto stop_took = std::chrono::steady_clock::now() - t0;
   const std::uint64_t n = ticker.cycles.load();
-  // Absolute deadlines: the mean spacing of wake-ups is the period whatever the jitter.
-  const double mean = static_cast<double>(ticker.last_wake.load() - ticker.first_wake.load()) /
-                      static_cast<double>(n - 1 + thread.stats().missed_periods);
-  EXPECT_NEAR(mean, static_cast<double>(kPeriod), kPeriod * 0.02);
+  // Absolute deadlines: releases sit exactly on the grid, however late each wake-up was (a stall of
+  // the machine skips whole periods, which are counted, never shifts the grid).
+  const std::int64_t releases = ticker.last_release.load() - ticker.first_release.load();
+  EXPECT_EQ(releases, static_cast<std::int64_t>(n - 1 + thread.stats().missed_periods) * kPeriod);
+  EXPECT_FALSE(ticker.woke_early.load());
+  EXPECT_LT(ticker.worst_offset.load(), kPeriod);
   // One period plus generous slack for a loaded 2-core machine; a broken stop would hang.
   EXPECT_LT(stop_took, 500ms);
   EXPECT_FALSE(thread.running());

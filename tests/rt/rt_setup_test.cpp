@@ -5,6 +5,7 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <sched.h>
 
 #include "rt/periodic_thread.hpp"
 
@@ -62,7 +63,10 @@ TEST(RtSetup, AnOutOfRangePriorityIsRefusedNotClamped) {
 TEST(RtSetup, ValidRequestsAreObtainedOrRefusedForPermission) {
   rt::RtPolicy p = nothing();
   p.priority = 10;
+  cpu_set_t allowed;
+  ASSERT_EQ(sched_getaffinity(0, sizeof allowed, &allowed), 0);
   p.cpu = 0;
+  while (!CPU_ISSET(p.cpu, &allowed)) ++p.cpu;  // a CPU this process may run on
   p.prefault_stack_bytes = 32 * 1024;
   rt::RtOutcome o;
   std::thread t([&] { o = rt::RtSetup(p).apply_to_current_thread(); });  // not to demote this thread

@@ -73,9 +73,10 @@ procedure:                  # sec. 4
   head_sweep_max_rad: 1.3
   head_speed_rad_s: 0.4
   roi_band: [0.4, 0.6]      # region R of Fig. 8, as fractions of the image width
-  looking_radius_m: 0.45    # r of p_l = [r cos(theta), r sin(theta), z_l] (base x forward; the paper measures theta from y)
-  looking_height_m: 0.25    # z_l
-  zoom_distance_m: 0.40     # d
+  looking_radius_m: 0.65    # r of p_l = [r cos(theta), r sin(theta), z_l] (base x forward; the paper measures theta from y)
+  looking_height_m: 0.45    # z_l
+  looking_pitch_rad: 0.9    # the looking camera looks down at the panel (Baxter reaches that easily)
+  zoom_distance_m: 0.25     # d
   filter_gate_rad: 1.3      # paper: drop |alpha|, |beta| > 1.3 rad
   filter_sigmas: 2          # paper: drop estimates beyond two standard deviations
   samples_per_estimate: 20

@@ -42,12 +42,14 @@ ControlConfig read_control(ConfigReader r) {
   c.robot_state_timeout_s = r.number("robot_state_timeout_s", c.robot_state_timeout_s, Range::positive());
   c.overrun_fault_count = static_cast<int>(r.integer("overrun_fault_count", c.overrun_fault_count, 1, 1000));
   c.position_tolerance_m = r.number("position_tolerance_m", c.position_tolerance_m, Range::positive());
-  c.orientation_tolerance_rad = r.number("orientation_tolerance_rad", c.orientation_tolerance_rad, Range::positive());
+  c.orientation_tolerance_rad =
+      r.number("orientation_tolerance_rad", c.orientation_tolerance_rad, Range::positive());
   c.joint_accel_limit = r.number("joint_accel_limit", c.joint_accel_limit, Range::positive());
   c.stall_timeout_s = r.number("stall_timeout_s", c.stall_timeout_s, Range::positive());
   c.vision_down_s = r.number("vision_down_s", c.vision_down_s, Range::positive());
   if (!(c.max_measurement_age_s >= c.period_s)) {
-    r.fail("max_measurement_age_s", "must be at least one control period (" + std::to_string(c.period_s) + " s)");
+    r.fail("max_measurement_age_s",
+           "must be at least one control period (" + std::to_string(c.period_s) + " s)");
   }
   r.finish();
   return c;
@@ -116,38 +118,48 @@ ProcedureConfig read_procedure(ConfigReader r) {
   ProcedureConfig c;
   c.head_sweep_min_rad = r.number("head_sweep_min_rad", c.head_sweep_min_rad, Range::closed(-3.1416, 3.1416));
   c.head_sweep_max_rad = r.number("head_sweep_max_rad", c.head_sweep_max_rad, Range::closed(-3.1416, 3.1416));
-  require_order(r, "head_sweep_min_rad", c.head_sweep_min_rad, "head_sweep_max_rad", c.head_sweep_max_rad, true);
+  require_order(r, "head_sweep_min_rad", c.head_sweep_min_rad, "head_sweep_max_rad", c.head_sweep_max_rad,
+                true);
   c.head_speed_rad_s = r.number("head_speed_rad_s", c.head_speed_rad_s, Range::open_closed(0.0, 3.0));
   c.roi_band = r.numbers<2>("roi_band", c.roi_band, Range::closed(0.0, 1.0));
-  if (!(c.roi_band[0] < c.roi_band[1])) r.fail("roi_band", "the band's left edge must be below its right edge");
+  if (!(c.roi_band[0] < c.roi_band[1]))
+    r.fail("roi_band", "the band's left edge must be below its right edge");
   c.looking_radius_m = r.number("looking_radius_m", c.looking_radius_m, Range::open_closed(0.0, 1.5));
   c.looking_height_m = r.number("looking_height_m", c.looking_height_m, Range::closed(-1.0, 1.5));
+  c.looking_pitch_rad = r.number("looking_pitch_rad", c.looking_pitch_rad, Range::closed(-1.2, 1.5));
   c.zoom_distance_m = r.number("zoom_distance_m", c.zoom_distance_m, Range::open_closed(0.05, 2.0));
-  c.filter_gate_rad = r.number("filter_gate_rad", c.filter_gate_rad, Range::open_closed(0.0, 1.5707963267948966));
+  c.filter_gate_rad =
+      r.number("filter_gate_rad", c.filter_gate_rad, Range::open_closed(0.0, 1.5707963267948966));
   c.filter_sigmas = r.number("filter_sigmas", c.filter_sigmas, Range::positive());
-  c.samples_per_estimate = static_cast<int>(r.integer("samples_per_estimate", c.samples_per_estimate, 1, 1000));
+  c.samples_per_estimate =
+      static_cast<int>(r.integer("samples_per_estimate", c.samples_per_estimate, 1, 1000));
   c.t_wait_s = r.number("t_wait_s", c.t_wait_s, Range::non_negative());
   c.occlusion_timeout_s = r.number("occlusion_timeout_s", c.occlusion_timeout_s, Range::positive());
   c.approach_margin_m = r.number("approach_margin_m", c.approach_margin_m, Range::closed(0.0, 0.2));
   c.default_turn_deg = r.number("default_turn_deg", c.default_turn_deg, Range::open_closed(0.0, 360.0));
   c.default_direction = r.choice("default_direction", c.default_direction, {"cw", "ccw"});
   c.step_timeout_s = r.number("step_timeout_s", c.step_timeout_s, Range::positive());
-  c.centring_tolerance_m = r.number("centring_tolerance_m", c.centring_tolerance_m, Range::open_closed(0.0, 0.1));
-  c.approach_standoff_m = r.number("approach_standoff_m", c.approach_standoff_m, Range::open_closed(0.0, 1.0));
+  c.centring_tolerance_m =
+      r.number("centring_tolerance_m", c.centring_tolerance_m, Range::open_closed(0.0, 0.1));
+  c.approach_standoff_m =
+      r.number("approach_standoff_m", c.approach_standoff_m, Range::open_closed(0.0, 1.0));
   c.insertion_depth_m = r.number("insertion_depth_m", c.insertion_depth_m, Range::closed(0.0, 0.2));
   c.approach_speed_m_s = r.number("approach_speed_m_s", c.approach_speed_m_s, Range::open_closed(0.0, 0.5));
   c.turn_speed_rad_s = r.number("turn_speed_rad_s", c.turn_speed_rad_s, Range::open_closed(0.0, 4.0));
   c.switched_off_s = r.number("switched_off_s", c.switched_off_s, Range::positive());
   c.max_search_attempts = static_cast<int>(r.integer("max_search_attempts", c.max_search_attempts, 1, 100));
   c.spoke_count = static_cast<int>(r.integer("spoke_count", c.spoke_count, 2, 12));
-  c.led_spoke_offset_rad = r.number("led_spoke_offset_rad", c.led_spoke_offset_rad, Range::closed(-3.1416, 3.1416));
+  c.led_spoke_offset_rad =
+      r.number("led_spoke_offset_rad", c.led_spoke_offset_rad, Range::closed(-3.1416, 3.1416));
   c.panels = static_cast<int>(r.integer("panels", c.panels, 1, 255));
   c.valves_per_panel = static_cast<int>(r.integer("valves_per_panel", c.valves_per_panel, 1, 255));
   c.max_turn_deg = r.number("max_turn_deg", c.max_turn_deg, Range::open_closed(0.0, 3600.0));
   if (c.insertion_depth_m < c.approach_margin_m) {
-    r.fail("insertion_depth_m", "must be at least procedure.approach_margin_m (" + std::to_string(c.approach_margin_m) + ")");
+    r.fail("insertion_depth_m",
+           "must be at least procedure.approach_margin_m (" + std::to_string(c.approach_margin_m) + ")");
   }
-  if (c.default_turn_deg > c.max_turn_deg) r.fail("default_turn_deg", "must be at most procedure.max_turn_deg");
+  if (c.default_turn_deg > c.max_turn_deg)
+    r.fail("default_turn_deg", "must be at most procedure.max_turn_deg");
   r.finish();
   return c;
 }
@@ -227,14 +239,15 @@ std::string to_yaml(const Config& c) {
       << "    device: " << k.device << "\n"
       << "    width: " << k.width << "\n    height: " << k.height << "\n    fps: " << k.fps << "\n"
       << "    fx: " << k.fx << "\n    fy: " << k.fy << "\n    cx: " << k.cx << "\n    cy: " << k.cy << "\n"
-      << "    distortion: {k1: " << k.distortion[0] << ", k2: " << k.distortion[1] << ", p1: " << k.distortion[2]
-      << ", p2: " << k.distortion[3] << ", k3: " << k.distortion[4] << "}\n";
+      << "    distortion: {k1: " << k.distortion[0] << ", k2: " << k.distortion[1]
+      << ", p1: " << k.distortion[2] << ", p2: " << k.distortion[3] << ", k3: " << k.distortion[4] << "}\n";
   };
   const auto& ct = c.control;
   o << "# effective configuration of " << c.file << "\n"
-    << "control:\n  period_s: " << ct.period_s << "\n  kp: " << ct.kp << "\n  ko: " << ct.ko << "\n  kj: " << ct.kj
-    << "\n  damping_min: " << ct.damping_min << "\n  damping_max: " << ct.damping_max
-    << "\n  joint_speed_limit: " << ct.joint_speed_limit << "\n  joint_limit_margin: " << ct.joint_limit_margin
+    << "control:\n  period_s: " << ct.period_s << "\n  kp: " << ct.kp << "\n  ko: " << ct.ko
+    << "\n  kj: " << ct.kj << "\n  damping_min: " << ct.damping_min << "\n  damping_max: " << ct.damping_max
+    << "\n  joint_speed_limit: " << ct.joint_speed_limit
+    << "\n  joint_limit_margin: " << ct.joint_limit_margin
     << "\n  max_measurement_age_s: " << ct.max_measurement_age_s
     << "\n  robot_state_timeout_s: " << ct.robot_state_timeout_s
     << "\n  overrun_fault_count: " << ct.overrun_fault_count
@@ -247,7 +260,8 @@ std::string to_yaml(const Config& c) {
   cam("left_hand", c.cameras.left_hand);
   cam("right_hand", c.cameras.right_hand);
   const auto& h = c.hand_camera;
-  o << "hand_camera:\n  r_ec_rpy: [" << h.r_ec_rpy[0] << ", " << h.r_ec_rpy[1] << ", " << h.r_ec_rpy[2] << "]\n"
+  o << "hand_camera:\n  r_ec_rpy: [" << h.r_ec_rpy[0] << ", " << h.r_ec_rpy[1] << ", " << h.r_ec_rpy[2]
+    << "]\n"
     << "  d_y: " << h.d_y << "\n  d_z: " << h.d_z << "\n";
   const auto& v = c.vision;
   o << "vision:\n  detector: " << v.detector << "\n  pose: " << v.pose << "\n  canny_low: " << v.canny_low
@@ -256,26 +270,28 @@ std::string to_yaml(const Config& c) {
     << "\n  led_square_side_m: " << v.led_square_side_m << "\n  track_window_scale: " << v.track_window_scale
     << "\n  led_front_m: " << v.led_front_m << "\n";
   const auto& p = c.procedure;
-  o << "procedure:\n  head_sweep_min_rad: " << p.head_sweep_min_rad << "\n  head_sweep_max_rad: "
-    << p.head_sweep_max_rad << "\n  head_speed_rad_s: " << p.head_speed_rad_s << "\n  roi_band: [" << p.roi_band[0]
-    << ", " << p.roi_band[1] << "]\n  looking_radius_m: " << p.looking_radius_m
-    << "\n  looking_height_m: " << p.looking_height_m << "\n  zoom_distance_m: " << p.zoom_distance_m
+  o << "procedure:\n  head_sweep_min_rad: " << p.head_sweep_min_rad
+    << "\n  head_sweep_max_rad: " << p.head_sweep_max_rad << "\n  head_speed_rad_s: " << p.head_speed_rad_s
+    << "\n  roi_band: [" << p.roi_band[0] << ", " << p.roi_band[1]
+    << "]\n  looking_radius_m: " << p.looking_radius_m << "\n  looking_height_m: " << p.looking_height_m
+    << "\n  looking_pitch_rad: " << p.looking_pitch_rad << "\n  zoom_distance_m: " << p.zoom_distance_m
     << "\n  filter_gate_rad: " << p.filter_gate_rad << "\n  filter_sigmas: " << p.filter_sigmas
     << "\n  samples_per_estimate: " << p.samples_per_estimate << "\n  t_wait_s: " << p.t_wait_s
-    << "\n  occlusion_timeout_s: " << p.occlusion_timeout_s << "\n  approach_margin_m: " << p.approach_margin_m
-    << "\n  default_turn_deg: " << p.default_turn_deg << "\n  default_direction: " << p.default_direction
-    << "\n  step_timeout_s: " << p.step_timeout_s << "\n  centring_tolerance_m: " << p.centring_tolerance_m
-    << "\n  approach_standoff_m: " << p.approach_standoff_m << "\n  insertion_depth_m: " << p.insertion_depth_m
-    << "\n  approach_speed_m_s: " << p.approach_speed_m_s << "\n  turn_speed_rad_s: " << p.turn_speed_rad_s
-    << "\n  switched_off_s: " << p.switched_off_s << "\n  max_search_attempts: " << p.max_search_attempts
-    << "\n  spoke_count: " << p.spoke_count << "\n  led_spoke_offset_rad: " << p.led_spoke_offset_rad
-    << "\n  panels: " << p.panels << "\n  valves_per_panel: " << p.valves_per_panel
-    << "\n  max_turn_deg: " << p.max_turn_deg << "\n";
+    << "\n  occlusion_timeout_s: " << p.occlusion_timeout_s
+    << "\n  approach_margin_m: " << p.approach_margin_m << "\n  default_turn_deg: " << p.default_turn_deg
+    << "\n  default_direction: " << p.default_direction << "\n  step_timeout_s: " << p.step_timeout_s
+    << "\n  centring_tolerance_m: " << p.centring_tolerance_m
+    << "\n  approach_standoff_m: " << p.approach_standoff_m
+    << "\n  insertion_depth_m: " << p.insertion_depth_m << "\n  approach_speed_m_s: " << p.approach_speed_m_s
+    << "\n  turn_speed_rad_s: " << p.turn_speed_rad_s << "\n  switched_off_s: " << p.switched_off_s
+    << "\n  max_search_attempts: " << p.max_search_attempts << "\n  spoke_count: " << p.spoke_count
+    << "\n  led_spoke_offset_rad: " << p.led_spoke_offset_rad << "\n  panels: " << p.panels
+    << "\n  valves_per_panel: " << p.valves_per_panel << "\n  max_turn_deg: " << p.max_turn_deg << "\n";
   o << "robot:\n  model: " << c.robot.model << "\n";
-  o << "backend:\n  kind: " << c.backend.kind << "\n  scene: " << c.backend.scene << "\n  seed: " << c.backend.seed
-    << "\n  time_scale: " << c.backend.time_scale << "\n";
-  o << "dds:\n  domain_id: " << c.dds.domain_id << "\n  config: " << c.dds.config << "\n  robot_id: "
-    << c.dds.robot_id << "\n  status_rate_hz: " << c.dds.status_rate_hz << "\n";
+  o << "backend:\n  kind: " << c.backend.kind << "\n  scene: " << c.backend.scene
+    << "\n  seed: " << c.backend.seed << "\n  time_scale: " << c.backend.time_scale << "\n";
+  o << "dds:\n  domain_id: " << c.dds.domain_id << "\n  config: " << c.dds.config
+    << "\n  robot_id: " << c.dds.robot_id << "\n  status_rate_hz: " << c.dds.status_rate_hz << "\n";
   o << "rt:\n  policy: " << c.rt.policy << "\n  priority: " << c.rt.priority << "\n  cpu: " << c.rt.cpu
     << "\n  lock_memory: " << (c.rt.lock_memory ? "true" : "false") << "\n";
   return o.str();

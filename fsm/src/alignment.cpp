@@ -27,17 +27,30 @@ Eigen::Matrix3d aligned_camera_rotation() noexcept {
   return r;
 }
 
-kinematics::Pose looking_pose(double theta, double radius_m, double height_m) noexcept {
+kinematics::Pose looking_pose(double theta, double radius_m, double height_m, double pitch_rad) noexcept {
   kinematics::Pose p = kinematics::Pose::Identity();
-  p.linear() = aligned_camera_rotation();
+  p.linear() = Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+               Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+               aligned_camera_rotation();
   p.translation() = Eigen::Vector3d(radius_m * std::cos(theta), radius_m * std::sin(theta), height_m);
   return p;
 }
 
-kinematics::Pose zoom_pose(const Eigen::Vector3d& valve_base, double distance_m) noexcept {
+kinematics::Pose zoom_pose(const Eigen::Vector3d& valve_base, const Eigen::Vector3d& normal_base,
+                           double distance_m) noexcept {
+  const Eigen::Vector3d n =
+      normal_base.norm() > 1e-9 ? normal_base.normalized() : Eigen::Vector3d(-1.0, 0.0, 0.0);
+  const Eigen::Vector3d z = -n;
+  // Image down = -z_base projected into the image plane (a valve facing straight up or down
+  // falls back to the aligned camera's x axis).
+  Eigen::Vector3d y = -Eigen::Vector3d::UnitZ() + z.z() * z;
+  if (y.norm() < 1e-6) y = Eigen::Vector3d::UnitY().cross(z);
+  y.normalize();
   kinematics::Pose p = kinematics::Pose::Identity();
-  p.linear() = aligned_camera_rotation();
-  p.translation() = valve_base - distance_m * Eigen::Vector3d::UnitX();
+  p.linear().col(0) = y.cross(z);
+  p.linear().col(1) = y;
+  p.linear().col(2) = z;
+  p.translation() = valve_base + distance_m * n;
   return p;
 }
 

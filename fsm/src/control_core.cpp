@@ -113,15 +113,16 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       } else {
         const double tr = in.t - line_t0_;
         s = kinematics::control_step(arm, data_, cp, q, line_.pose(tr), req.frame, line_.twist(tr));
-        late = tr - line_.duration_s();
-        if (late < 0.0) s.converged = false;  // the reference is still moving
+        late = tr - line_.duration_s();  // < 0: the reference is still moving
       }
       desired = s.qdot;
       status_.position_error_m = s.position_error_m;
       status_.orientation_error_rad = s.orientation_error_rad;
       status_.damping = s.damping;
       status_.manipulability = s.manipulability;
-      converged_ticks_ = s.converged ? converged_ticks_ + 1 : 0;
+      const bool converged = late >= 0.0 && s.position_error_m <= req.position_tolerance_m &&
+                             s.orientation_error_rad <= req.orientation_tolerance_rad;
+      converged_ticks_ = converged ? converged_ticks_ + 1 : 0;
       reached = converged_ticks_ >= params_.reached_ticks;
       // Progress in metres, a radian weighted as 0.1 m: no progress for the stall time while not
       // converged means the pose is out of reach (or blocked by a limit).

@@ -57,6 +57,10 @@ void Machine::request(ArmMode mode, ToolFrame frame, const Pose& target, double 
   arm_.target = target;
   arm_.speed = speed;
   arm_.turn_rad = turn_rad;
+  const bool fine = frame == ToolFrame::kGripper;  // alignment, lines: the gripper frame
+  arm_.position_tolerance_m = fine ? params_.fine_position_tolerance_m : params_.coarse_position_tolerance_m;
+  arm_.orientation_tolerance_rad =
+      fine ? params_.fine_orientation_tolerance_rad : params_.coarse_orientation_tolerance_rad;
 }
 
 void Machine::hold() noexcept {
@@ -96,7 +100,8 @@ void Machine::try_other_arm(const Inputs& in, Outputs& out) noexcept {
   if (!tried_other_arm_) {
     tried_other_arm_ = true;
     side_ = other(side_);
-    looking_ = looking_pose(theta_, params_.looking_radius_m, params_.looking_height_m);
+    looking_ =
+        looking_pose(theta_, params_.looking_radius_m, params_.looking_height_m, params_.looking_pitch_rad);
     go(State::kArmSearch, Reason::kUnreachable, in, out);
     request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
   } else {
@@ -210,7 +215,8 @@ void Machine::head_search(const Inputs& in, Outputs& out) noexcept {
     theta_ = h.bearing_rad;
     side_ = theta_ >= 0.0 ? Side::kLeft : Side::kRight;
     tried_other_arm_ = false;
-    looking_ = looking_pose(theta_, params_.looking_radius_m, params_.looking_height_m);
+    looking_ =
+        looking_pose(theta_, params_.looking_radius_m, params_.looking_height_m, params_.looking_pitch_rad);
     out.head = {true, in.head_angle, 0.0};
     go(State::kArmSearch, Reason::kValveFoundInRoi, in, out);
     request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
@@ -282,11 +288,12 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
 
     case State::kArmSearch: {
       request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, false);
-      if (motion_unreachable(in)) {
+      // Short of the looking pose but the valve in view is as good: the camera only has to see.
+      if (motion_unreachable(in) && !(new_hand && valve_in_view(hand))) {
         try_other_arm(in, out);
         return;
       }
-      if (motion_reached(in) && reached_t_ < 0.0) reached_t_ = in.t;
+      if ((motion_reached(in) || motion_unreachable(in)) && reached_t_ < 0.0) reached_t_ = in.t;
       if (hand.lit_sets > 1 && hand.fresh) {
         if (!multiple_lit_) out.notice = Reason::kMultipleLitValves;
         multiple_lit_ = true;
@@ -294,10 +301,11 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       if (reached_t_ >= 0.0 && new_hand && valve_in_view(hand)) {
         multiple_lit_ = false;
         zoom_valve_ = hand.p_base;
+        zoom_normal_ = hand.n_base;
         zoom_valve_valid_ = true;
         go(State::kZoom, Reason::kLedsFound, in, out);
-        request(ArmMode::kPose, ToolFrame::kCamera, zoom_pose(zoom_valve_, params_.zoom_distance_m), 0.0, 0.0,
-                true);
+        request(ArmMode::kPose, ToolFrame::kCamera,
+                zoom_pose(zoom_valve_, zoom_normal_, params_.zoom_distance_m), 0.0, 0.0, true);
         return;
       }
       if (reached_t_ >= 0.0 && in.t - reached_t_ > params_.occlusion_timeout_s) {
@@ -316,10 +324,12 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       if (new_hand && valve_in_view(hand)) {
         // Closed loop: every new estimate refines the target; low-pass it against jitter.
         zoom_valve_ = zoom_valve_valid_ ? (0.7 * zoom_valve_ + 0.3 * hand.p_base).eval() : hand.p_base;
+        zoom_normal_ =
+            zoom_valve_valid_ ? (0.7 * zoom_normal_ + 0.3 * hand.n_base).normalized().eval() : hand.n_base;
         zoom_valve_valid_ = true;
       }
-      request(ArmMode::kPose, ToolFrame::kCamera, zoom_pose(zoom_valve_, params_.zoom_distance_m), 0.0, 0.0,
-              false);
+      request(ArmMode::kPose, ToolFrame::kCamera,
+              zoom_pose(zoom_valve_, zoom_normal_, params_.zoom_distance_m), 0.0, 0.0, false);
       if (motion_unreachable(in)) {
         try_other_arm(in, out);
         return;

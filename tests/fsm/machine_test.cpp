@@ -206,7 +206,9 @@ TEST(Machine, ValveInRoiSavesThetaAndPicksTheArmBySign) {
     EXPECT_NEAR(d.out.arm.target.translation().x(), p.looking_radius_m * std::cos(theta), 1e-12);
     EXPECT_NEAR(d.out.arm.target.translation().y(), p.looking_radius_m * std::sin(theta), 1e-12);
     EXPECT_NEAR(d.out.arm.target.translation().z(), p.looking_height_m, 1e-12);
-    EXPECT_NEAR((d.out.arm.target.linear().col(2) - Eigen::Vector3d::UnitX()).norm(), 0.0, 1e-12);
+    const Eigen::Vector3d view(std::cos(theta), std::sin(theta), 0.0);
+    EXPECT_NEAR((d.out.arm.target.linear().col(2) - view).norm(), 0.0, 1e-12);
+    EXPECT_NEAR(d.out.arm.target.linear().col(1).z(), -1.0, 1e-12);  // image down is down
   }
 }
 

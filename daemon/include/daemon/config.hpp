@@ -11,22 +11,22 @@ namespace valved {
 
 /// sec. 5.2: the kinematic controller, eqs. (11)-(15).
 struct ControlConfig {
-  double period_s = 0.02;             ///< control period (the paper: 20 ms)
-  double kp = 0.8;                    ///< position gain [1/s], eq. (11)
-  double ko = 0.7;                    ///< orientation gain [rad/s], eq. (11)
-  double kj = 20.0;                   ///< joint-limit avoidance gain, eq. (14)
-  double damping_min = 1e-3;          ///< lower bound on lambda of eq. (12)
-  double damping_max = 0.05;          ///< upper bound on lambda of eq. (12)
-  double joint_speed_limit = 1.0;     ///< |qdot| cap [rad/s], below the URDF limits
-  double joint_limit_margin = 0.02;   ///< stay this far inside position limits [rad]
-  double max_measurement_age_s = 0.3; ///< older vision results never move the arm
-  double robot_state_timeout_s = 0.1; ///< no joint reading for this long: fault
-  int overrun_fault_count = 5;        ///< consecutive overruns that raise a fault
-  double position_tolerance_m = 0.001;   ///< "converged" position error
+  double period_s = 0.02;                     ///< control period (the paper: 20 ms)
+  double kp = 0.8;                            ///< position gain [1/s], eq. (11)
+  double ko = 0.7;                            ///< orientation gain [rad/s], eq. (11)
+  double kj = 20.0;                           ///< joint-limit avoidance gain, eq. (14)
+  double damping_min = 1e-3;                  ///< lower bound on lambda of eq. (12)
+  double damping_max = 0.05;                  ///< upper bound on lambda of eq. (12)
+  double joint_speed_limit = 1.0;             ///< |qdot| cap [rad/s], below the URDF limits
+  double joint_limit_margin = 0.02;           ///< stay this far inside position limits [rad]
+  double max_measurement_age_s = 0.3;         ///< older vision results never move the arm
+  double robot_state_timeout_s = 0.1;         ///< no joint reading for this long: fault
+  int overrun_fault_count = 5;                ///< consecutive overruns that raise a fault
+  double position_tolerance_m = 0.001;        ///< "converged" position error
   double orientation_tolerance_rad = 0.0035;  ///< "converged" orientation error (0.2 deg)
-  double joint_accel_limit = 6.0;     ///< commands ramp at most this fast [rad/s^2]
-  double stall_timeout_s = 4.0;       ///< no progress toward a pose this long: unreachable
-  double vision_down_s = 2.0;         ///< an active camera silent this long is reported as a fault
+  double joint_accel_limit = 6.0;             ///< commands ramp at most this fast [rad/s^2]
+  double stall_timeout_s = 4.0;               ///< no progress toward a pose this long: unreachable
+  double vision_down_s = 2.0;                 ///< an active camera silent this long is reported as a fault
 };
 
 /// Pinhole intrinsics with OpenCV's radial/tangential distortion (k1 k2 p1 p2 k3).
@@ -52,8 +52,8 @@ struct CamerasConfig {
 /// sec. 4: the hand camera relative to the paper's end-effector frame.
 struct HandCameraConfig {
   std::array<double, 3> r_ec_rpy{0.0, 0.0, -1.5707963267948966};  ///< R_ec = Rz(-pi/2)
-  double d_y = 0.034;   ///< offset of eq. (5) [m]
-  double d_z = -0.026;  ///< offset of eq. (5) [m]
+  double d_y = 0.034;                                             ///< offset of eq. (5) [m]
+  double d_z = -0.026;                                            ///< offset of eq. (5) [m]
 };
 
 /// sec. 3.1 and 3.2.
@@ -66,38 +66,39 @@ struct VisionConfig {
   double led_radius_max_px = 40.0;
   double min_solidity = 0.8;
   double led_square_side_m = 0.0707;  ///< side of the square the four LEDs form
-  double track_window_scale = 2.0;     ///< tracking window = this x the LEDs' bounding box
-  double led_front_m = 0.006;          ///< LEDs stand this far in front of the wheel's mid-plane
+  double track_window_scale = 2.0;    ///< tracking window = this x the LEDs' bounding box
+  double led_front_m = 0.006;         ///< LEDs stand this far in front of the wheel's mid-plane
 };
 
 /// sec. 4: the operating procedure.
 struct ProcedureConfig {
-  double head_sweep_min_rad = -1.3;   ///< head search range (the head's limits are +-1.396)
+  double head_sweep_min_rad = -1.3;  ///< head search range (the head's limits are +-1.396)
   double head_sweep_max_rad = 1.3;
   double head_speed_rad_s = 0.4;
   std::array<double, 2> roi_band{0.4, 0.6};  ///< region R of Fig. 8, fraction of image width
-  double looking_radius_m = 0.75;     ///< r of p_l
-  double looking_height_m = 0.30;     ///< z_l of p_l
-  double zoom_distance_m = 0.40;      ///< d
-  double filter_gate_rad = 1.3;       ///< drop |alpha|, |beta| above this
-  double filter_sigmas = 2.0;         ///< drop estimates beyond this many sigma
+  double looking_radius_m = 0.65;            ///< r of p_l
+  double looking_height_m = 0.45;            ///< z_l of p_l
+  double looking_pitch_rad = 0.9;            ///< the looking camera's view tilted down by this
+  double zoom_distance_m = 0.25;             ///< d
+  double filter_gate_rad = 1.3;              ///< drop |alpha|, |beta| above this
+  double filter_sigmas = 2.0;                ///< drop estimates beyond this many sigma
   int samples_per_estimate = 20;
-  double t_wait_s = 10.0;             ///< T_wait
+  double t_wait_s = 10.0;  ///< T_wait
   double occlusion_timeout_s = 5.0;
-  double approach_margin_m = 0.01;    ///< security value subtracted from d_t
+  double approach_margin_m = 0.01;  ///< security value subtracted from d_t
   double default_turn_deg = 90.0;
   std::string default_direction = "cw";  ///< "cw" or "ccw"
-  double step_timeout_s = 60.0;       ///< any single step taking longer is a failure
+  double step_timeout_s = 60.0;          ///< any single step taking longer is a failure
   double centring_tolerance_m = 0.004;   ///< step 3: lateral offset in the camera frame that is "centred"
   double approach_standoff_m = 0.15;     ///< step 5: gripper endpoint to the wheel plane before the line
   double insertion_depth_m = 0.035;      ///< step 6: fingertips past the wheel plane (less the margin)
   double approach_speed_m_s = 0.05;
   double turn_speed_rad_s = 0.5;
-  double switched_off_s = 1.0;           ///< steps 5-6: no LEDs this long = the valve was switched off
-  int max_search_attempts = 3;           ///< Head Search restarts before a job fails
-  int spoke_count = 4;                   ///< the wheel type: spokes, and the LEDs' angle from them
+  double switched_off_s = 1.0;  ///< steps 5-6: no LEDs this long = the valve was switched off
+  int max_search_attempts = 3;  ///< Head Search restarts before a job fails
+  int spoke_count = 4;          ///< the wheel type: spokes, and the LEDs' angle from them
   double led_spoke_offset_rad = 0.0;
-  int panels = 2;                        ///< valid operator names are PANEL/VALVE in 1..panels, 1..valves
+  int panels = 2;  ///< valid operator names are PANEL/VALVE in 1..panels, 1..valves
   int valves_per_panel = 4;
   double max_turn_deg = 360.0;
 };
@@ -110,7 +111,7 @@ struct BackendConfig {
   std::string kind = "sim";                 ///< "sim" (default) or "dds"
   std::string scene = "scenes/paper.yaml";  ///< sim: resolved path of the scene file
   long seed = 1;
-  double time_scale = 1.0;                  ///< sim: simulated seconds per wall second
+  double time_scale = 1.0;  ///< sim: simulated seconds per wall second
 };
 
 struct DdsConfig {

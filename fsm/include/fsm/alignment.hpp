@@ -12,11 +12,20 @@ namespace fsm {
 /// image right = -y_base, image down = -z_base.
 Eigen::Matrix3d aligned_camera_rotation() noexcept;
 
-/// Step 2: the camera at p_l = [r cos(theta), r sin(theta), z_l], aligned.
-kinematics::Pose looking_pose(double theta, double radius_m, double height_m) noexcept;
+/// Step 2: the camera at p_l = [r cos(theta), r sin(theta), z_l], level, looking along the
+/// bearing theta (image right horizontal, image down = -z_base). At theta = 0 this is the paper's
+/// camera "aligned with the base y-z plane"; turning it toward the bearing keeps a panel 35 deg to
+/// the side in the middle of the image instead of at its edge. `pitch_rad` > 0 tilts the view
+/// down: Baxter's wrist reaches a camera looking down at a panel far more easily than a level one.
+kinematics::Pose looking_pose(double theta, double radius_m, double height_m,
+                              double pitch_rad = 0.0) noexcept;
 
-/// Step 3: the aligned camera at distance d from the valve centre along x_base, centred on it.
-kinematics::Pose zoom_pose(const Eigen::Vector3d& valve_base, double distance_m) noexcept;
+/// Step 3: the camera on the wheel's normal line at distance d, looking straight at the centre
+/// (image "up" kept toward base +z). The paper keeps the camera aligned with the base y-z plane
+/// here too; a frontal view halves the LEDs' foreshortening on valves turned 35 deg away and
+/// tilted by up to 45 deg, which is what makes the final estimate accurate.
+kinematics::Pose zoom_pose(const Eigen::Vector3d& valve_base, const Eigen::Vector3d& normal_base,
+                           double distance_m) noexcept;
 
 /// The gripper orientation whose z axis points into the wheel (-n) and whose finger axis (y)
 /// lies midway between two spokes, choosing among the spoke-symmetric solutions the one nearest

@@ -81,6 +81,7 @@ class Machine {
   double last_leds_t_ = 0.0;  ///< last time the active hand camera saw the valve
   std::uint64_t last_hand_seq_ = 0;
   Eigen::Vector3d zoom_valve_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d zoom_normal_ = -Eigen::Vector3d::UnitX();
   bool zoom_valve_valid_ = false;
 
   SampleFilter filter_;

@@ -25,6 +25,8 @@ struct ArmRequest {
   kinematics::Pose target = kinematics::Pose::Identity();
   double speed = 0.0;
   double turn_rad = 0.0;
+  double position_tolerance_m = 0.001;  ///< "reached" within this (kPose, kLine)
+  double orientation_tolerance_rad = 0.0035;
 };
 
 struct HeadRequest {

@@ -13,6 +13,7 @@ struct MachineParams {
   // the paper writes [r sin, r cos, z_l] with theta measured from its own y axis.
   double looking_radius_m = 0.55;
   double looking_height_m = 0.25;
+  double looking_pitch_rad = 0.0;  ///< view tilted down by this [rad]
   // Step 3, Zoom & Centralization.
   double zoom_distance_m = 0.40;        ///< d: camera to valve
   double centring_tolerance_m = 0.004;  ///< lateral valve offset in the camera frame to call it centred
@@ -29,6 +30,12 @@ struct MachineParams {
   int spoke_count = 4;                ///< the roll phi puts the fingers between spokes
   double led_spoke_offset_rad = 0.0;  ///< angle from an LED to the nearest spoke
   int max_search_attempts = 3;        ///< Head Search restarts before a job fails
+  // When a motion counts as reached: coarse for the looking and zoom poses (the camera only
+  // needs to see; the servo refines), fine for the alignment the straight line starts from.
+  double coarse_position_tolerance_m = 0.01;
+  double coarse_orientation_tolerance_rad = 0.035;
+  double fine_position_tolerance_m = 0.002;
+  double fine_orientation_tolerance_rad = 0.0087;
   // Timing.
   double t_wait_s = 10.0;            ///< T_wait watching the same panel
   double occlusion_timeout_s = 5.0;  ///< LEDs lost this long in steps 2-4: back to Head Search

@@ -1,0 +1,46 @@
+#pragma once
+/// valved::CameraPipeline: what one vision thread (or the lock-step runner) does with a frame of
+/// one camera: LED detection (sec. 3.1), pose estimation (sec. 3.2) and the region-of-interest
+/// test of Fig. 8, turned into the fsm::CameraObservation the control core takes. One per camera;
+/// not thread-safe; preallocated by its detector.
+
+#include <opencv2/core.hpp>
+
+#include "daemon/config.hpp"
+#include "fsm/camera_observation.hpp"
+#include "vision/camera_model.hpp"
+#include "vision/led_detector.hpp"
+#include "vision/pose_estimator.hpp"
+
+namespace valved {
+
+/// The vision module's camera model from a camera's config section.
+vision::CameraModel to_camera_model(const CameraConfig& c) noexcept;
+
+class CameraPipeline {
+ public:
+  CameraPipeline(const CameraConfig& camera, const VisionConfig& vision, const ProcedureConfig& procedure);
+
+  /// Processes one frame captured at `capture_t` [s]. A missing, empty or wrongly sized frame
+  /// gives an observation with frame_ok = false; it never throws.
+  fsm::CameraObservation process(const cv::Mat& bgr, double capture_t, std::uint64_t seq) noexcept;
+
+  /// The last detection (for annotation and tools).
+  const vision::LedDetection& last_detection() const noexcept { return detection_; }
+  const vision::ValvePose& last_pose() const noexcept { return pose_; }
+  const vision::CameraModel& camera() const noexcept { return model_; }
+  /// Forgets tracking and the previous pose (a new target).
+  void reset() noexcept;
+
+ private:
+  vision::CameraModel model_;
+  vision::LedDetector detector_;
+  vision::PoseEstimator estimator_;
+  double roi_lo_px_, roi_hi_px_;
+  vision::LedDetection detection_;
+  vision::ValvePose pose_;
+  vision::ValvePose previous_;
+  bool have_previous_ = false;
+};
+
+}  // namespace valved

@@ -1,0 +1,77 @@
+#pragma once
+/// valved::LockstepRunner: the control core driven in simulated time. The simulator renders each
+/// camera the procedure needs at its frame rate of simulated time, vision runs synchronously on
+/// those frames, and the core ticks every control period; nothing waits on a wall clock, so a
+/// trial runs as fast as the machine computes. The controller only ever sees what a robot would
+/// give it (joint readings, frames, operator commands); the runner alone reads the ground truth,
+/// to judge the trial.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "daemon/config.hpp"
+#include "fsm/control_core.hpp"
+#include "kinematics/robot_description.hpp"
+#include "sim/scene.hpp"
+#include "sim/trial.hpp"
+
+namespace valved {
+
+/// How one operator command ended.
+struct CommandOutcome {
+  int command = 0;        ///< index into the scene's schedule
+  std::string valve;      ///< "panel/valve"
+  std::string direction;  ///< "cw" / "ccw"
+  double angle_deg = 0.0;
+  bool success = false;
+  std::string reason;              ///< empty on success; else the judge's or the machine's words
+  std::string arm;                 ///< "left" / "right" / ""
+  bool estimated = false;          ///< a filtered estimate was made (the errors below are set)
+  double position_error_mm = 0.0;  ///< filtered estimate vs truth, in the camera frame
+  double normal_error_deg = 0.0;
+  double base_position_error_mm = 0.0;  ///< the same in the base frame (includes model errors)
+  double turned_deg = 0.0;
+  int collisions = 0;
+  double finished_s = 0.0;  ///< simulated time when it was judged
+};
+
+struct TrialResult {
+  std::vector<CommandOutcome> commands;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  bool all_succeeded = false;
+  std::uint64_t ticks = 0;
+  std::uint64_t frames = 0;
+};
+
+struct RunOptions {
+  double max_sim_time_s = 600.0;  ///< give up after this much simulated time
+  bool stop_when_done = true;     ///< end once every schedule command is judged
+  /// Called on every state transition (not on the control path: the runner is not real-time).
+  std::function<void(double t, const fsm::Transition&, const fsm::ControlCore&)> on_transition;
+  /// Called for every rendered frame with the camera index (0 head, 1 left, 2 right).
+  std::function<void(double t, int camera, const cv::Mat& bgr, const fsm::CameraObservation&)> on_frame;
+  /// Called when a command has been judged.
+  std::function<void(const CommandOutcome&)> on_outcome;
+};
+
+class LockstepRunner {
+ public:
+  /// `nominal` is the controller's model; the simulator perturbs it as the scene says.
+  LockstepRunner(const Config& config, const kinematics::RobotDescription& nominal, const sim::Scene& scene,
+                 std::uint64_t seed);
+  ~LockstepRunner();
+  LockstepRunner(const LockstepRunner&) = delete;
+  LockstepRunner& operator=(const LockstepRunner&) = delete;
+
+  TrialResult run(const RunOptions& options);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace valved

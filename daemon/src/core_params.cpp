@@ -1,0 +1,51 @@
+#include "daemon/core_params.hpp"
+
+#include <cmath>
+
+#include "daemon/kinematics_params.hpp"
+
+namespace valved {
+
+fsm::CoreParams to_core_params(const Config& c) noexcept {
+  fsm::CoreParams p;
+  p.control = to_controller_params(c.control);
+  p.max_measurement_age_s = c.control.max_measurement_age_s;
+  p.robot_state_timeout_s = c.control.robot_state_timeout_s;
+  p.vision_down_s = c.control.vision_down_s;
+  p.joint_accel_limit = c.control.joint_accel_limit;
+  p.stall_timeout_s = c.control.stall_timeout_s;
+  p.head_fx_px = c.cameras.head.fx;
+  p.head_cx_px = c.cameras.head.cx;
+
+  const ProcedureConfig& s = c.procedure;
+  fsm::MachineParams& m = p.machine;
+  m.head_sweep_min_rad = s.head_sweep_min_rad;
+  m.head_sweep_max_rad = s.head_sweep_max_rad;
+  m.head_speed_rad_s = s.head_speed_rad_s;
+  m.looking_radius_m = s.looking_radius_m;
+  m.looking_height_m = s.looking_height_m;
+  m.looking_pitch_rad = s.looking_pitch_rad;
+  m.zoom_distance_m = s.zoom_distance_m;
+  m.centring_tolerance_m = s.centring_tolerance_m;
+  m.samples_per_estimate = s.samples_per_estimate;
+  m.filter_gate_rad = s.filter_gate_rad;
+  m.filter_sigmas = s.filter_sigmas;
+  m.approach_standoff_m = s.approach_standoff_m;
+  m.insertion_depth_m = s.insertion_depth_m;
+  m.approach_margin_m = s.approach_margin_m;
+  m.approach_speed_m_s = s.approach_speed_m_s;
+  m.turn_speed_rad_s = s.turn_speed_rad_s;
+  m.spoke_count = s.spoke_count;
+  m.led_spoke_offset_rad = s.led_spoke_offset_rad;
+  m.max_search_attempts = s.max_search_attempts;
+  m.t_wait_s = s.t_wait_s;
+  m.occlusion_timeout_s = s.occlusion_timeout_s;
+  m.switched_off_s = s.switched_off_s;
+  m.step_timeout_s = s.step_timeout_s;
+  m.panels = s.panels;
+  m.valves_per_panel = s.valves_per_panel;
+  m.max_turn_rad = s.max_turn_deg * M_PI / 180.0;
+  return p;
+}
+
+}  // namespace valved

@@ -1,0 +1,275 @@
+#include "daemon/lockstep_runner.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+
+#include "daemon/camera_pipeline.hpp"
+#include "daemon/core_params.hpp"
+#include "fsm/alignment.hpp"
+#include "kinematics/arm.hpp"
+#include "kinematics/forward_kinematics.hpp"
+#include "kinematics/head.hpp"
+#include "sim/world.hpp"
+
+namespace valved {
+
+namespace {
+
+sim::CameraIntrinsics intrinsics(const CameraConfig& c) {
+  sim::CameraIntrinsics k;
+  k.width = c.width;
+  k.height = c.height;
+  k.fx = c.fx;
+  k.fy = c.fy;
+  k.cx = c.cx;
+  k.cy = c.cy;
+  k.distortion = c.distortion;
+  return k;
+}
+
+constexpr double kRad2Deg = 180.0 / M_PI;
+
+}  // namespace
+
+struct LockstepRunner::Impl {
+  Impl(const Config& c, const kinematics::RobotDescription& d, const sim::Scene& s, std::uint64_t seed)
+      : config(c),
+        scene(s),
+        world(
+            d, s, seed,
+            {intrinsics(c.cameras.head), intrinsics(c.cameras.left_hand), intrinsics(c.cameras.right_hand)}),
+        left(d.arm(kinematics::Side::kLeft)),
+        right(d.arm(kinematics::Side::kRight)),
+        head(d.head),
+        core(left, right, head, to_core_params(c)),
+        pipelines{CameraPipeline(c.cameras.head, c.vision, c.procedure),
+                  CameraPipeline(c.cameras.left_hand, c.vision, c.procedure),
+                  CameraPipeline(c.cameras.right_hand, c.vision, c.procedure)} {}
+
+  const kinematics::Arm& arm(kinematics::Side s) const { return s == kinematics::Side::kLeft ? left : right; }
+
+  /// (panel, valve) numbers, 1-based, of a flat valve index.
+  fsm::ValveId valve_id(int flat) const {
+    int i = 0;
+    for (std::size_t p = 0; p < scene.panels.size(); ++p) {
+      for (std::size_t v = 0; v < scene.panels[p].valves.size(); ++v, ++i) {
+        if (i == flat) return {static_cast<std::uint8_t>(p + 1), static_cast<std::uint8_t>(v + 1)};
+      }
+    }
+    return {};
+  }
+
+  /// Whether camera c is worth rendering in the machine's current state.
+  bool needed(int c) const {
+    const fsm::Machine& m = core.machine();
+    const fsm::State s = m.state();
+    if (c == 0) return s == fsm::State::kHeadSearch;
+    if (!m.has_job() && s != fsm::State::kWait) return false;
+    if (c != 1 + static_cast<int>(m.active_arm())) return false;
+    return s != fsm::State::kHeadSearch && s != fsm::State::kIdle && s != fsm::State::kFault;
+  }
+
+  void record_estimate(CommandOutcome& o, int valve) {
+    const fsm::Machine& m = core.machine();
+    const fsm::ValveEstimate& e = m.estimate();
+    if (!e.valid) return;
+    const kinematics::Side side = m.active_arm();
+    const sim::CameraId cam = sim::hand_camera(side);
+    const sim::ValveTruth truth = world.valve_truth(valve, cam);
+    kinematics::ArmData data;
+    const kinematics::Pose T_base_cam =
+        kinematics::forward(arm(side), data, last_q[static_cast<int>(side)], kinematics::ToolFrame::kCamera);
+    const Eigen::Vector3d p_cam = T_base_cam.inverse() * e.p_base;
+    const Eigen::Vector3d n_cam = T_base_cam.linear().transpose() * e.n_base;
+    const Eigen::Vector3d p_true = truth.T_cam_wheel.translation();
+    const Eigen::Vector3d n_true = truth.T_cam_wheel.linear().col(2);
+    o.estimated = true;
+    o.position_error_mm = 1000.0 * (p_cam - p_true).norm();
+    o.normal_error_deg = kRad2Deg * std::acos(std::clamp(n_cam.normalized().dot(n_true), -1.0, 1.0));
+    o.base_position_error_mm = 1000.0 * (e.p_base - truth.T_base_wheel.translation()).norm();
+  }
+
+  Config config;
+  sim::Scene scene;
+  sim::World world;
+  kinematics::Arm left, right;
+  kinematics::Head head;
+  fsm::ControlCore core;
+  std::array<CameraPipeline, 3> pipelines;
+  std::array<kinematics::JointVector, 2> last_q{kinematics::JointVector::Zero(),
+                                                kinematics::JointVector::Zero()};
+};
+
+LockstepRunner::LockstepRunner(const Config& config, const kinematics::RobotDescription& nominal,
+                               const sim::Scene& scene, std::uint64_t seed)
+    : impl_(std::make_unique<Impl>(config, nominal, scene, seed)) {}
+
+LockstepRunner::~LockstepRunner() = default;
+
+TrialResult LockstepRunner::run(const RunOptions& options) {
+  Impl& m = *impl_;
+  const auto wall0 = std::chrono::steady_clock::now();
+  TrialResult result;
+  const double dt = m.config.control.period_s;
+  const std::array<double, 3> frame_period{1.0 / m.config.cameras.head.fps,
+                                           1.0 / m.config.cameras.left_hand.fps,
+                                           1.0 / m.config.cameras.right_hand.fps};
+  std::array<double, 3> next_frame{0.0, 0.0, 0.0};
+  std::array<std::uint64_t, 3> seq{0, 0, 0};
+  cv::Mat frame;
+
+  // Operator commands waiting to be forwarded (one per tick), and the schedule commands whose
+  // jobs the machine runs, in the order it runs them.
+  std::deque<fsm::Command> to_send;
+  std::deque<int> jobs;
+  std::vector<CommandOutcome> outcomes(m.scene.schedule.size());
+  std::vector<bool> judged(m.scene.schedule.size(), false);
+  std::vector<int> valve_of(m.scene.schedule.size(), -1);
+  for (std::size_t i = 0; i < m.scene.schedule.size(); ++i) {
+    const auto& sc = m.scene.schedule[i];
+    outcomes[i].command = static_cast<int>(i);
+    outcomes[i].valve =
+        sim::qualified_name(m.scene, m.valve_id(sc.valve).panel - 1, m.valve_id(sc.valve).valve - 1);
+    outcomes[i].direction = sim::to_string(sc.direction);
+    outcomes[i].angle_deg = sc.angle * kRad2Deg;
+    valve_of[i] = sc.valve;
+  }
+  // A finished job is judged a little later, once the arm has come to rest at its looking pose.
+  struct PendingJudgement {
+    int command;
+    double at;
+    bool machine_success;
+    std::string machine_reason;
+    kinematics::Side side;
+    Eigen::Vector3d p_looking_hand;
+  };
+  std::deque<PendingJudgement> pending;
+  std::uint32_t command_id = 0;
+  int judged_count = 0;
+
+  fsm::CoreInputs in;
+  fsm::CoreOutputs out;
+  double t = 0.0;
+  while (t <= options.max_sim_time_s) {
+    // The operator.
+    sim::OperatorEvent ev;
+    while (m.world.poll_event(ev)) {
+      if (ev.kind == sim::OperatorEvent::Kind::kLit) {
+        fsm::Command c;
+        c.kind = fsm::CommandKind::kTarget;
+        c.id = ++command_id;
+        c.job_count = 1;
+        c.jobs[0].valve = m.valve_id(ev.what.valve);
+        c.jobs[0].direction = ev.what.direction == sim::Direction::kClockwise
+                                  ? fsm::Direction::kClockwise
+                                  : fsm::Direction::kCounterClockwise;
+        c.jobs[0].angle_rad = ev.what.angle;
+        to_send.push_back(c);
+        jobs.push_back(ev.command);
+      } else if (ev.kind == sim::OperatorEvent::Kind::kTimedOut) {
+        const int k = ev.command;
+        if (!judged[k]) {
+          judged[k] = true;
+          ++judged_count;
+          outcomes[k].success = false;
+          outcomes[k].reason = "operator timed out";
+          outcomes[k].finished_s = t;
+          if (options.on_outcome) options.on_outcome(outcomes[k]);
+        }
+      }
+    }
+
+    // Cameras due this tick: render, then vision, synchronously.
+    for (int c = 0; c < 3; ++c) {
+      if (t + 1e-9 < next_frame[c]) continue;
+      next_frame[c] += frame_period[c];
+      if (!m.needed(c)) continue;
+      m.world.render(static_cast<sim::CameraId>(c), frame);
+      in.cameras[c] = m.pipelines[c].process(frame, t, ++seq[c]);
+      ++result.frames;
+      if (options.on_frame) options.on_frame(t, c, frame, in.cameras[c]);
+    }
+
+    // The robot's reading and the tick.
+    const sim::ArmReading l = m.world.read_arm(kinematics::Side::kLeft);
+    const sim::ArmReading r = m.world.read_arm(kinematics::Side::kRight);
+    const sim::HeadReading h = m.world.read_head();
+    in.t = t;
+    in.robot.valid = true;
+    in.robot.stamp_t = t;
+    in.robot.q = {l.position, r.position};
+    in.robot.head_pan = h.pan;
+    m.last_q = in.robot.q;
+    in.command = {};
+    if (!to_send.empty()) {
+      in.command = to_send.front();
+      to_send.pop_front();
+    }
+    m.core.tick(in, out);
+    ++result.ticks;
+    m.world.set_arm_velocity(kinematics::Side::kLeft, out.qdot[0]);
+    m.world.set_arm_velocity(kinematics::Side::kRight, out.qdot[1]);
+    m.world.set_head_velocity(out.head_velocity);
+
+    const fsm::Outputs& mo = out.machine;
+    if (mo.transition.happened) {
+      if (mo.transition.to == fsm::State::kAlignment && mo.transition.reason == fsm::Reason::kEstimateReady &&
+          !jobs.empty()) {
+        m.record_estimate(outcomes[jobs.front()], valve_of[jobs.front()]);
+      }
+      if (options.on_transition) options.on_transition(t, mo.transition, m.core);
+    }
+    if (mo.job_result.happened && !jobs.empty()) {
+      const int k = jobs.front();
+      jobs.pop_front();
+      const fsm::Machine& mach = m.core.machine();
+      const kinematics::Side side = mach.active_arm();
+      const kinematics::Pose looking =
+          fsm::looking_pose(mach.theta(), m.config.procedure.looking_radius_m,
+                            m.config.procedure.looking_height_m, m.config.procedure.looking_pitch_rad);
+      const kinematics::Arm& a = m.arm(side);
+      const kinematics::Pose cam_to_hand = a.wrist_to_tool(kinematics::ToolFrame::kCamera).inverse() *
+                                           a.wrist_to_tool(kinematics::ToolFrame::kHand);
+      pending.push_back({k, t + 1.0, mo.job_result.success, fsm::to_string(mo.job_result.reason), side,
+                         (looking * cam_to_hand).translation()});
+    }
+    while (!pending.empty() && t >= pending.front().at) {
+      const PendingJudgement p = pending.front();
+      pending.pop_front();
+      if (judged[p.command]) continue;
+      const sim::TrialVerdict v = sim::judge_trial(m.world, p.command, p.side, p.p_looking_hand);
+      CommandOutcome& o = outcomes[p.command];
+      o.success = p.machine_success && v.success;
+      o.reason = !p.machine_success ? p.machine_reason : v.reason;
+      o.arm = p.side == kinematics::Side::kLeft ? "left" : "right";
+      o.turned_deg = v.turned_angle * kRad2Deg;
+      o.collisions = v.collisions;
+      o.finished_s = t;
+      judged[p.command] = true;
+      ++judged_count;
+      if (options.on_outcome) options.on_outcome(o);
+    }
+
+    m.world.step(dt);
+    t += dt;
+    if (options.stop_when_done && judged_count == static_cast<int>(outcomes.size())) break;
+  }
+  for (std::size_t k = 0; k < outcomes.size(); ++k) {
+    if (!judged[k]) {
+      outcomes[k].success = false;
+      outcomes[k].reason = std::string("not finished within ") + std::to_string(options.max_sim_time_s) +
+                           " s (state " + fsm::to_string(m.core.machine().state()) + ")";
+      outcomes[k].finished_s = t;
+      if (options.on_outcome) options.on_outcome(outcomes[k]);
+    }
+  }
+  result.commands = outcomes;
+  result.sim_time_s = t;
+  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  result.all_succeeded = true;
+  for (const auto& o : outcomes) result.all_succeeded = result.all_succeeded && o.success;
+  return result;
+}
+
+}  // namespace valved

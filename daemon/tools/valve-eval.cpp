@@ -1,0 +1,321 @@
+// valve-eval: runs N lock-step trials of the whole procedure on a scene with randomized valve
+// poses and reports how often the valve was turned, and how accurate the estimates were.
+//
+//   valve-eval --scene etc/scenes/paper.yaml --trials N --seed S --out DIR
+//              [--config etc/valved.yaml] [--targets all|schedule] [--angle-deg 90] [--jobs 1]
+//              [--max-sim-s 300]
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "daemon/config.hpp"
+#include "daemon/config_error.hpp"
+#include "daemon/lockstep_runner.hpp"
+#include "daemon/robot_loader.hpp"
+#include "daemon/scene_loader.hpp"
+#include "fsm/state.hpp"
+#include "sim/randomize_scene.hpp"
+
+namespace {
+
+constexpr int kExitUsage = 2;
+
+struct Args {
+  std::string scene = "etc/scenes/paper.yaml";
+  std::string config = "etc/valved.yaml";
+  std::string out;
+  long trials = 10;
+  long seed = 1;
+  std::string targets = "all";
+  double angle_deg = 90.0;
+  long jobs = 1;
+  double max_sim_s = 300.0;
+  bool trace = false;
+  std::string frames;  ///< save one frame a second per camera here (debugging)
+};
+
+[[noreturn]] void usage_error(const std::string& what) {
+  std::fprintf(stderr,
+               "valve-eval: %s\n"
+               "usage: valve-eval --scene FILE --trials N --seed S --out DIR [--config FILE]\n"
+               "                  [--targets all|schedule] [--angle-deg D] [--jobs J] [--max-sim-s T]\n",
+               what.c_str());
+  std::exit(kExitUsage);
+}
+
+long to_long(const std::string& flag, const std::string& v, long lo, long hi) {
+  char* end = nullptr;
+  const long x = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0' || x < lo || x > hi) {
+    usage_error(flag + " expects a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                "], got '" + v + "'");
+  }
+  return x;
+}
+
+double to_double(const std::string& flag, const std::string& v, double lo, double hi) {
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0' || !std::isfinite(x) || x < lo || x > hi) {
+    usage_error(flag + " expects a number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                "], got '" + v + "'");
+  }
+  return x;
+}
+
+Args parse(int argc, char** argv) {
+  Args a;
+  bool have_out = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string f = argv[i];
+    if (f == "--help" || f == "-h") {
+      std::printf(
+          "usage: valve-eval --scene FILE --trials N --seed S --out DIR [--config FILE] [--targets "
+          "all|schedule]\n"
+          "                  [--angle-deg D] [--jobs J] [--max-sim-s T]\n");
+      std::exit(0);
+    }
+    if (f == "--trace") {
+      a.trace = true;
+      continue;
+    }
+    if (i + 1 >= argc) usage_error("missing value after " + f);
+    const std::string v = argv[++i];
+    if (f == "--frames") {
+      a.frames = v;
+    } else if (f == "--scene") {
+      a.scene = v;
+    } else if (f == "--config") {
+      a.config = v;
+    } else if (f == "--out") {
+      a.out = v;
+      have_out = true;
+    } else if (f == "--trials") {
+      a.trials = to_long(f, v, 1, 100000);
+    } else if (f == "--seed") {
+      a.seed = to_long(f, v, 0, 2147483647L);
+    } else if (f == "--targets") {
+      if (v != "all" && v != "schedule") usage_error("--targets expects all or schedule, got '" + v + "'");
+      a.targets = v;
+    } else if (f == "--angle-deg") {
+      a.angle_deg = to_double(f, v, 1.0, 360.0);
+    } else if (f == "--jobs") {
+      a.jobs = to_long(f, v, 1, 64);
+    } else if (f == "--max-sim-s") {
+      a.max_sim_s = to_double(f, v, 1.0, 1e6);
+    } else {
+      usage_error("unknown option '" + f + "'");
+    }
+  }
+  if (!have_out) usage_error("--out DIR is required");
+  return a;
+}
+
+struct Row {
+  long trial = 0;
+  long seed = 0;
+  valved::TrialResult result;
+};
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+std::string json_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) continue;
+    o += c;
+  }
+  return o;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string o = "\"";
+  for (char c : s) o += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return o + "\"";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Args args = parse(argc, argv);
+  valved::Config config;
+  kinematics::RobotDescription robot;
+  sim::Scene scene;
+  try {
+    config = valved::load_config(args.config);
+    robot = valved::load_robot_description(config.robot.model);
+    scene = valved::load_scene(args.scene, robot);
+  } catch (const valved::ConfigError& e) {
+    std::fprintf(stderr, "valve-eval: %s\n", e.what());
+    return kExitUsage;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(args.out, ec);
+  if (ec || !std::filesystem::is_directory(args.out)) {
+    std::fprintf(stderr, "valve-eval: cannot create output directory '%s'\n", args.out.c_str());
+    return kExitUsage;
+  }
+  const int valves = sim::valve_count(scene);
+  if (valves == 0) {
+    std::fprintf(stderr, "valve-eval: %s: the scene has no valves\n", args.scene.c_str());
+    return kExitUsage;
+  }
+  cv::setNumThreads(1);  // trials run in parallel instead
+
+  std::vector<Row> rows(static_cast<std::size_t>(args.trials));
+  std::atomic<long> next{0};
+  std::mutex print;
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto worker = [&]() {
+    for (;;) {
+      const long i = next.fetch_add(1);
+      if (i >= args.trials) return;
+      Row& row = rows[static_cast<std::size_t>(i)];
+      row.trial = i;
+      row.seed = args.seed + i;
+      sim::Scene s = sim::randomize_scene(scene, static_cast<std::uint64_t>(row.seed));
+      if (args.targets == "all") {
+        // Every valve in turn, both directions: trial i turns valve i mod n.
+        sim::OperatorCommand c;
+        c.at_s = 0.0;
+        c.valve = static_cast<int>(i % valves);
+        c.direction = (i / valves) % 2 == 0 ? sim::Direction::kClockwise : sim::Direction::kCounterClockwise;
+        c.angle = args.angle_deg * M_PI / 180.0;
+        c.timeout_s = args.max_sim_s;
+        s.schedule = {c};
+      }
+      valved::LockstepRunner runner(config, robot, s, static_cast<std::uint64_t>(row.seed));
+      valved::RunOptions opt;
+      opt.max_sim_time_s = args.max_sim_s;
+      if (!args.frames.empty()) {
+        std::filesystem::create_directories(args.frames);
+        opt.on_frame = [&, last = std::array<double, 3>{-10, -10, -10}](
+                           double t, int cam, const cv::Mat& img, const fsm::CameraObservation& o) mutable {
+          if (t - last[cam] < 1.0) return;
+          last[cam] = t;
+          char name[256];
+          std::snprintf(name, sizeof name, "%s/t%ld_%06.2f_c%d_%s.png", args.frames.c_str(), i + 1, t, cam,
+                        o.lit_sets == 1 ? "found" : "none");
+          cv::imwrite(name, img);
+        };
+      }
+      if (args.trace) {
+        opt.on_transition = [&](double t, const fsm::Transition& tr, const fsm::ControlCore& core) {
+          std::lock_guard<std::mutex> lock(print);
+          const auto& m = core.machine();
+          std::fprintf(stderr, "  [trial %ld] t=%7.2f %s -> %s (%s) arm=%s theta=%.3f head=%.3f\n", i + 1, t,
+                       fsm::to_string(tr.from), fsm::to_string(tr.to), fsm::to_string(tr.reason),
+                       m.active_arm() == kinematics::Side::kLeft ? "left" : "right", m.theta(), 0.0);
+        };
+      }
+      row.result = runner.run(opt);
+      std::lock_guard<std::mutex> lock(print);
+      for (const auto& o : row.result.commands) {
+        std::fprintf(stderr,
+                     "trial %ld seed %ld %s %s %.0f deg: %s%s%s (%.1f mm, %.2f deg) sim %.1f s wall %.1f s\n",
+                     i + 1, row.seed, o.valve.c_str(), o.direction.c_str(), o.angle_deg,
+                     o.success ? "success" : "FAILED", o.success ? "" : ": ", o.reason.c_str(),
+                     o.position_error_mm, o.normal_error_deg, row.result.sim_time_s, row.result.wall_time_s);
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (long j = 0; j < args.jobs; ++j) threads.emplace_back(worker);
+  for (auto& th : threads) th.join();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  long successes = 0;
+  double sim_time = 0.0;
+  std::map<std::string, long> failures;
+  std::vector<double> pos, nrm, base_pos;
+  for (const Row& r : rows) {
+    sim_time += r.result.sim_time_s;
+    bool ok = true;
+    for (const auto& o : r.result.commands) {
+      ok = ok && o.success;
+      if (!o.success) ++failures[o.reason];
+      if (o.estimated) {
+        pos.push_back(o.position_error_mm);
+        nrm.push_back(o.normal_error_deg);
+        base_pos.push_back(o.base_position_error_mm);
+      }
+    }
+    successes += ok ? 1 : 0;
+  }
+
+  const std::filesystem::path dir(args.out);
+  {
+    std::ofstream f(dir / "trials.csv");
+    f << "trial,seed,target,direction,angle_deg,outcome,reason,arm,position_error_mm,normal_error_deg,"
+         "base_position_error_mm,turned_deg,collisions,sim_time_s\n";
+    for (const Row& r : rows) {
+      for (const auto& o : r.result.commands) {
+        f << r.trial + 1 << ',' << r.seed << ',' << csv_field(o.valve) << ',' << o.direction << ','
+          << o.angle_deg << ',' << (o.success ? "success" : "failure") << ',' << csv_field(o.reason) << ','
+          << o.arm << ',' << (o.estimated ? std::to_string(o.position_error_mm) : "") << ','
+          << (o.estimated ? std::to_string(o.normal_error_deg) : "") << ','
+          << (o.estimated ? std::to_string(o.base_position_error_mm) : "") << ',' << o.turned_deg << ','
+          << o.collisions << ',' << r.result.sim_time_s << '\n';
+      }
+    }
+    if (!f) {
+      std::fprintf(stderr, "valve-eval: cannot write %s\n", (dir / "trials.csv").c_str());
+      return 1;
+    }
+  }
+  auto stats = [](const std::vector<double>& v) {
+    char b[160];
+    std::snprintf(b, sizeof b, "{\"median\": %.4f, \"p95\": %.4f, \"max\": %.4f, \"count\": %zu}",
+                  quantile(v, 0.5), quantile(v, 0.95),
+                  v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()), v.size());
+    return std::string(b);
+  };
+  {
+    std::ofstream f(dir / "summary.json");
+    f << "{\n  \"scene\": \"" << json_escape(args.scene) << "\",\n  \"seed\": " << args.seed
+      << ",\n  \"trials\": " << args.trials << ",\n  \"successes\": " << successes
+      << ",\n  \"success_rate\": " << static_cast<double>(successes) / static_cast<double>(args.trials)
+      << ",\n  \"failures\": {";
+    bool first = true;
+    for (const auto& [k, n] : failures) {
+      f << (first ? "" : ", ") << "\"" << json_escape(k) << "\": " << n;
+      first = false;
+    }
+    f << "},\n  \"position_error_mm\": " << stats(pos) << ",\n  \"normal_error_deg\": " << stats(nrm)
+      << ",\n  \"base_position_error_mm\": " << stats(base_pos) << ",\n  \"sim_time_s\": " << sim_time
+      << ",\n  \"wall_time_s\": " << wall
+      << ",\n  \"speedup_vs_real_time\": " << (wall > 0 ? sim_time / wall : 0.0)
+      << ",\n  \"jobs\": " << args.jobs << "\n}\n";
+    if (!f) {
+      std::fprintf(stderr, "valve-eval: cannot write %s\n", (dir / "summary.json").c_str());
+      return 1;
+    }
+  }
+  std::fprintf(stderr,
+               "valve-eval: %ld/%ld trials succeeded (%.1f%%), sim %.0f s in %.0f s wall (%.1fx); wrote %s\n",
+               successes, args.trials, 100.0 * successes / args.trials, sim_time, wall,
+               wall > 0 ? sim_time / wall : 0.0, args.out.c_str());
+  return 0;
+}

@@ -153,7 +153,10 @@ void PoseEstimator::posit(const std::array<Eigen::Vector2d, 4>& px, Candidate& c
   step(eps0, first);
   Sol final_sol[2];
   for (int b = 0; b < 2; ++b) {
+    // Near a frontal view the coplanar iteration is repelled from the true pose (lambda, mu
+    // grow like the square root of the residual), so the best pose seen is kept, not the last.
     Sol cur = first[b];
+    Sol best_sol = cur;
     for (int it = 0; it < params_.posit_iterations && cur.ok; ++it) {
       std::array<double, 4> eps;
       epsilons(cur, eps);
@@ -163,9 +166,10 @@ void PoseEstimator::posit(const std::array<Eigen::Vector2d, 4>& px, Candidate& c
       if (!pick.ok) break;
       const double change = (pick.T - cur.T).norm() + (pick.R - cur.R).norm();
       cur = pick;
-      if (change < 1e-12) break;
+      if (cur.err < best_sol.err) best_sol = cur;
+      if (change < 1e-12 || best_sol.err < 1e-20) break;
     }
-    final_sol[b] = cur;
+    final_sol[b] = best_sol;
   }
   Candidate* out[2] = {&ca, &cb};
   for (int b = 0; b < 2; ++b) {
@@ -189,6 +193,16 @@ bool PoseEstimator::estimate(const std::array<Eigen::Vector2d, 4>& px, ValvePose
   Candidate a, b;
   if (params_.method == PoseMethod::kIppeSquare) {
     ippe(px, a, b);
+    // IPPE degenerates on an exactly fronto-parallel, centred square; POSIT does not.
+    const double best = std::min(a.ok ? a.err : 1e9, b.ok ? b.err : 1e9);
+    if (best > params_.max_reprojection_px) {
+      Candidate c, d;
+      posit(px, c, d);
+      if (std::min(c.ok ? c.err : 1e9, d.ok ? d.err : 1e9) < best) {
+        a = c;
+        b = d;
+      }
+    }
   } else {
     posit(px, a, b);
   }
@@ -199,15 +213,13 @@ bool PoseEstimator::estimate(const std::array<Eigen::Vector2d, 4>& px, ValvePose
   if (!a.ok && !b.ok) return false;
   if (!a.ok || (b.ok && b.err < a.err)) std::swap(a, b);
   const Candidate* pick = &a;
-  if (b.ok && b.err <= params_.ambiguity_ratio * a.err + 0.05) {
+  if (b.ok && b.err - a.err <= std::max(params_.ambiguity_px, (params_.ambiguity_ratio - 1.0) * a.err)) {
     out.ambiguous = true;
-    Eigen::Vector3d want;
+    Eigen::Vector3d want = Eigen::Vector3d::Zero();
     if (previous != nullptr && previous->valid) {
       want = previous->normal_cam;
     } else if (prior_normal_cam != nullptr) {
       want = prior_normal_cam->normalized();
-    } else {
-      want = -a.t.normalized();  // the wheel faces the camera
     }
     if (b.R.col(2).dot(want) > a.R.col(2).dot(want)) pick = &b;
   }

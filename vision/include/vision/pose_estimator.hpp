@@ -6,10 +6,12 @@
 ///
 /// Methods:
 /// - kIppeSquare (default): OpenCV's SOLVEPNP_IPPE_SQUARE, both solutions of the planar
-///   two-fold ambiguity kept, optionally refined (Levenberg-Marquardt), then chosen: by
-///   reprojection error when one is clearly better; otherwise by consistency with the previous
-///   estimate, then by a prior normal (default: the wheel faces the camera along the line of
-///   sight). OpenCV allocates inside solvePnP (small, per call).
+///   two-fold ambiguity kept, optionally refined (Levenberg-Marquardt); a solution whose LEDs
+///   would face away from the camera is dropped; of the rest the better reprojection wins
+///   unless the two fit almost equally well ("ambiguous"), when the one nearer the previous
+///   estimate (or a given prior normal) wins. With neither, the better fit is kept: the mirror
+///   pair straddles the line of sight, so "faces the camera" cannot choose between them.
+///   OpenCV allocates inside solvePnP (small, per call).
 /// - kCoplanarPosit: the paper's iterative coplanar method (Oberkampf, DeMenthon and Davis
 ///   1996), both branches followed, the better kept by the same rules. With virtual_camera the
 ///   image points are first rotated to a virtual camera looking straight at the LEDs, which
@@ -31,7 +33,8 @@ struct PoseEstimatorParams {
   bool refine = true;             ///< IPPE: LM refinement of both solutions
   bool virtual_camera = true;     ///< POSIT: rotate to a camera centred on the target
   int posit_iterations = 40;
-  double ambiguity_ratio = 1.6;      ///< errors within this ratio (plus 0.05 px) are "ambiguous"
+  double ambiguity_ratio = 1.6;      ///< the mirror solution within this error ratio of the best,
+  double ambiguity_px = 0.5;         ///< or within this many px of it, is "ambiguous"
   double max_reprojection_px = 6.0;  ///< worse fits are rejected (valid = false)
 };
 

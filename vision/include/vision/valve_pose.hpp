@@ -5,7 +5,8 @@
 /// - position_cam: centre of the LEDs' square [m]. The LEDs stand a little in front of the
 ///   wheel's mid-plane; PoseEstimatorParams::led_front_m moves it back to the wheel centre.
 /// - normal_cam (the paper's eta): unit normal of the LED plane pointing from the wheel TOWARD
-///   the camera (so normal_cam.z() < 0 for a wheel in view).
+///   the camera: normal_cam . position_cam < 0 for every wheel in view (normal_cam.z() < 0 unless far
+///   off-axis and steeply tilted).
 /// - alpha, eq. (1): acos(eta_yz . y_c) - pi/2; positive when eta tilts up in the image (-y_c).
 /// - beta, eq. (2): acos(eta_xz . x_c) - pi/2; positive when eta tilts left in the image (-x_c).
 /// - gamma: in the wheel plane, the angle of the LED nearest the camera's horizontal line, from
@@ -13,6 +14,7 @@
 ///   into [0, pi). phi, eq. (3): pi/4 - gamma (gamma <= pi/2) or pi - (pi/4 + gamma); |phi| <= pi/4.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace vision {
 

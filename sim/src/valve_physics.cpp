@@ -9,7 +9,7 @@ namespace {
 
 constexpr double kSlack = 1e-5;  // touching within this is not penetrating [m]
 constexpr double kPanelThickness = 0.02;
-constexpr double kPushSlack = 0.01;  // a push may exceed the gripper's own roll by this [rad]
+constexpr double kPushSlack = 0.002;  // a push may exceed the gripper's own roll by this per step [rad]
 
 // Closest points of segments p1q1 and p2q2 (Ericson, Real-Time Collision Detection, 5.1.9).
 double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
@@ -117,10 +117,12 @@ double wrap(double a) noexcept {
   return std::remainder(a, 2.0 * M_PI);
 }
 
-// Where a finger's centre line crosses the wheel mid-plane, if it does (tip behind, root in front).
+// A finger is in the wheel when its centre line crosses the level below which it can touch a
+// spoke (the spoke's front face plus the finger's radius) between hub and rim.
 bool finger_in_annulus(const Capsule& c, const Valve& v) noexcept {
-  if (!(c.a.z() < 0.0 && c.b.z() > 0.0)) return false;
-  const double t = c.a.z() / (c.a.z() - c.b.z());
+  const double level = 0.5 * v.spoke_width + c.radius;
+  if (!(c.a.z() < level && c.b.z() > level)) return false;
+  const double t = (c.a.z() - level) / (c.a.z() - c.b.z());
   const Eigen::Vector3d x = c.a + (c.b - c.a) * t;
   const double rho = std::hypot(x.x(), x.y());
   return rho > v.hub_radius && rho < v.rim_radius;
@@ -215,24 +217,37 @@ WheelTouch touch_wheel(const Valve& v, const GripperGeometry& g, const Eigen::Is
     return out;
   }
 
-  // Spokes first: a finger inside the wheel that rolls into a spoke pushes it along.
-  if (finger_spoke_penetration(v, caps, wheel_angle) > kSlack) {
+  // Spokes first. The wheel turns freely, so a finger inside the wheel that presses a spoke
+  // sideways (by rolling, or drifting while it rests against it) pushes the wheel round by the
+  // least angle that clears it. A push larger than the step's roll plus a small slack cannot
+  // come from a continuous sideways press: it is a finger landing on the spoke, a collision,
+  // and the gripper is jammed (no pushing) until it has left the wheel.
+  const double pen = finger_spoke_penetration(v, caps, wheel_angle);
+  // A jammed finger stays jammed until the gripper has left the wheel: a real one would be stuck.
+  if (pen <= kSlack && !state.fingers_inside) state.spoke_jammed = false;
+  if (pen > kSlack) {
     bool pushed = false;
-    if (state.fingers_inside && droll != 0.0) {
-      const double dir = droll > 0.0 ? 1.0 : -1.0;
+    if (state.fingers_inside && !state.spoke_jammed) {
       const double span = std::abs(droll) + kPushSlack;
-      if (finger_spoke_penetration(v, caps, wheel_angle + dir * span) <= kSlack) {
+      const double first = droll >= 0.0 ? 1.0 : -1.0;
+      double best = 0.0;
+      for (double dir : {first, -first}) {
+        if (finger_spoke_penetration(v, caps, wheel_angle + dir * span) > kSlack) continue;
         double lo = 0.0, hi = span;  // hi never penetrates
         for (int it = 0; it < 40; ++it) {
           const double mid = 0.5 * (lo + hi);
           (finger_spoke_penetration(v, caps, wheel_angle + dir * mid) <= kSlack ? hi : lo) = mid;
         }
-        wheel_angle = wrap(wheel_angle + dir * hi);
-        out.pushed = dir * hi;
+        if (!pushed || hi < std::abs(best)) best = dir * hi;
         pushed = true;
+      }
+      if (pushed) {
+        wheel_angle = wrap(wheel_angle + best);
+        out.pushed = best;
       }
     }
     if (!pushed) {
+      state.spoke_jammed = true;
       for (int f = 0; f < 2; ++f) {
         for (int k = 0; k < v.spoke_count; ++k) {
           const Spoke s = spoke(v, wheel_angle, k);

@@ -1,9 +1,9 @@
 #pragma once
 /// Contact between the gripper and a handwheel, and how the wheel turns. The wheels turn freely
 /// on their stems (as the paper's modified valves do, sec. 5.1): a wheel turns only when a
-/// finger that is inside the wheel (between hub and rim, past the rim's mid-plane) pushes a
-/// spoke sideways by rotating about the wheel axis. Any other touch of a finger or the palm
-/// with rim, spoke, hub or panel is a collision.
+/// finger that is inside the wheel (between hub and rim, low enough to touch a spoke) presses
+/// a spoke sideways, by rolling about the wheel axis or resting against it. Any other touch of a finger or
+/// the palm with rim, spoke, hub or panel is a collision.
 ///
 /// Gripper geometry, in the gripper frame (hand_to_gripper): the two fingers are capsules of
 /// diameter finger_thickness whose inner faces sit at y = +-finger_width, from the endpoint
@@ -61,13 +61,14 @@ struct Contact {
 struct WheelTouch {
   std::array<Contact, 12> contacts{};  ///< collisions (never the pushes that turn the wheel)
   int count = 0;
-  bool fingers_inside = false;  ///< both fingers between hub and rim, past the mid-plane
+  bool fingers_inside = false;  ///< both fingers between hub and rim, low enough to touch spokes
   double pushed = 0.0;          ///< wheel angle change this step [rad]
 };
 
 /// A gripper's contact memory with one wheel (one per arm and valve).
 struct TouchState {
   bool fingers_inside = false;
+  bool spoke_jammed = false;  ///< a finger landed on a spoke; no pushing until the gripper leaves
   bool has_roll = false;
   double roll = 0.0;  ///< gripper y about the wheel axis at the last step [rad]
 };

@@ -90,11 +90,13 @@ struct CommandStatus {
 
 /// The true geometry of a valve, in base and in a camera frame, to score estimates.
 struct ValveTruth {
-  Eigen::Isometry3d T_base_valve;            ///< mount frame (wheel angle 0); z = wheel axis
-  Eigen::Isometry3d T_base_wheel;            ///< rotated by the current wheel angle (the LEDs' frame)
-  Eigen::Isometry3d T_cam_wheel;             ///< in the camera's optical frame
-  std::array<Eigen::Vector3d, 4> leds_base;  ///< true LED centres [m]
-  std::array<Eigen::Vector3d, 4> leds_cam;
+  Eigen::Isometry3d T_base_valve =
+      Eigen::Isometry3d::Identity();  ///< mount frame (wheel angle 0); z = wheel axis
+  Eigen::Isometry3d T_base_wheel =
+      Eigen::Isometry3d::Identity();  ///< rotated by the current wheel angle (the LEDs' frame)
+  Eigen::Isometry3d T_cam_wheel = Eigen::Isometry3d::Identity();  ///< in the camera's optical frame
+  std::array<Eigen::Vector3d, 4> leds_base{};                     ///< true LED centres [m]
+  std::array<Eigen::Vector3d, 4> leds_cam{};
 };
 
 class World {
@@ -140,6 +142,7 @@ class World {
   const JointVector& true_arm(Side side) const noexcept { return arm_[idx(side)].q; }
   const JointVector& true_arm_velocity(Side side) const noexcept { return arm_[idx(side)].v; }
   double true_head() const noexcept { return head_.q; }
+  double true_head_velocity() const noexcept { return head_.v; }
   /// True base -> frame pose of an arm (kinematics::ToolFrame: wrist, hand, gripper, camera).
   Eigen::Isometry3d true_pose(Side side, kinematics::ToolFrame frame) const noexcept;
   /// True base -> camera optical frame.
@@ -171,8 +174,8 @@ class World {
   struct FlatValve {
     int panel = 0;
     Valve valve;
-    Eigen::Isometry3d T_base_valve;
-    Eigen::Isometry3d T_valve_base;
+    Eigen::Isometry3d T_base_valve = Eigen::Isometry3d::Identity();
+    Eigen::Isometry3d T_valve_base = Eigen::Isometry3d::Identity();
   };
 
   static int idx(Side s) noexcept { return static_cast<int>(s); }

@@ -2,6 +2,11 @@
 # the two drivers of the control core. Every daemon/src/*.cpp but the executables' mains.
 file(GLOB daemon_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(FILTER daemon_sources EXCLUDE REGEX ".*/src/main\\.cpp$")
+# A developer may leave work-in-progress sources out of a private build (regex on the path).
+set(VALVED_DAEMON_EXCLUDE "" CACHE STRING "Regex of daemon/src files to leave out (development only)")
+if(VALVED_DAEMON_EXCLUDE)
+  list(FILTER daemon_sources EXCLUDE REGEX "${VALVED_DAEMON_EXCLUDE}")
+endif()
 add_library(valved_daemon ${daemon_sources})
 add_library(valved::daemon ALIAS valved_daemon)
 target_include_directories(valved_daemon PUBLIC include)
@@ -12,6 +17,9 @@ foreach(module rt kinematics vision sim fsm idl)
     target_link_libraries(valved_daemon PUBLIC valved::${module})
   endif()
 endforeach()
+
+# The daemon's OpenCV camera backend (videoio) and its annotated demo frames (imgcodecs).
+target_link_libraries(valved_daemon PUBLIC opencv_videoio opencv_imgcodecs)
 
 add_executable(valved src/main.cpp)
 target_link_libraries(valved PRIVATE valved::daemon)

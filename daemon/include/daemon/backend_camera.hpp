@@ -1,0 +1,26 @@
+#pragma once
+/// valved::CameraBackend: one camera as a vision thread sees it: wait for the next frame and
+/// get it with its capture time on the DaemonClock. Blocking and allocating are allowed here;
+/// this is never called from the control thread.
+
+#include <string>
+
+#include <opencv2/core.hpp>
+
+namespace valved {
+
+class CameraBackend {
+ public:
+  virtual ~CameraBackend() = default;
+
+  /// Waits for the next frame and puts it into out_bgr (CV_8UC3) with its exposure time
+  /// capture_t [s]. False when there is no frame this time (timeout, device error, end of a
+  /// file, closed); out_bgr may then be empty. Device errors are values, not exceptions.
+  virtual bool grab(cv::Mat& out_bgr, double& capture_t) = 0;
+  /// Makes a waiting and every later grab() return false promptly. Any thread.
+  virtual void close() noexcept = 0;
+  /// "sim head", "opencv /dev/video0", ... for logs.
+  virtual std::string describe() const = 0;
+};
+
+}  // namespace valved

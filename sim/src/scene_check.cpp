@@ -3,6 +3,10 @@
 #include <cmath>
 #include <cstdio>
 
+#include "kinematics/arm.hpp"
+#include "kinematics/arm_data.hpp"
+#include "kinematics/control_law.hpp"
+
 namespace sim {
 
 namespace {
@@ -30,6 +34,41 @@ bool finite(const Valve& v) {
 }
 
 }  // namespace
+
+bool ik_reaches(const kinematics::RobotDescription& robot, kinematics::Side side, const Valve& valve,
+                const Eigen::Isometry3d& T_base_valve) {
+  const kinematics::Arm arm(robot.arm(side));
+  kinematics::ArmData data;
+  kinematics::ControllerParams params;
+  // Faster gains than the paper's: this is a solver, not a motion.
+  params.kp = 10.0;
+  params.ko = 10.0;
+  params.joint_speed_limit = 4.0;
+  params.damping_max = 0.05;
+  const double period = params.period_s;
+  const Eigen::Vector3d n = T_base_valve.linear().col(2);
+  for (int k = 0; k < 4; ++k) {
+    // Fingers midway between two spokes (where eq. (3)'s roll phi puts them), 20 mm in.
+    const double roll = valve.spoke_angle0 + M_PI / valve.spoke_count + 2.0 * M_PI * k / 4.0;
+    const Eigen::Vector3d y_v(std::cos(roll), std::sin(roll), 0.0);
+    Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+    const Eigen::Vector3d zg = -n, yg = T_base_valve.linear() * y_v;
+    target.linear().col(0) = yg.cross(zg);
+    target.linear().col(1) = yg;
+    target.linear().col(2) = zg;
+    target.translation() = T_base_valve.translation() - 0.02 * n;
+    kinematics::JointVector q = Eigen::Map<const kinematics::JointVector>(robot.neutral.data());
+    if (side == kinematics::Side::kRight) {
+      for (int i = 0; i < 7; i += 2) q[i] = -q[i];
+    }
+    for (int it = 0; it < 600; ++it) {
+      const kinematics::ControlStep step = kinematics::control_step(arm, data, params, q, target);
+      if (step.position_error_m < 0.002 && step.orientation_error_rad < 0.01) return true;
+      q += step.qdot * period;
+    }
+  }
+  return false;
+}
 
 double reach_margin(const kinematics::ArmDescription& arm, const Eigen::Isometry3d& T_base_valve) {
   const auto& j = arm.joints;
@@ -129,6 +168,11 @@ std::vector<SceneIssue> check_scene(const Scene& s, const kinematics::RobotDescr
       if (ml < 0.0 && mr < 0.0) {
         out.push_back({vk + ".at", name + ": out of reach of both arms (short by " + fmt(-ml) + " m left, " +
                                        fmt(-mr) + " m right, allowing for the randomization)"});
+      } else if (!(ml >= 0.0 && ik_reaches(robot, kinematics::Side::kLeft, valve, T_base_valve)) &&
+                 !(mr >= 0.0 && ik_reaches(robot, kinematics::Side::kRight, valve, T_base_valve))) {
+        out.push_back(
+            {vk + ".at", name + ": out of reach of both arms (no joint solution within the limits puts "
+                                "the gripper into the wheel along its axis)"});
       }
       placed.push_back({static_cast<int>(p), static_cast<int>(v), T_base_valve.translation(),
                         outer + r.valve_position * std::sqrt(2.0)});

@@ -58,6 +58,9 @@ World::World(const kinematics::RobotDescription& nominal, const Scene& scene, st
   touch_.assign(valves_.size(), {});
   valve_contact_.assign(valves_.size(), {});
   panel_contact_.assign(scene_.panels.size(), {});
+  for (const Panel& p : scene_.panels) panel_inverse_.push_back(p.T_base_panel.inverse());
+  reach_ = gripper_.finger_length + 2.0 * gripper_.palm_radius + gripper_.finger_width +
+           gripper_.finger_thickness + 0.02;
   collisions_.reserve(kMaxCollisions);
   for (const OperatorCommand& c : scene_.schedule) {
     if (c.valve < 0 || c.valve >= valve_count()) {
@@ -220,9 +223,18 @@ void World::record(int a, GripperPart part, Obstacle o, int panel, int valve, do
 void World::touch(int a) noexcept {
   const Eigen::Isometry3d T_base_gripper =
       kinematics::forward(arms_[a], data_[a], arm_[a].q, kinematics::ToolFrame::kGripper);
+  const Eigen::Vector3d p_g = T_base_gripper.translation();
   for (std::size_t v = 0; v < valves_.size(); ++v) {
     const FlatValve& f = valves_[v];
     ValveState& vs = valve_state_[v];
+    // Far away (beyond fingers, palm and wheel together): no contact, only the roll memory goes.
+    if ((p_g - f.T_base_valve.translation()).norm() > reach_ + f.valve.rim_radius + f.valve.standoff) {
+      touch_[v][a] = TouchState{};
+      vs.fingers_inside[a] = false;
+      for (int key = 0; key < kGripperParts * kObstacles; ++key)
+        valve_contact_[v][a * kGripperParts * kObstacles + key] = false;
+      continue;
+    }
     double wheel = std::remainder(vs.angle, 2.0 * M_PI);
     const WheelTouch w = touch_wheel(f.valve, gripper_, f.T_valve_base * T_base_gripper, wheel, touch_[v][a]);
     vs.angle += w.pushed;
@@ -245,7 +257,7 @@ void World::touch(int a) noexcept {
   for (std::size_t p = 0; p < scene_.panels.size(); ++p) {
     const Panel& panel = scene_.panels[p];
     std::array<Contact, kGripperParts> contacts;
-    const int n = touch_panel(panel, gripper_, panel.T_base_panel.inverse() * T_base_gripper, contacts);
+    const int n = touch_panel(panel, gripper_, panel_inverse_[p] * T_base_gripper, contacts);
     std::array<bool, kGripperParts> now{};
     for (int i = 0; i < n; ++i) {
       const int part = static_cast<int>(contacts[i].part);

@@ -26,4 +26,10 @@ std::vector<SceneIssue> check_scene(const Scene& scene, const kinematics::RobotD
 /// the remaining margin [m] (negative: out of reach), using the nominal geometry at q = 0.
 double reach_margin(const kinematics::ArmDescription& arm, const Eigen::Isometry3d& T_base_valve);
 
+/// True when the paper's controller (kinematics::control_step, eq. (15), with the joint limits)
+/// brings an arm from its neutral posture to the gripper 20 mm into the wheel along its axis,
+/// fingers between two spokes (any of the four such rolls).
+bool ik_reaches(const kinematics::RobotDescription& robot, kinematics::Side side, const Valve& valve,
+                const Eigen::Isometry3d& T_base_valve);
+
 }  // namespace sim

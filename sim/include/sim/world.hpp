@@ -207,6 +207,8 @@ class World {
   // Which (arm, part, obstacle) contacts are ongoing, per valve and per panel: onsets only.
   std::vector<std::array<bool, 2 * kGripperParts * kObstacles>> valve_contact_;
   std::vector<std::array<bool, 2 * kGripperParts>> panel_contact_;
+  std::vector<Eigen::Isometry3d> panel_inverse_;  ///< T_panel_base per panel
+  double reach_ = 0.0;                            ///< gripper endpoint -> farthest gripper point [m]
   std::vector<Collision> collisions_;
   int collision_count_ = 0;
 

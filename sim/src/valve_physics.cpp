@@ -292,8 +292,11 @@ int touch_panel(const Panel& panel, const GripperGeometry& g, const Eigen::Isome
   int n = 0;
   for (int i = 0; i < kGripperParts; ++i) {
     const Capsule& c = caps[i];
-    // Cheap reject: both ends well in front of the face.
-    if (c.a.z() > c.radius + 0.01 && c.b.z() > c.radius + 0.01) continue;
+    // Cheap reject: the capsule's bounding box misses the slab's.
+    const Eigen::Vector3d lo = c.a.cwiseMin(c.b).array() - c.radius,
+                          hi = c.a.cwiseMax(c.b).array() + c.radius;
+    if ((lo.array() > (centre + half).array()).any() || (hi.array() < (centre - half).array()).any())
+      continue;
     const double d =
         min_along(c.a, c.b, [&](const Eigen::Vector3d& p) { return box_distance(p, centre, half); }) -
         c.radius;

@@ -466,13 +466,20 @@ void CameraRenderer::mark_dirty(int u0, int v0, int u1, int v1) const {
 
 void CameraRenderer::add_noise(cv::Mat& img, double sigma, std::uint64_t seed) {
   if (sigma != noise_sigma_) {
-    // Rescale the unit field once per sigma; frames then pay two saturating SIMD passes.
+    // Rescale the unit field when sigma changes (a table pass, a few ms); frames then pay two
+    // saturating SIMD passes.
     noise_pos_.resize(noise_.size());
     noise_neg_.resize(noise_.size());
+    std::array<std::uint8_t, 256> pos_lut{}, neg_lut{};
+    for (int n = -128; n < 128; ++n) {
+      const long v = std::lround(n * sigma / 32.0);
+      pos_lut[static_cast<std::size_t>(n + 128)] = static_cast<std::uint8_t>(std::clamp(v, 0L, 255L));
+      neg_lut[static_cast<std::size_t>(n + 128)] = static_cast<std::uint8_t>(std::clamp(-v, 0L, 255L));
+    }
     for (std::size_t i = 0; i < noise_.size(); ++i) {
-      const long v = std::lround(noise_[i] * sigma / 32.0);
-      noise_pos_[i] = static_cast<std::uint8_t>(std::clamp(v, 0L, 255L));
-      noise_neg_[i] = static_cast<std::uint8_t>(std::clamp(-v, 0L, 255L));
+      const auto k = static_cast<std::size_t>(noise_[i] + 128);
+      noise_pos_[i] = pos_lut[k];
+      noise_neg_[i] = neg_lut[k];
     }
     noise_sigma_ = sigma;
   }

@@ -229,30 +229,59 @@ bool LedDetector::make_candidate(const cv::Mat& bgr, const Blob& b, LedCandidate
       t[i] = {std::cos(2 * M_PI * i / kRingSamples), std::sin(2 * M_PI * i / kRingSamples)};
     return t;
   }();
-  auto ring_mean = [&](double radius, std::array<double, 3>& m) {
-    m = {0, 0, 0};
-    for (const auto& cs : kRing) {
+  // dark_half: the mean of the darker half of the samples, so a bright neighbour (a lamp's
+  // glare on one side) does not lift the local background.
+  auto ring_mean = [&](double radius, std::array<double, 3>& m, bool dark_half) {
+    std::array<std::array<int, 3>, kRingSamples> px{};
+    std::array<int, kRingSamples> sum{};
+    for (int i = 0; i < kRingSamples; ++i) {
+      const auto& cs = kRing[static_cast<std::size_t>(i)];
       const int u = std::clamp(static_cast<int>(std::lround(out.px.x() + radius * cs[0])), 0, W - 1);
       const int v = std::clamp(static_cast<int>(std::lround(out.px.y() + radius * cs[1])), 0, H - 1);
       const std::uint8_t* p = bgr.ptr<std::uint8_t>(v) + 3 * u;
-      for (int c = 0; c < 3; ++c) m[c] += p[c];
+      px[static_cast<std::size_t>(i)] = {p[0], p[1], p[2]};
+      sum[static_cast<std::size_t>(i)] = p[0] + p[1] + p[2];
     }
-    for (double& x : m) x /= kRingSamples;
+    m = {0, 0, 0};
+    int used = 0;
+    if (dark_half) {
+      std::array<int, kRingSamples> sorted = sum;
+      std::nth_element(sorted.begin(), sorted.begin() + kRingSamples / 2, sorted.end());
+      const int median = sorted[kRingSamples / 2];
+      for (int i = 0; i < kRingSamples; ++i) {
+        if (sum[static_cast<std::size_t>(i)] > median) continue;
+        for (int c = 0; c < 3; ++c)
+          m[static_cast<std::size_t>(c)] += px[static_cast<std::size_t>(i)][static_cast<std::size_t>(c)];
+        ++used;
+      }
+    } else {
+      for (int i = 0; i < kRingSamples; ++i) {
+        for (int c = 0; c < 3; ++c)
+          m[static_cast<std::size_t>(c)] += px[static_cast<std::size_t>(i)][static_cast<std::size_t>(c)];
+      }
+      used = kRingSamples;
+    }
+    for (double& x : m) x /= std::max(1, used);
   };
   std::array<double, 3> h1, h2, bg;
-  ring_mean(r + 1.5, h1);
-  ring_mean(r + 3.0, h2);
-  ring_mean(2.5 * r + 9.0, bg);
+  ring_mean(r + 1.5, h1, false);
+  ring_mean(r + 3.0, h2, false);
+  ring_mean(2.5 * r + 9.0, bg, true);
   std::array<double, 3> e;
   for (int c = 0; c < 3; ++c) e[c] = 0.5 * (h1[c] + h2[c]) - bg[c];
   const double eb = e[0], eg = e[1], er = e[2];
+  // The halo's colour is judged on the excess over the local background, by its chroma (white
+  // glare from a nearby lamp adds to every channel and cancels) and by dominance (amber and
+  // other broad-spectrum lamps are rejected).
   out.colour = 0;
-  if (er >= params_.halo_min_excess && er >= params_.halo_dominance * std::max({eb, eg, 1.0})) {
+  const double red_chroma = er - std::max(eb, eg), green_chroma = eg - std::max(eb, er);
+  if (red_chroma >= params_.halo_min_excess && er >= params_.halo_dominance * std::max({eb, eg, 1.0})) {
     out.colour = 1;
-    out.halo = er;
-  } else if (eg >= params_.halo_min_excess && eg >= params_.halo_dominance * std::max({eb, er, 1.0})) {
+    out.halo = red_chroma;
+  } else if (green_chroma >= params_.halo_min_excess &&
+             eg >= params_.halo_dominance * std::max({eb, er, 1.0})) {
     out.colour = 2;
-    out.halo = eg;
+    out.halo = green_chroma;
   }
   return out.colour != 0;
 }

@@ -1,0 +1,194 @@
+// The real valved binary as a child process: SIGTERM while the arm moves, and valvectl (issue 8)
+// against the real daemon over DDS on loopback.
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// valved started with a pipe on its stdout+stderr.
+class Child {
+ public:
+  explicit Child(const std::vector<std::string>& args) {
+    int fds[2];
+    if (::pipe(fds) != 0) return;
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::dup2(fds[1], 1);
+      ::dup2(fds[1], 2);
+      ::close(fds[0]);
+      std::vector<char*> argv;
+      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+    ::close(fds[1]);
+    fd_ = fds[0];
+  }
+  ~Child() {
+    if (pid_ > 0 && !reaped_) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+    if (fd_ >= 0) ::close(fd_);
+  }
+
+  /// Reads output until it contains needle or timeout_s passes.
+  bool wait_for_output(const std::string& needle, double timeout_s) {
+    const auto end = Clock::now() + std::chrono::duration<double>(timeout_s);
+    while (Clock::now() < end) {
+      if (output_.find(needle) != std::string::npos) return true;
+      if (!read_some(0.1)) break;
+    }
+    return output_.find(needle) != std::string::npos;
+  }
+  /// Waits for exit (reading output meanwhile); the exit code, or -1 on a signal / timeout.
+  int wait_exit(double timeout_s) {
+    const auto end = Clock::now() + std::chrono::duration<double>(timeout_s);
+    while (Clock::now() < end) {
+      int status = 0;
+      const pid_t r = ::waitpid(pid_, &status, WNOHANG);
+      if (r == pid_) {
+        reaped_ = true;
+        while (read_some(0.05)) {
+        }
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      read_some(0.01);
+    }
+    return -1;
+  }
+  pid_t pid() const { return pid_; }
+  const std::string& output() const { return output_; }
+
+ private:
+  bool read_some(double timeout_s) {
+    fd_set set;
+    FD_ZERO(&set);
+    FD_SET(fd_, &set);
+    timeval tv{0, static_cast<suseconds_t>(timeout_s * 1e6)};
+    if (::select(fd_ + 1, &set, nullptr, nullptr, &tv) <= 0) return true;
+    char buf[4096];
+    const ssize_t n = ::read(fd_, buf, sizeof buf);
+    if (n <= 0) return false;
+    output_.append(buf, static_cast<std::size_t>(n));
+    return true;
+  }
+  pid_t pid_ = -1;
+  int fd_ = -1;
+  bool reaped_ = false;
+  std::string output_;
+};
+
+const std::string kValved = std::string(VALVED_BINARY_DIR) + "/bin/valved";
+
+/// etc/valved.yaml with its relative paths made absolute and its own DDS robot id, so the test
+/// does not answer for (or to) another daemon on the domain.
+std::string test_config(const std::string& robot_id) {
+  std::ifstream in(VALVED_SOURCE_DIR "/etc/valved.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string t = ss.str();
+  auto replace = [&t](const std::string& from, const std::string& to) {
+    const std::size_t at = t.find(from);
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+  };
+  replace("model: robot/baxter.yaml", "model: " VALVED_SOURCE_DIR "/etc/robot/baxter.yaml");
+  replace("scene: scenes/paper.yaml", "scene: " VALVED_SOURCE_DIR "/etc/scenes/paper.yaml");
+  replace("config: cyclonedds-loopback.xml", "config: " VALVED_SOURCE_DIR "/etc/cyclonedds-loopback.xml");
+  replace("robot_id: baxter", "robot_id: " + robot_id);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / (robot_id + "-" + std::to_string(::getpid()) + ".yaml"))
+          .string();
+  std::ofstream(path) << t;
+  return path;
+}
+
+struct ProcResult {
+  int exit_code = -1;
+  std::string output;
+};
+ProcResult run_shell(const std::string& command) {
+  ProcResult r;
+  std::FILE* p = ::popen((command + " 2>&1").c_str(), "r");
+  if (p == nullptr) return r;
+  std::array<char, 4096> buf;
+  std::size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int status = ::pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST(ValvedProcess, SigtermWhileTheArmMovesZeroVelocityAndExit0WithinASecond) {
+  // In real time (no acceleration): the arm starts moving once Head Search found the valve.
+  const std::string config = test_config("daemon-sigterm-test");
+  Child c({kValved, "--config", config, "--no-dds"});
+  ASSERT_GT(c.pid(), 0);
+  const bool moving = c.wait_for_output("-> arm_search", 90.0);
+  ASSERT_TRUE(moving) << c.output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // mid-motion to the looking pose
+  const auto t0 = Clock::now();
+  ASSERT_EQ(::kill(c.pid(), SIGTERM), 0);
+  const int code = c.wait_exit(5.0);
+  const double took = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::filesystem::remove(config);
+  EXPECT_EQ(code, 0) << c.output();
+  EXPECT_LT(took, 1.0) << c.output();
+  EXPECT_NE(c.output().find("last command max |v| 0.000000 rad/s (zero velocity)"), std::string::npos)
+      << c.output();
+  EXPECT_NE(c.output().find("stopped on"), std::string::npos) << c.output();
+}
+
+TEST(ValvedProcess, ValvectlStatusJsonParsesAndARejectedCommandExits3WithStateUnchanged) {
+  const std::string robot = "daemon-dds-test";
+  const std::string config = test_config(robot);
+  Child c({kValved, "--config", config});
+  ASSERT_GT(c.pid(), 0);
+  ASSERT_TRUE(c.wait_for_output("valved: running", 30.0)) << c.output();
+  const std::string ctl = std::string(VALVED_BINARY_DIR) + "/bin/valvectl --config " + config + " --robot " +
+                          robot + " --timeout 10 ";
+  const ProcResult status = run_shell(
+      ctl +
+      "status --json | python3 -c 'import json,sys; d=json.load(sys.stdin); "
+      "assert d[\"robot_id\"]==\"" +
+      robot + "\", d; assert len(d[\"left\"][\"position_rad\"])==7; print(\"parsed\", d[\"state\"])'");
+  EXPECT_EQ(status.exit_code, 0) << status.output;
+  EXPECT_NE(status.output.find("parsed"), std::string::npos) << status.output;
+
+  const ProcResult before =
+      run_shell(ctl + "status --json | python3 -c 'import json,sys; print(json.load(sys.stdin)[\"state\"])'");
+  const ProcResult rejected = run_shell(ctl + "target left/z");
+  EXPECT_EQ(rejected.exit_code, 3) << rejected.output;
+  EXPECT_NE(rejected.output.find("unknown valve left/z"), std::string::npos) << rejected.output;
+  const ProcResult resume = run_shell(ctl + "resume");
+  EXPECT_EQ(resume.exit_code, 3) << resume.output;
+  const ProcResult after =
+      run_shell(ctl + "status --json | python3 -c 'import json,sys; print(json.load(sys.stdin)[\"state\"])'");
+  // The schedule may move the state on its own; a rejection never does: compare the early steps.
+  EXPECT_EQ(before.exit_code, 0);
+  EXPECT_EQ(after.exit_code, 0);
+  EXPECT_TRUE(after.output == before.output || after.output.find("search") != std::string::npos)
+      << before.output << " / " << after.output;
+  const ProcResult accepted = run_shell(ctl + "light left/a");
+  EXPECT_EQ(accepted.exit_code, 0) << accepted.output;
+
+  ::kill(c.pid(), SIGTERM);
+  EXPECT_EQ(c.wait_exit(10.0), 0) << c.output();
+  std::filesystem::remove(config);
+}
+
+}  // namespace

@@ -1,0 +1,200 @@
+// The daemon's real threads and queues against the simulator: no allocation on the control
+// thread, stalled, dead and garbage cameras, a valve turned end to end. Every test that runs the
+// simulator faster than real time (backend.time_scale) says why; the control core sees its
+// nominal 20 ms period in daemon time either way.
+#include "daemon/daemon_runtime.hpp"
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "alloc_counter.hpp"
+#include "daemon/daemon_valve_names.hpp"
+#include "daemon_test_support.hpp"
+
+namespace {
+
+using testing_support::CameraFault;
+using testing_support::SimDaemon;
+
+valved::DaemonOptions quiet_options() {
+  valved::DaemonOptions o;
+  o.dds = false;
+  o.print = false;
+  return o;
+}
+
+struct AllocationProbe {
+  static constexpr std::uint64_t kStartCycle = 100;  // start-up (first snapshot, first frames) is over
+  std::atomic<std::uint64_t> start{0};
+  std::atomic<std::uint64_t> allocations{0};
+  std::atomic<std::uint64_t> cycles_counted{0};
+
+  static void hook(void* self, std::uint64_t cycle) noexcept {
+    auto* p = static_cast<AllocationProbe*>(self);
+    const std::uint64_t now = testing_support::thread_allocations();
+    if (cycle == kStartCycle) p->start.store(now);
+    if (cycle > kStartCycle) {
+      p->allocations.store(now - p->start.load());
+      p->cycles_counted.store(cycle - kStartCycle);
+    }
+  }
+};
+
+TEST(DaemonControlThread, DoesNotAllocateOverThousandsOfCyclesWithDds) {
+  // time_scale 4: 3000 real cycles (5 ms wall each) in 15 s; allocation does not depend on rate.
+  valved::Config config = testing_support::daemon_config();
+  config.backend.time_scale = 4.0;
+  config.dds.robot_id = "daemon-alloc-test";
+  AllocationProbe probe;
+  valved::DaemonOptions o = quiet_options();
+  o.dds = true;  // offer_status / push_event are on the path too
+  o.hook = {&AllocationProbe::hook, &probe};
+  SimDaemon d(config, config.backend.scene, o);
+  d.daemon->start();
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(40);
+  while (probe.cycles_counted.load() < 3000 && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const valved::StatusSnapshot s = d.daemon->latest_status();
+  const valved::DaemonReport r = d.daemon->stop();
+  EXPECT_GE(probe.cycles_counted.load(), 3000u);
+  EXPECT_EQ(probe.allocations.load(), 0u)
+      << "allocations on the control thread over " << probe.cycles_counted.load() << " cycles";
+  // The cycles were real work: the schedule's first valve reached the core.
+  EXPECT_TRUE(s.has_target) << s.state.c_str();
+  EXPECT_NE(s.state.view(), "idle");
+  EXPECT_GT(r.transitions, 0);
+  EXPECT_EQ(r.last_command.max_abs(), 0.0);
+}
+
+TEST(DaemonVision, StalledHandCameraStopsTheArmAndIsReported) {
+  // time_scale 2: Head Search and Arm Search take ~20 s of daemon time; the stall is what matters.
+  valved::Config config = testing_support::daemon_config();
+  config.backend.time_scale = 2.0;
+  std::atomic<int> left{0}, right{0};
+  SimDaemon d(config, config.backend.scene, quiet_options(), {nullptr, &left, &right});
+  d.daemon->start();
+  const bool hand_in_use = d.wait_for(
+      [](const valved::StatusSnapshot& s) {
+        return s.state == "zoom_centralization" || s.state == "pose_estimation" ||
+               s.state == "alignment_corrections";
+      },
+      90.0);
+  ASSERT_TRUE(hand_in_use) << "never reached a hand-camera step; state "
+                           << d.daemon->latest_status().state.c_str();
+  left.store(static_cast<int>(CameraFault::kStall));
+  right.store(static_cast<int>(CameraFault::kStall));
+  // The core must hold (stale data) and then fault (vision down), with the arm stopped.
+  const bool reported = d.wait_for(
+      [](const valved::StatusSnapshot& s) {
+        return testing_support::has_fault(s, "vision_down") || testing_support::has_fault(s, "stale_hold");
+      },
+      10.0);
+  EXPECT_TRUE(reported) << "state " << d.daemon->latest_status().state.c_str();
+  const bool stopped = d.wait_for(
+      [](const valved::StatusSnapshot& s) { return testing_support::max_command(s) < 1e-9; }, 10.0);
+  EXPECT_TRUE(stopped) << "arm command " << testing_support::max_command(d.daemon->latest_status());
+  const valved::DaemonReport r = d.daemon->stop();
+  EXPECT_FALSE(r.vision_died[1] || r.vision_died[2]);
+  EXPECT_EQ(r.last_command.max_abs(), 0.0);
+}
+
+TEST(DaemonVision, DeadVisionThreadIsReportedAndNothingCrashes) {
+  valved::Config config = testing_support::daemon_config();
+  std::atomic<int> head{static_cast<int>(CameraFault::kThrow)};
+  SimDaemon d(config, config.backend.scene, quiet_options(), {&head, nullptr, nullptr});
+  d.daemon->start();
+  // The head camera's thread dies at its first grab (the schedule lights a valve at t = 0).
+  EXPECT_TRUE(d.wait_for(
+      [](const valved::StatusSnapshot& s) { return testing_support::has_fault(s, "vision_thread_died"); },
+      10.0));
+  const valved::StatusSnapshot s = d.daemon->latest_status();
+  EXPECT_LT(testing_support::max_command(s), 1e-9) << "the arms never move without a valve seen";
+  const valved::DaemonReport r = d.daemon->stop();
+  EXPECT_TRUE(r.vision_died[0]);
+  EXPECT_GT(r.control_cycles, 100u);
+}
+
+TEST(ValveNames, SceneNamesAndNumbersMapToOneBasedIds) {
+  const valved::Config config = testing_support::daemon_config();
+  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
+  const sim::Scene scene = valved::load_scene(config.backend.scene, robot);
+  const valved::ValveNames names(config.procedure, &scene);
+  ASSERT_TRUE(names.find("left/b").has_value());
+  EXPECT_EQ(*names.find("left/b"), (fsm::ValveId{1, 2}));
+  EXPECT_EQ(*names.find("2/3"), (fsm::ValveId{2, 3}));
+  EXPECT_EQ(*names.find("P2/V4"), (fsm::ValveId{2, 4}));
+  EXPECT_FALSE(names.find("3/1").has_value());
+  EXPECT_FALSE(names.find("left/z").has_value());
+  EXPECT_EQ(names.name({2, 1}), "right/a");
+  EXPECT_EQ(names.flat_index({2, 1}), 4);
+  EXPECT_EQ(names.flat_index({3, 1}), -1);
+  const valved::ValveNames numbers(config.procedure, nullptr);
+  EXPECT_EQ(numbers.name({1, 2}), "1/2");
+  EXPECT_FALSE(numbers.find("left/b").has_value());
+}
+
+TEST(DaemonVision, GarbageAndMissingFramesAreHarmless) {
+  // time_scale 2: more garbage frames per wall second.
+  valved::Config config = testing_support::daemon_config();
+  config.backend.time_scale = 2.0;
+  std::atomic<int> head{static_cast<int>(CameraFault::kGarbage)};
+  SimDaemon d(config, config.backend.scene, quiet_options(), {&head, nullptr, nullptr});
+  d.daemon->start();
+  std::this_thread::sleep_for(std::chrono::seconds(6));
+  const valved::StatusSnapshot s = d.daemon->latest_status();
+  const valved::DaemonReport r = d.daemon->stop();
+  // Garbage never finds a valve: the head keeps searching, the arms never move, no thread dies.
+  EXPECT_EQ(s.state.view(), "head_search");
+  EXPECT_LT(testing_support::max_command(s), 1e-9);
+  EXPECT_FALSE(r.vision_died[0]);
+  EXPECT_GT(r.frames[0], 20u);
+  EXPECT_GT(r.control_cycles, 400u);
+}
+
+std::string single_valve_scene(const std::string& valve) {
+  std::ifstream in(VALVED_SOURCE_DIR "/etc/scenes/paper.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::size_t at = text.find("\nschedule:");
+  text = text.substr(0, at) + "\nschedule:\n  - {at_s: 0, valve: " + valve +
+         ", priority: 1, direction: cw, angle_deg: 90}\n";
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("valved-daemon-test-" + std::to_string(::getpid()) + ".yaml"))
+                               .string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(DaemonIntegration, TurnsOneEasyValveThroughTheRealThreads) {
+  // One valve facing the robot squarely (left/a, no tilt) rather than the whole schedule: the
+  // procedure's success rate in simulation is still being tuned. time_scale 2 keeps the test
+  // near a minute of wall time: the whole procedure is ~60 s of daemon time.
+  valved::Config config = testing_support::daemon_config();
+  config.backend.time_scale = 2.0;
+  const std::string scene = single_valve_scene("left/a");
+  valved::DaemonOptions o = quiet_options();
+  o.demo = true;
+  o.max_wall_s = 110.0;
+  SimDaemon d(config, scene, o);
+  std::filesystem::remove(scene);
+  d.daemon->start();
+  while (!d.daemon->finished()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const valved::DaemonReport r = d.daemon->stop();
+  std::string trace;
+  for (const valved::Event& e : d.daemon->events()) {
+    trace += std::string(valved::to_string(e.kind)) + " " + std::string(e.from_state.view()) + " -> " +
+             std::string(e.to_state.view()) + " (" + std::string(e.reason.view()) + ")\n";
+  }
+  EXPECT_TRUE(r.finished_by_demo) << trace;
+  EXPECT_EQ(r.progress.total, 1);
+  EXPECT_EQ(r.progress.done, 1) << trace;
+  EXPECT_EQ(r.jobs_succeeded, 1) << trace;
+  EXPECT_EQ(r.last_command.max_abs(), 0.0);
+}
+
+}  // namespace

@@ -64,9 +64,11 @@ vision:                     # sec. 3.1, 3.2
   led_radius_min_px: 1.5
   led_radius_max_px: 40
   min_solidity: 0.8
-  led_square_side_m: 0.0707 # LEDs at 50 mm from the wheel centre, 90 deg apart
+  led_square_side_m: 0.0707107 # LEDs at 50 mm from the wheel centre, 90 deg apart
   track_window_scale: 2.0
   led_front_m: 0.006        # LEDs stand this far in front of the wheel's mid-plane
+  square_tolerance: 0.25    # metric misfit of four LEDs accepted as the square (hand cameras)
+  head_square_tolerance: 0.6  # the head camera sees the square ~35 px across: noisier
 
 procedure:                  # sec. 4
   head_sweep_min_rad: -1.3
@@ -91,6 +93,7 @@ procedure:                  # sec. 4
   insertion_depth_m: 0.035      # step 6: fingertips past the wheel plane, less approach_margin_m
   approach_speed_m_s: 0.05
   turn_speed_rad_s: 0.5
+  turn_play_deg: 19.5           # the fingers turn this far between the spokes before they push
   switched_off_s: 1.0           # steps 5-6: no LEDs this long means the valve was switched off
   max_search_attempts: 3
   spoke_count: 4                # the wheel type: spokes, and the LEDs' angle from the first spoke

@@ -16,8 +16,9 @@ vision::CameraModel to_camera_model(const CameraConfig& c) noexcept {
 
 namespace {
 
-vision::LedDetectorParams detector_params(const VisionConfig& v) {
+vision::LedDetectorParams detector_params(const VisionConfig& v, bool head) {
   vision::LedDetectorParams p;
+  p.square_tolerance = head ? v.head_square_tolerance : v.square_tolerance;
   p.mode = v.detector == "paper" ? vision::DetectorMode::kPaper : vision::DetectorMode::kFast;
   p.canny_low = v.canny_low;
   p.canny_high = v.canny_high;
@@ -40,9 +41,9 @@ vision::PoseEstimatorParams pose_params(const VisionConfig& v) {
 }  // namespace
 
 CameraPipeline::CameraPipeline(const CameraConfig& camera, const VisionConfig& vision,
-                               const ProcedureConfig& procedure)
+                               const ProcedureConfig& procedure, bool head)
     : model_(to_camera_model(camera)),
-      detector_(model_, detector_params(vision)),
+      detector_(model_, detector_params(vision, head)),
       estimator_(model_, pose_params(vision)),
       roi_lo_px_(procedure.roi_band[0] * camera.width),
       roi_hi_px_(procedure.roi_band[1] * camera.width) {}

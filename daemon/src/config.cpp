@@ -110,6 +110,9 @@ VisionConfig read_vision(ConfigReader r) {
   c.led_square_side_m = r.number("led_square_side_m", c.led_square_side_m, Range::open_closed(0.0, 1.0));
   c.track_window_scale = r.number("track_window_scale", c.track_window_scale, Range::closed(1.0, 10.0));
   c.led_front_m = r.number("led_front_m", c.led_front_m, Range::closed(-0.1, 0.1));
+  c.square_tolerance = r.number("square_tolerance", c.square_tolerance, Range::open_closed(0.0, 2.0));
+  c.head_square_tolerance =
+      r.number("head_square_tolerance", c.head_square_tolerance, Range::open_closed(0.0, 2.0));
   r.finish();
   return c;
 }
@@ -146,6 +149,7 @@ ProcedureConfig read_procedure(ConfigReader r) {
   c.insertion_depth_m = r.number("insertion_depth_m", c.insertion_depth_m, Range::closed(0.0, 0.2));
   c.approach_speed_m_s = r.number("approach_speed_m_s", c.approach_speed_m_s, Range::open_closed(0.0, 0.5));
   c.turn_speed_rad_s = r.number("turn_speed_rad_s", c.turn_speed_rad_s, Range::open_closed(0.0, 4.0));
+  c.turn_play_deg = r.number("turn_play_deg", c.turn_play_deg, Range::closed(0.0, 90.0));
   c.switched_off_s = r.number("switched_off_s", c.switched_off_s, Range::positive());
   c.max_search_attempts = static_cast<int>(r.integer("max_search_attempts", c.max_search_attempts, 1, 100));
   c.spoke_count = static_cast<int>(r.integer("spoke_count", c.spoke_count, 2, 12));
@@ -268,7 +272,8 @@ std::string to_yaml(const Config& c) {
     << "\n  canny_high: " << v.canny_high << "\n  led_radius_min_px: " << v.led_radius_min_px
     << "\n  led_radius_max_px: " << v.led_radius_max_px << "\n  min_solidity: " << v.min_solidity
     << "\n  led_square_side_m: " << v.led_square_side_m << "\n  track_window_scale: " << v.track_window_scale
-    << "\n  led_front_m: " << v.led_front_m << "\n";
+    << "\n  led_front_m: " << v.led_front_m << "\n  square_tolerance: " << v.square_tolerance
+    << "\n  head_square_tolerance: " << v.head_square_tolerance << "\n";
   const auto& p = c.procedure;
   o << "procedure:\n  head_sweep_min_rad: " << p.head_sweep_min_rad
     << "\n  head_sweep_max_rad: " << p.head_sweep_max_rad << "\n  head_speed_rad_s: " << p.head_speed_rad_s
@@ -283,10 +288,11 @@ std::string to_yaml(const Config& c) {
     << "\n  centring_tolerance_m: " << p.centring_tolerance_m
     << "\n  approach_standoff_m: " << p.approach_standoff_m
     << "\n  insertion_depth_m: " << p.insertion_depth_m << "\n  approach_speed_m_s: " << p.approach_speed_m_s
-    << "\n  turn_speed_rad_s: " << p.turn_speed_rad_s << "\n  switched_off_s: " << p.switched_off_s
-    << "\n  max_search_attempts: " << p.max_search_attempts << "\n  spoke_count: " << p.spoke_count
-    << "\n  led_spoke_offset_rad: " << p.led_spoke_offset_rad << "\n  panels: " << p.panels
-    << "\n  valves_per_panel: " << p.valves_per_panel << "\n  max_turn_deg: " << p.max_turn_deg << "\n";
+    << "\n  turn_speed_rad_s: " << p.turn_speed_rad_s << "\n  turn_play_deg: " << p.turn_play_deg
+    << "\n  switched_off_s: " << p.switched_off_s << "\n  max_search_attempts: " << p.max_search_attempts
+    << "\n  spoke_count: " << p.spoke_count << "\n  led_spoke_offset_rad: " << p.led_spoke_offset_rad
+    << "\n  panels: " << p.panels << "\n  valves_per_panel: " << p.valves_per_panel
+    << "\n  max_turn_deg: " << p.max_turn_deg << "\n";
   o << "robot:\n  model: " << c.robot.model << "\n";
   o << "backend:\n  kind: " << c.backend.kind << "\n  scene: " << c.backend.scene
     << "\n  seed: " << c.backend.seed << "\n  time_scale: " << c.backend.time_scale << "\n";

@@ -16,6 +16,8 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   p.stall_timeout_s = c.control.stall_timeout_s;
   p.head_fx_px = c.cameras.head.fx;
   p.head_cx_px = c.cameras.head.cx;
+  p.head_fy_px = c.cameras.head.fy;
+  p.head_cy_px = c.cameras.head.cy;
 
   const ProcedureConfig& s = c.procedure;
   fsm::MachineParams& m = p.machine;
@@ -35,6 +37,7 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   m.approach_margin_m = s.approach_margin_m;
   m.approach_speed_m_s = s.approach_speed_m_s;
   m.turn_speed_rad_s = s.turn_speed_rad_s;
+  m.turn_play_rad = s.turn_play_deg * M_PI / 180.0;
   m.spoke_count = s.spoke_count;
   m.led_spoke_offset_rad = s.led_spoke_offset_rad;
   m.max_search_attempts = s.max_search_attempts;

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 
 #include "daemon/camera_pipeline.hpp"
@@ -43,7 +44,7 @@ struct LockstepRunner::Impl {
         right(d.arm(kinematics::Side::kRight)),
         head(d.head),
         core(left, right, head, to_core_params(c)),
-        pipelines{CameraPipeline(c.cameras.head, c.vision, c.procedure),
+        pipelines{CameraPipeline(c.cameras.head, c.vision, c.procedure, true),
                   CameraPipeline(c.cameras.left_hand, c.vision, c.procedure),
                   CameraPipeline(c.cameras.right_hand, c.vision, c.procedure)} {}
 
@@ -245,6 +246,14 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
       o.arm = p.side == kinematics::Side::kLeft ? "left" : "right";
       o.turned_deg = v.turned_angle * kRad2Deg;
       o.collisions = v.collisions;
+      for (const sim::Collision& c : m.world.collisions()) {
+        if (c.valve != valve_of[p.command] && c.valve >= 0) continue;
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "t=%.2f %s/%s depth %.1f mm", c.time_s, sim::to_string(c.part),
+                      sim::to_string(c.obstacle), 1000.0 * c.depth);
+        o.first_collision = buf;
+        break;
+      }
       o.finished_s = t;
       judged[p.command] = true;
       ++judged_count;

@@ -233,11 +233,14 @@ int main(int argc, char** argv) {
       row.result = runner.run(opt);
       std::lock_guard<std::mutex> lock(print);
       for (const auto& o : row.result.commands) {
-        std::fprintf(stderr,
-                     "trial %ld seed %ld %s %s %.0f deg: %s%s%s (%.1f mm, %.2f deg) sim %.1f s wall %.1f s\n",
-                     i + 1, row.seed, o.valve.c_str(), o.direction.c_str(), o.angle_deg,
-                     o.success ? "success" : "FAILED", o.success ? "" : ": ", o.reason.c_str(),
-                     o.position_error_mm, o.normal_error_deg, row.result.sim_time_s, row.result.wall_time_s);
+        std::fprintf(
+            stderr,
+            "trial %ld seed %ld %s %s %.0f deg: %s%s%s (%.1f mm, %.2f deg, turned %.1f deg%s%s) sim %.1f s "
+            "wall %.1f s\n",
+            i + 1, row.seed, o.valve.c_str(), o.direction.c_str(), o.angle_deg,
+            o.success ? "success" : "FAILED", o.success ? "" : ": ", o.reason.c_str(), o.position_error_mm,
+            o.normal_error_deg, o.turned_deg, o.first_collision.empty() ? "" : ", first collision ",
+            o.first_collision.c_str(), row.result.sim_time_s, row.result.wall_time_s);
       }
     }
   };

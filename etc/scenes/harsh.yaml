@@ -83,6 +83,7 @@ robot:
   finger_length: 0.11
   palm_radius: 0.015
   start_head_pan_deg: 0
+  start_q: [0.6, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0]   # neutral turned 34 deg outward: clear of the panels
   errors:                  # about twice the paper's 5 mm
     joint_offset_deg: 0.3
     link_length: 0.002

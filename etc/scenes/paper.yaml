@@ -85,6 +85,7 @@ robot:
   finger_length: 0.11
   palm_radius: 0.015
   start_head_pan_deg: 0
+  start_q: [0.6, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0]   # neutral turned 34 deg outward: clear of the panels
   errors:                  # true robot vs nominal model: about 5 mm at the gripper (paper sec. 5.1)
     joint_offset_deg: 0.15
     link_length: 0.001

@@ -37,19 +37,12 @@ kinematics::Pose looking_pose(double theta, double radius_m, double height_m, do
 }
 
 kinematics::Pose zoom_pose(const Eigen::Vector3d& valve_base, const Eigen::Vector3d& normal_base,
-                           double distance_m) noexcept {
+                           double distance_m, const Eigen::Matrix3d& current) noexcept {
   const Eigen::Vector3d n =
       normal_base.norm() > 1e-9 ? normal_base.normalized() : Eigen::Vector3d(-1.0, 0.0, 0.0);
-  const Eigen::Vector3d z = -n;
-  // Image down = -z_base projected into the image plane (a valve facing straight up or down
-  // falls back to the aligned camera's x axis).
-  Eigen::Vector3d y = -Eigen::Vector3d::UnitZ() + z.z() * z;
-  if (y.norm() < 1e-6) y = Eigen::Vector3d::UnitY().cross(z);
-  y.normalize();
   kinematics::Pose p = kinematics::Pose::Identity();
-  p.linear().col(0) = y.cross(z);
-  p.linear().col(1) = y;
-  p.linear().col(2) = z;
+  // The smallest rotation taking the current view axis onto -n, applied to the current orientation.
+  p.linear() = Eigen::Quaterniond::FromTwoVectors(current.col(2), -n).toRotationMatrix() * current;
   p.translation() = valve_base + distance_m * n;
   return p;
 }

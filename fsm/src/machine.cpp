@@ -305,7 +305,9 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         zoom_valve_valid_ = true;
         go(State::kZoom, Reason::kLedsFound, in, out);
         request(ArmMode::kPose, ToolFrame::kCamera,
-                zoom_pose(zoom_valve_, zoom_normal_, params_.zoom_distance_m), 0.0, 0.0, true);
+                zoom_pose(zoom_valve_, zoom_normal_, params_.zoom_distance_m,
+                          in.arms[idx(side_)].camera.linear()),
+                0.0, 0.0, true);
         return;
       }
       if (reached_t_ >= 0.0 && in.t - reached_t_ > params_.occlusion_timeout_s) {
@@ -328,8 +330,10 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
             zoom_valve_valid_ ? (0.7 * zoom_normal_ + 0.3 * hand.n_base).normalized().eval() : hand.n_base;
         zoom_valve_valid_ = true;
       }
-      request(ArmMode::kPose, ToolFrame::kCamera,
-              zoom_pose(zoom_valve_, zoom_normal_, params_.zoom_distance_m), 0.0, 0.0, false);
+      request(
+          ArmMode::kPose, ToolFrame::kCamera,
+          zoom_pose(zoom_valve_, zoom_normal_, params_.zoom_distance_m, in.arms[idx(side_)].camera.linear()),
+          0.0, 0.0, false);
       if (motion_unreachable(in)) {
         try_other_arm(in, out);
         return;
@@ -408,7 +412,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         // axis, which points into the wheel.
         const double sign = job_.direction == Direction::kClockwise ? 1.0 : -1.0;
         request(ArmMode::kTurn, ToolFrame::kGripper, inserted_, params_.turn_speed_rad_s,
-                sign * job_.angle_rad, true);
+                sign * (job_.angle_rad + params_.turn_play_rad), true);
       }
       return;
 

@@ -308,7 +308,8 @@ TEST(Machine, FullJobTurnsInTheCommandedDirectionAndReturns) {
     EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
     ASSERT_TRUE(d.until(State::kTurn));
     EXPECT_EQ(d.out.arm.mode, ArmMode::kTurn);
-    EXPECT_DOUBLE_EQ(d.out.arm.turn_rad, dir == Direction::kClockwise ? 1.2 : -1.2);
+    const double turn = 1.2 + d.m.params().turn_play_rad;
+    EXPECT_DOUBLE_EQ(d.out.arm.turn_rad, dir == Direction::kClockwise ? turn : -turn);
     ASSERT_TRUE(d.until(State::kRetract));
     EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
     ASSERT_TRUE(d.until(State::kReturn));

@@ -19,7 +19,9 @@ vision::CameraModel to_camera_model(const CameraConfig& c) noexcept;
 
 class CameraPipeline {
  public:
-  CameraPipeline(const CameraConfig& camera, const VisionConfig& vision, const ProcedureConfig& procedure);
+  /// `head`: the head camera (identification only: a looser square test, see VisionConfig).
+  CameraPipeline(const CameraConfig& camera, const VisionConfig& vision, const ProcedureConfig& procedure,
+                 bool head = false);
 
   /// Processes one frame captured at `capture_t` [s]. A missing, empty or wrongly sized frame
   /// gives an observation with frame_ok = false; it never throws.

@@ -65,9 +65,11 @@ struct VisionConfig {
   double led_radius_min_px = 1.5;
   double led_radius_max_px = 40.0;
   double min_solidity = 0.8;
-  double led_square_side_m = 0.0707;  ///< side of the square the four LEDs form
-  double track_window_scale = 2.0;    ///< tracking window = this x the LEDs' bounding box
-  double led_front_m = 0.006;         ///< LEDs stand this far in front of the wheel's mid-plane
+  double led_square_side_m = 0.0707;   ///< side of the square the four LEDs form
+  double track_window_scale = 2.0;     ///< tracking window = this x the LEDs' bounding box
+  double led_front_m = 0.006;          ///< LEDs stand this far in front of the wheel's mid-plane
+  double square_tolerance = 0.25;      ///< metric misfit of four LEDs accepted as the square (hand cameras)
+  double head_square_tolerance = 0.6;  ///< the same for the head camera, whose square is ~35 px across
 };
 
 /// sec. 4: the operating procedure.
@@ -94,6 +96,7 @@ struct ProcedureConfig {
   double insertion_depth_m = 0.035;      ///< step 6: fingertips past the wheel plane (less the margin)
   double approach_speed_m_s = 0.05;
   double turn_speed_rad_s = 0.5;
+  double turn_play_deg = 12.0;  ///< extra turn taking up the fingers' play between the spokes
   double switched_off_s = 1.0;  ///< steps 5-6: no LEDs this long = the valve was switched off
   int max_search_attempts = 3;  ///< Head Search restarts before a job fails
   int spoke_count = 4;          ///< the wheel type: spokes, and the LEDs' angle from them

@@ -35,7 +35,8 @@ struct CommandOutcome {
   double base_position_error_mm = 0.0;  ///< the same in the base frame (includes model errors)
   double turned_deg = 0.0;
   int collisions = 0;
-  double finished_s = 0.0;  ///< simulated time when it was judged
+  std::string first_collision;  ///< "t=.. left_finger/spoke" when there was one
+  double finished_s = 0.0;      ///< simulated time when it was judged
 };
 
 struct TrialResult {

@@ -33,6 +33,8 @@ struct CoreParams {
   double line_accel_m_s2 = 0.1;        ///< approach/retreat acceleration
   double head_fx_px = 402.3;           ///< head camera intrinsics, for the bearing of a set
   double head_cx_px = 669.6;
+  double head_fy_px = 402.3;
+  double head_cy_px = 404.3;
   int reached_ticks = 5;  ///< converged this many ticks in a row = reached
 };
 

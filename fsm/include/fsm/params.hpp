@@ -27,6 +27,7 @@ struct MachineParams {
   double approach_margin_m = 0.01;    ///< security value subtracted from d_t (paper)
   double approach_speed_m_s = 0.05;
   double turn_speed_rad_s = 0.5;
+  double turn_play_rad = 0.2;         ///< free rotation of the fingers between the spokes before they push
   int spoke_count = 4;                ///< the roll phi puts the fingers between spokes
   double led_spoke_offset_rad = 0.0;  ///< angle from an LED to the nearest spoke
   int max_search_attempts = 3;        ///< Head Search restarts before a job fails

@@ -79,6 +79,7 @@ procedure:                  # sec. 4
   looking_height_m: 0.45    # z_l
   looking_pitch_rad: 0.9    # the looking camera looks down at the panel (Baxter reaches that easily)
   zoom_distance_m: 0.25     # d
+  zoom_frontal_weight: 0.5  # step 3: camera between the line of sight (0) and the wheel normal (1)
   filter_gate_rad: 1.3      # paper: drop |alpha|, |beta| > 1.3 rad
   filter_sigmas: 2          # paper: drop estimates beyond two standard deviations
   samples_per_estimate: 20

@@ -131,6 +131,7 @@ ProcedureConfig read_procedure(ConfigReader r) {
   c.looking_height_m = r.number("looking_height_m", c.looking_height_m, Range::closed(-1.0, 1.5));
   c.looking_pitch_rad = r.number("looking_pitch_rad", c.looking_pitch_rad, Range::closed(-1.2, 1.5));
   c.zoom_distance_m = r.number("zoom_distance_m", c.zoom_distance_m, Range::open_closed(0.05, 2.0));
+  c.zoom_frontal_weight = r.number("zoom_frontal_weight", c.zoom_frontal_weight, Range::closed(0.0, 1.0));
   c.filter_gate_rad =
       r.number("filter_gate_rad", c.filter_gate_rad, Range::open_closed(0.0, 1.5707963267948966));
   c.filter_sigmas = r.number("filter_sigmas", c.filter_sigmas, Range::positive());
@@ -280,9 +281,9 @@ std::string to_yaml(const Config& c) {
     << "\n  roi_band: [" << p.roi_band[0] << ", " << p.roi_band[1]
     << "]\n  looking_radius_m: " << p.looking_radius_m << "\n  looking_height_m: " << p.looking_height_m
     << "\n  looking_pitch_rad: " << p.looking_pitch_rad << "\n  zoom_distance_m: " << p.zoom_distance_m
-    << "\n  filter_gate_rad: " << p.filter_gate_rad << "\n  filter_sigmas: " << p.filter_sigmas
-    << "\n  samples_per_estimate: " << p.samples_per_estimate << "\n  t_wait_s: " << p.t_wait_s
-    << "\n  occlusion_timeout_s: " << p.occlusion_timeout_s
+    << "\n  zoom_frontal_weight: " << p.zoom_frontal_weight << "\n  filter_gate_rad: " << p.filter_gate_rad
+    << "\n  filter_sigmas: " << p.filter_sigmas << "\n  samples_per_estimate: " << p.samples_per_estimate
+    << "\n  t_wait_s: " << p.t_wait_s << "\n  occlusion_timeout_s: " << p.occlusion_timeout_s
     << "\n  approach_margin_m: " << p.approach_margin_m << "\n  default_turn_deg: " << p.default_turn_deg
     << "\n  default_direction: " << p.default_direction << "\n  step_timeout_s: " << p.step_timeout_s
     << "\n  centring_tolerance_m: " << p.centring_tolerance_m

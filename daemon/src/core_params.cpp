@@ -28,6 +28,7 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   m.looking_height_m = s.looking_height_m;
   m.looking_pitch_rad = s.looking_pitch_rad;
   m.zoom_distance_m = s.zoom_distance_m;
+  m.zoom_frontal_weight = s.zoom_frontal_weight;
   m.centring_tolerance_m = s.centring_tolerance_m;
   m.samples_per_estimate = s.samples_per_estimate;
   m.filter_gate_rad = s.filter_gate_rad;

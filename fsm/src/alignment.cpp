@@ -37,13 +37,19 @@ kinematics::Pose looking_pose(double theta, double radius_m, double height_m, do
 }
 
 kinematics::Pose zoom_pose(const Eigen::Vector3d& valve_base, const Eigen::Vector3d& normal_base,
-                           double distance_m, const Eigen::Matrix3d& current) noexcept {
+                           double distance_m, const Eigen::Vector3d& seen_from,
+                           const Eigen::Matrix3d& current, double frontal_weight) noexcept {
   const Eigen::Vector3d n =
       normal_base.norm() > 1e-9 ? normal_base.normalized() : Eigen::Vector3d(-1.0, 0.0, 0.0);
+  Eigen::Vector3d sight = seen_from - valve_base;
+  sight = sight.norm() > 1e-6 ? sight.normalized() : n;
+  // Between straight in along the line of sight (a short, reachable move) and the frontal view.
+  Eigen::Vector3d u = frontal_weight * n + (1.0 - frontal_weight) * sight;
+  u = u.norm() > 1e-6 ? u.normalized() : n;
   kinematics::Pose p = kinematics::Pose::Identity();
-  // The smallest rotation taking the current view axis onto -n, applied to the current orientation.
-  p.linear() = Eigen::Quaterniond::FromTwoVectors(current.col(2), -n).toRotationMatrix() * current;
-  p.translation() = valve_base + distance_m * n;
+  // The smallest rotation taking the current view axis onto -u, applied to the current orientation.
+  p.linear() = Eigen::Quaterniond::FromTwoVectors(current.col(2), -u).toRotationMatrix() * current;
+  p.translation() = valve_base + distance_m * u;
   return p;
 }
 

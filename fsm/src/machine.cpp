@@ -302,11 +302,12 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         multiple_lit_ = false;
         zoom_valve_ = hand.p_base;
         zoom_normal_ = hand.n_base;
+        zoom_seen_from_ = in.arms[idx(side_)].camera.translation();
         zoom_valve_valid_ = true;
         go(State::kZoom, Reason::kLedsFound, in, out);
         request(ArmMode::kPose, ToolFrame::kCamera,
-                zoom_pose(zoom_valve_, zoom_normal_, params_.zoom_distance_m,
-                          in.arms[idx(side_)].camera.linear()),
+                zoom_pose(zoom_valve_, zoom_normal_, params_.zoom_distance_m, zoom_seen_from_,
+                          in.arms[idx(side_)].camera.linear(), params_.zoom_frontal_weight),
                 0.0, 0.0, true);
         return;
       }
@@ -330,10 +331,10 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
             zoom_valve_valid_ ? (0.7 * zoom_normal_ + 0.3 * hand.n_base).normalized().eval() : hand.n_base;
         zoom_valve_valid_ = true;
       }
-      request(
-          ArmMode::kPose, ToolFrame::kCamera,
-          zoom_pose(zoom_valve_, zoom_normal_, params_.zoom_distance_m, in.arms[idx(side_)].camera.linear()),
-          0.0, 0.0, false);
+      request(ArmMode::kPose, ToolFrame::kCamera,
+              zoom_pose(zoom_valve_, zoom_normal_, params_.zoom_distance_m, zoom_seen_from_,
+                        in.arms[idx(side_)].camera.linear(), params_.zoom_frontal_weight),
+              0.0, 0.0, false);
       if (motion_unreachable(in)) {
         try_other_arm(in, out);
         return;
@@ -400,12 +401,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
 
     case State::kApproach:
       request(ArmMode::kLine, ToolFrame::kGripper, inserted_, params_.approach_speed_m_s, 0.0, false);
-      if (hand.fresh && hand.lit_sets == 0 && in.t - last_leds_t_ > params_.switched_off_s) {
-        abort_reason_ = Reason::kValveSwitchedOff;
-        abort_phase_ = 0;
-        go(State::kAborting, Reason::kValveSwitchedOff, in, out);
-        return;
-      }
+      // Close up the LEDs may leave the view or blur: "switched off" is judged before the line only.
       if (motion_reached(in)) {
         go(State::kTurn, Reason::kInserted, in, out);
         // Clockwise as seen from the robot facing the wheel is a positive turn about the gripper

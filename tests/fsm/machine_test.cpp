@@ -234,10 +234,15 @@ TEST(Machine, ArmSearchFindsTheLedsAndZooms) {
   d.run_to(State::kZoom);
   EXPECT_EQ(d.last_transition.reason, Reason::kLedsFound);
   EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
-  // Zoom target: the aligned camera at distance d in front of the valve.
-  const Eigen::Vector3d expected =
-      Eigen::Vector3d(0.8, 0.3, 0.1) - d.m.params().zoom_distance_m * Eigen::Vector3d::UnitX();
+  // Zoom target: the camera at distance d from the valve, between the line of sight it was seen
+  // along (the camera sits at the base origin here) and the wheel's normal, looking at the centre.
+  const Eigen::Vector3d valve(0.8, 0.3, 0.1);
+  const Eigen::Vector3d sight = (Eigen::Vector3d::Zero() - valve).normalized();
+  const double w = d.m.params().zoom_frontal_weight;
+  const Eigen::Vector3d u = (w * Eigen::Vector3d(-1, 0, 0) + (1 - w) * sight).normalized();
+  const Eigen::Vector3d expected = valve + d.m.params().zoom_distance_m * u;
   EXPECT_LT((d.out.arm.target.translation() - expected).norm(), 1e-9);
+  EXPECT_LT((d.out.arm.target.linear().col(2) + u).norm(), 1e-9);
 }
 
 TEST(Machine, OcclusionInArmSearchBeyondTheTimeoutReturnsToHeadSearch) {
@@ -350,23 +355,34 @@ TEST(Machine, AfterTWaitAPendingJobStartsAHeadSearch) {
   EXPECT_EQ(d.last_transition.reason, Reason::kNewJob);
 }
 
-TEST(Machine, ValveSwitchedOffMidApproachRetractsAlongTheLine) {
+TEST(Machine, ValveSwitchedOffOnTheWayInAbortsAndReturns) {
   Driver d;
-  d.reach_after = 200;  // a slow approach
+  d.reach_after = 200;  // a slow alignment
   d.run_to(State::kAlignment);
-  d.reach_after = 3;
-  ASSERT_TRUE(d.until(State::kApproach));
-  d.reach_after = 200;
   d.tick(5);
   d.hand_sees_nothing(Side::kLeft);
+  const double t0 = d.in.t;
   ASSERT_TRUE(d.until(State::kAborting, 100));
   EXPECT_EQ(d.last_transition.reason, Reason::kValveSwitchedOff);
+  EXPECT_GE(d.in.t - t0, d.m.params().switched_off_s - 1e-9);
   d.tick();
-  EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);  // out along the approach line first
+  EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);  // back to the looking pose
   d.reach_after = 3;
   ASSERT_TRUE(d.until(State::kIdle));
   EXPECT_FALSE(d.last_result.success);
   EXPECT_EQ(d.last_result.reason, Reason::kValveSwitchedOff);
+}
+
+TEST(Machine, LedsLostCloseUpOnTheLineDoNotAbort) {
+  Driver d;
+  d.run_to(State::kAlignment);
+  ASSERT_TRUE(d.until(State::kApproach));
+  d.reach_after = 200;
+  d.hand_sees_nothing(Side::kLeft);  // the wheel fills the view
+  d.tick(100);
+  EXPECT_EQ(d.m.state(), State::kApproach);
+  d.reach_after = 3;
+  EXPECT_TRUE(d.until(State::kTurn));
 }
 
 TEST(Machine, StaleHandDataHoldsTheArmAndReportsIt) {

@@ -20,14 +20,15 @@ Eigen::Matrix3d aligned_camera_rotation() noexcept;
 kinematics::Pose looking_pose(double theta, double radius_m, double height_m,
                               double pitch_rad = 0.0) noexcept;
 
-/// Step 3: the camera on the wheel's normal line at distance d, looking straight at the centre.
-/// The roll about the view axis is left free (the orientation nearest to `current`, the camera's
-/// orientation now): the estimate does not depend on it, and a fixed roll is what Baxter's wrist
-/// most often cannot reach. The paper keeps the camera aligned with the base y-z plane here
-/// too; a frontal view removes the LEDs' foreshortening on valves turned 35 deg away and tilted
-/// by up to 45 deg, which is what makes the final estimate accurate.
+/// Step 3: the camera at distance d from the valve centre, looking straight at it, on the line
+/// `frontal_weight` of the way from the line of sight from `seen_from` (where the camera first saw it) (0:
+/// straight in from where the camera is, a short move Baxter can always make) to the wheel's normal (1: a
+/// frontal view, no foreshortening, but often beyond Baxter's wrist for a valve turned away). The roll about
+/// the view axis is left free (nearest to the camera's orientation now): the estimate does not depend on it.
+/// The paper keeps the camera aligned with the base y-z plane here.
 kinematics::Pose zoom_pose(const Eigen::Vector3d& valve_base, const Eigen::Vector3d& normal_base,
-                           double distance_m, const Eigen::Matrix3d& current) noexcept;
+                           double distance_m, const Eigen::Vector3d& seen_from,
+                           const Eigen::Matrix3d& current, double frontal_weight) noexcept;
 
 /// The gripper orientation whose z axis points into the wheel (-n) and whose finger axis (y)
 /// lies midway between two spokes, choosing among the spoke-symmetric solutions the one nearest

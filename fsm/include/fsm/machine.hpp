@@ -82,6 +82,7 @@ class Machine {
   std::uint64_t last_hand_seq_ = 0;
   Eigen::Vector3d zoom_valve_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d zoom_normal_ = -Eigen::Vector3d::UnitX();
+  Eigen::Vector3d zoom_seen_from_ = Eigen::Vector3d::Zero();  ///< camera position when step 3 began
   bool zoom_valve_valid_ = false;
 
   SampleFilter filter_;

@@ -13,9 +13,10 @@ struct MachineParams {
   // the paper writes [r sin, r cos, z_l] with theta measured from its own y axis.
   double looking_radius_m = 0.55;
   double looking_height_m = 0.25;
-  double looking_pitch_rad = 0.0;  ///< view tilted down by this [rad]
-  // Step 3, Zoom & Centralization.
+  double looking_pitch_rad = 0.0;       ///< view tilted down by this [rad]
+                                        // Step 3, Zoom & Centralization.
   double zoom_distance_m = 0.40;        ///< d: camera to valve
+  double zoom_frontal_weight = 0.5;     ///< step 3 view: 0 along the line of sight, 1 along the normal
   double centring_tolerance_m = 0.004;  ///< lateral valve offset in the camera frame to call it centred
   // Step 4, Pose Estimation.
   int samples_per_estimate = 20;

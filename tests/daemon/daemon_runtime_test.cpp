@@ -111,6 +111,7 @@ TEST(DaemonVision, DeadVisionThreadIsReportedAndNothingCrashes) {
   EXPECT_TRUE(d.wait_for(
       [](const valved::StatusSnapshot& s) { return testing_support::has_fault(s, "vision_thread_died"); },
       10.0));
+  std::this_thread::sleep_for(std::chrono::seconds(3));  // the daemon goes on without the camera
   const valved::StatusSnapshot s = d.daemon->latest_status();
   EXPECT_LT(testing_support::max_command(s), 1e-9) << "the arms never move without a valve seen";
   const valved::DaemonReport r = d.daemon->stop();
@@ -172,10 +173,10 @@ std::string single_valve_scene(const std::string& valve) {
 
 TEST(DaemonIntegration, TurnsOneEasyValveThroughTheRealThreads) {
   // One valve facing the robot squarely (left/a, no tilt) rather than the whole schedule: the
-  // procedure's success rate in simulation is still being tuned. time_scale 2 keeps the test
-  // near a minute of wall time: the whole procedure is ~60 s of daemon time.
+  // procedure's success rate in simulation is still being tuned. Real time: at time_scale 2 the
+  // hand camera's render + vision cannot keep 20 fps of daemon time on 2 shared cores, and the
+  // core rightly reports vision_down.
   valved::Config config = testing_support::daemon_config();
-  config.backend.time_scale = 2.0;
   const std::string scene = single_valve_scene("left/a");
   valved::DaemonOptions o = quiet_options();
   o.demo = true;

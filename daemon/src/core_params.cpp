@@ -34,6 +34,7 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   m.filter_gate_rad = s.filter_gate_rad;
   m.filter_sigmas = s.filter_sigmas;
   m.approach_standoff_m = s.approach_standoff_m;
+  m.refine_samples = s.refine_samples;
   m.insertion_depth_m = s.insertion_depth_m;
   m.approach_margin_m = s.approach_margin_m;
   m.approach_speed_m_s = s.approach_speed_m_s;

@@ -375,6 +375,9 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         // d_t of sec. 6 less the security value.
         inserted_ = insertion_pose(estimate_, params_.insertion_depth_m - params_.approach_margin_m, r);
         go(State::kAlignment, Reason::kEstimateReady, in, out);
+        refine_left_ = params_.refine_samples;
+        refine_count_ = 0;
+        refine_sum_.setZero();
         request(ArmMode::kPose, ToolFrame::kGripper, pre_approach_, 0.0, 0.0, true);
       }
       return;
@@ -393,6 +396,24 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         return;
       }
       if (motion_reached(in)) {
+        if (refine_left_ > 0) {
+          // At the standoff the camera is three times closer than at step 4 and the arm almost
+          // where the line needs it: re-measure the centre here, so the arm's model error
+          // between the two postures cancels (the camera moves with the gripper).
+          if (new_hand && valve_in_view(hand)) {
+            refine_sum_ += hand.p_base;
+            ++refine_count_;
+            --refine_left_;
+          }
+          if (refine_left_ == 0 && refine_count_ > 0) {
+            estimate_.p_base = refine_sum_ / refine_count_;
+            const Eigen::Matrix3d r = pre_approach_.linear();
+            pre_approach_ = alignment_pose(estimate_, params_.approach_standoff_m, r);
+            inserted_ = insertion_pose(estimate_, params_.insertion_depth_m - params_.approach_margin_m, r);
+            request(ArmMode::kPose, ToolFrame::kGripper, pre_approach_, 0.0, 0.0, true);
+          }
+          return;
+        }
         go(State::kApproach, Reason::kAligned, in, out);
         inside_wheel_ = true;
         request(ArmMode::kLine, ToolFrame::kGripper, inserted_, params_.approach_speed_m_s, 0.0, true);
@@ -402,6 +423,12 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
     case State::kApproach:
       request(ArmMode::kLine, ToolFrame::kGripper, inserted_, params_.approach_speed_m_s, 0.0, false);
       // Close up the LEDs may leave the view or blur: "switched off" is judged before the line only.
+      if (motion_unreachable(in)) {
+        abort_reason_ = Reason::kUnreachable;
+        abort_phase_ = 0;
+        go(State::kAborting, Reason::kUnreachable, in, out);
+        return;
+      }
       if (motion_reached(in)) {
         go(State::kTurn, Reason::kInserted, in, out);
         // Clockwise as seen from the robot facing the wheel is a positive turn about the gripper
@@ -422,7 +449,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
 
     case State::kRetract:
       request(ArmMode::kLine, ToolFrame::kGripper, pre_approach_, params_.approach_speed_m_s, 0.0, false);
-      if (motion_reached(in)) {
+      if (motion_reached(in) || motion_unreachable(in)) {
         inside_wheel_ = false;
         go(State::kReturn, Reason::kRetracted, in, out);
         request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
@@ -464,7 +491,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       if (abort_phase_ == 0) {
         // Inside or near the wheel: leave along the approach line first.
         request(ArmMode::kLine, ToolFrame::kGripper, pre_approach_, params_.approach_speed_m_s, 0.0, false);
-        if (motion_reached(in)) {
+        if (motion_reached(in) || motion_unreachable(in)) {
           inside_wheel_ = false;
           abort_phase_ = 1;
           request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);

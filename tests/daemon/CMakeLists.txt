@@ -5,3 +5,4 @@ valved_add_test(NAME daemon_runtime_test SOURCES daemon_runtime_test.cpp LIBS va
 valved_add_test(NAME daemon_process_test SOURCES daemon_process_test.cpp LIBS valved::daemon TIMEOUT 240 LABELS daemon)
 add_dependencies(daemon_process_test valved valvectl)
 valved_add_test(NAME daemon_camera_test SOURCES daemon_camera_test.cpp LIBS valved::daemon TIMEOUT 60 LABELS daemon)
+valved_add_test(NAME lockstep_trial_test SOURCES lockstep_trial_test.cpp LIBS valved::daemon TIMEOUT 300)

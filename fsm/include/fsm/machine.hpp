@@ -94,6 +94,9 @@ class Machine {
   int abort_phase_ = 0;
   Reason abort_reason_ = Reason::kNone;
   bool job_turned_ = false;
+  int refine_left_ = 0;  ///< step 5: centre samples still to take at the standoff
+  int refine_count_ = 0;
+  Eigen::Vector3d refine_sum_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace fsm

@@ -1,0 +1,72 @@
+// A full lock-step trial: the simulator, the vision pipeline and the control core run the six
+// steps on the paper's scene until the scheduled valve is turned and the arm is back.
+#include <cmath>
+#include <cstdlib>
+
+#include <gtest/gtest.h>
+
+#include "daemon/config.hpp"
+#include "daemon/lockstep_runner.hpp"
+#include "daemon/robot_loader.hpp"
+#include "daemon/scene_loader.hpp"
+#include "fsm/state.hpp"
+#include "sim/randomize_scene.hpp"
+
+namespace {
+
+std::uint64_t trial_seed() {
+  const char* s = std::getenv("VALVED_TRIAL_SEED");
+  return s != nullptr ? std::strtoull(s, nullptr, 10) : 4;
+}
+
+}  // namespace
+
+TEST(LockstepTrial, TurnsTheScheduledValveAndReturns) {
+  const std::string root = VALVED_SOURCE_DIR;
+  const valved::Config config = valved::load_config(root + "/etc/valved.yaml");
+  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
+  const sim::Scene scene = valved::load_scene(root + "/etc/scenes/paper.yaml", robot);
+  const std::uint64_t seed = trial_seed();
+  sim::Scene trial = sim::randomize_scene(scene, seed);
+  // One job keeps this under a minute: the scheduled valve's turn, on the panel's lower-right
+  // valve (tilted 40 deg up and 15 deg aside), as valve-eval's trial 4 runs it.
+  ASSERT_FALSE(trial.schedule.empty());
+  trial.schedule.resize(1);
+  trial.schedule[0].valve = sim::valve_index(trial, "left/d");
+  ASSERT_GE(trial.schedule[0].valve, 0);
+  trial.schedule[0].direction = sim::Direction::kClockwise;
+  trial.schedule[0].angle = M_PI / 2.0;
+
+  std::vector<std::string> steps;
+  valved::RunOptions options;
+  options.max_sim_time_s = 240.0;
+  options.on_transition = [&](double, const fsm::Transition& t, const fsm::ControlCore&) {
+    steps.push_back(fsm::to_string(t.to));
+  };
+  valved::LockstepRunner runner(config, robot, trial, seed);
+  const valved::TrialResult r = runner.run(options);
+  ASSERT_EQ(r.commands.size(), 1u);
+  const valved::CommandOutcome& o = r.commands[0];
+  EXPECT_TRUE(o.success) << "seed " << seed << ": " << o.reason;
+  EXPECT_TRUE(r.all_succeeded);
+  // Every one of the paper's six steps was passed through, in order.
+  const std::vector<std::string> six = {"head_search",
+                                        "arm_search",
+                                        "zoom_centralization",
+                                        "pose_estimation",
+                                        "alignment_corrections",
+                                        "approach",
+                                        "turn",
+                                        "retract",
+                                        "return"};
+  std::size_t k = 0;
+  for (const auto& s : steps) {
+    if (k < six.size() && s == six[k]) ++k;
+  }
+  EXPECT_EQ(k, six.size()) << "seed " << seed;
+  EXPECT_TRUE(o.estimated);
+  EXPECT_LT(o.position_error_mm, 10.0);
+  EXPECT_NEAR(std::abs(o.turned_deg), o.angle_deg, 10.0);
+  EXPECT_EQ(o.collisions, 0);
+  EXPECT_GT(r.sim_time_s / r.wall_time_s, 1.0);  // lock-step: faster than real time even on a busy machine
+}

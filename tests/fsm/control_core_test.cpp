@@ -1,0 +1,176 @@
+// The control core: what it sends the arm is finite, inside the limits, ramped, never moved by
+// stale data, and computed without a single heap allocation.
+#include "fsm/control_core.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "alloc_counter.hpp"
+#include "daemon/core_params.hpp"
+#include "daemon/robot_loader.hpp"
+#include "kinematics/forward_kinematics.hpp"
+
+namespace {
+
+class CoreFixture : public ::testing::Test {
+ protected:
+  CoreFixture()
+      : config(valved::load_config(std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml")),
+        robot(valved::load_robot_description(config.robot.model)),
+        left(robot.arm(kinematics::Side::kLeft)),
+        right(robot.arm(kinematics::Side::kRight)),
+        head(robot.head),
+        params(valved::to_core_params(config)),
+        core(left, right, head, params) {
+    q[0] = Eigen::Map<const kinematics::JointVector>(robot.neutral.data());
+    q[1] = q[0];
+    q[1][0] = -q[0][0];
+  }
+
+  /// One tick with a perfect robot that integrates the command.
+  void tick() {
+    in.t += params.control.period_s;
+    in.robot.valid = true;
+    in.robot.stamp_t = in.t;
+    in.robot.q = q;
+    core.tick(in, out);
+    for (int s = 0; s < 2; ++s) q[s] += out.qdot[s] * params.control.period_s;
+    in.command = {};
+  }
+
+  /// A hand observation of a valve `distance` in front of the left hand camera.
+  fsm::CameraObservation valve_seen(double t, std::uint64_t seq) const {
+    fsm::CameraObservation o;
+    o.seq = seq;
+    o.capture_t = t;
+    o.frame_ok = true;
+    o.lit_sets = 1;
+    o.has_pose = true;
+    o.p_cam = Eigen::Vector3d(0.01, -0.02, 0.35);
+    o.n_cam = Eigen::Vector3d(0.1, 0.0, -1.0).normalized();
+    o.led_cam = Eigen::Vector3d(1, 1, 0).normalized();
+    return o;
+  }
+
+  void target(int panel, int valve) {
+    in.command.kind = fsm::CommandKind::kTarget;
+    in.command.id = 7;
+    in.command.job_count = 1;
+    in.command.jobs[0].valve = {static_cast<std::uint8_t>(panel), static_cast<std::uint8_t>(valve)};
+    in.command.jobs[0].angle_rad = 1.5;
+  }
+
+  valved::Config config;
+  kinematics::RobotDescription robot;
+  kinematics::Arm left, right;
+  kinematics::Head head;
+  fsm::CoreParams params;
+  fsm::ControlCore core;
+  std::array<kinematics::JointVector, 2> q;
+  fsm::CoreInputs in;
+  fsm::CoreOutputs out;
+};
+
+}  // namespace
+
+TEST_F(CoreFixture, SilentRobotIsAFaultAndTheArmsHold) {
+  in.t = 1.0;
+  core.tick(in, out);  // no reading at all
+  EXPECT_NE(out.status.faults & fsm::Faults::kRobotSilent, 0u);
+  EXPECT_EQ(out.qdot[0].norm(), 0.0);
+  EXPECT_EQ(out.qdot[1].norm(), 0.0);
+}
+
+TEST_F(CoreFixture, NanReadingIsRefusedAndNothingMoves) {
+  tick();
+  in.t += 0.02;
+  in.robot.stamp_t = in.t;
+  in.robot.q[0][3] = std::nan("");
+  core.tick(in, out);
+  EXPECT_NE(out.status.faults & fsm::Faults::kBadRobotReading, 0u);
+  EXPECT_TRUE(out.qdot[0].allFinite());
+  EXPECT_TRUE(out.qdot[1].allFinite());
+}
+
+TEST_F(CoreFixture, CommandsStayInsideLimitsAndRampDuringAJob) {
+  target(1, 1);
+  // The head finds the valve in the ROI straight away; the hand camera then sees it too.
+  double max_jump = 0.0;
+  std::array<kinematics::JointVector, 2> last{kinematics::JointVector::Zero(),
+                                              kinematics::JointVector::Zero()};
+  for (int i = 0; i < 1500; ++i) {
+    in.cameras[0].seq = i + 1;
+    in.cameras[0].capture_t = in.t;
+    in.cameras[0].frame_ok = true;
+    in.cameras[0].lit_sets = 1;
+    in.cameras[0].in_roi = true;
+    in.cameras[0].centre_u_px = params.head_cx_px - 200.0;
+    in.cameras[0].centre_v_px = params.head_cy_px;
+    in.cameras[1] = valve_seen(in.t, i + 1);
+    in.cameras[2] = valve_seen(in.t, i + 1);
+    tick();
+    for (int s = 0; s < 2; ++s) {
+      const kinematics::Arm& arm = s == 0 ? left : right;
+      ASSERT_TRUE(out.qdot[s].allFinite());
+      for (int j = 0; j < 7; ++j) {
+        ASSERT_LE(std::abs(out.qdot[s][j]),
+                  std::min(arm.velocity_limit()[j], params.control.joint_speed_limit) + 1e-9);
+        ASSERT_GE(q[s][j], arm.lower()[j] - 1e-6);
+        ASSERT_LE(q[s][j], arm.upper()[j] + 1e-6);
+      }
+      max_jump = std::max(max_jump, (out.qdot[s] - last[s]).cwiseAbs().maxCoeff());
+      last[s] = out.qdot[s];
+    }
+  }
+  EXPECT_NE(core.machine().state(), fsm::State::kIdle);
+  EXPECT_LE(max_jump, params.joint_accel_limit * params.control.period_s + 1e-9);
+}
+
+TEST_F(CoreFixture, StaleHandDataNeverMovesTheArm) {
+  target(1, 1);
+  for (int i = 0; i < 300 && core.machine().state() != fsm::State::kArmSearch; ++i) {
+    in.cameras[0] = {};
+    in.cameras[0].seq = i + 1;
+    in.cameras[0].capture_t = in.t;
+    in.cameras[0].frame_ok = true;
+    in.cameras[0].lit_sets = 1;
+    in.cameras[0].in_roi = true;
+    in.cameras[0].centre_u_px = params.head_cx_px - 200.0;
+    in.cameras[0].centre_v_px = params.head_cy_px;
+    in.cameras[1] = valve_seen(in.t, i + 1);
+    tick();
+  }
+  ASSERT_EQ(core.machine().state(), fsm::State::kArmSearch);
+  // The hand camera's last result ages past the limit: the arm ramps down to zero and holds.
+  const double frozen = in.t;
+  for (int i = 0; i < 100; ++i) tick();
+  EXPECT_GT(in.t - frozen, params.max_measurement_age_s);
+  EXPECT_TRUE(out.status.stale_hold);
+  EXPECT_EQ(out.qdot[0].norm(), 0.0);
+  EXPECT_EQ(out.qdot[1].norm(), 0.0);
+}
+
+TEST_F(CoreFixture, TicksDoNotAllocate) {
+  target(2, 3);
+  tick();
+  int transitions = 0;
+  testing_support::AllocationScope scope;
+  for (int i = 0; i < 3000; ++i) {
+    in.cameras[0].seq = i + 1;
+    in.cameras[0].capture_t = in.t;
+    in.cameras[0].frame_ok = true;
+    in.cameras[0].lit_sets = 1;
+    in.cameras[0].in_roi = i > 100;
+    in.cameras[0].centre_u_px = params.head_cx_px + 150.0;
+    in.cameras[0].centre_v_px = params.head_cy_px;
+    in.cameras[1] = valve_seen(in.t, i + 1);
+    in.cameras[2] = valve_seen(in.t, i + 1);
+    if (i == 500) in.command.kind = fsm::CommandKind::kPause;
+    if (i == 600) in.command.kind = fsm::CommandKind::kResume;
+    tick();
+    transitions += out.machine.transition.happened ? 1 : 0;
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_GE(transitions, 4);  // the ticks ran the procedure, not an idle loop
+}

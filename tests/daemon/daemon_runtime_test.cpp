@@ -172,12 +172,13 @@ std::string single_valve_scene(const std::string& valve) {
 }
 
 TEST(DaemonIntegration, TurnsOneEasyValveThroughTheRealThreads) {
-  // One valve facing the robot squarely (left/a, no tilt) rather than the whole schedule: the
-  // procedure's success rate in simulation is still being tuned. Real time: at time_scale 2 the
+  // One valve (right/a, tilted 15 deg up and 20 deg aside) rather than the whole schedule: the
+  // procedure does not yet turn every valve of the scene (see valve-eval in the README), and this
+  // test is about the threads and queues. Real time: at time_scale 2 the
   // hand camera's render + vision cannot keep 20 fps of daemon time on 2 shared cores, and the
   // core rightly reports vision_down.
   valved::Config config = testing_support::daemon_config();
-  const std::string scene = single_valve_scene("left/a");
+  const std::string scene = single_valve_scene("right/a");
   valved::DaemonOptions o = quiet_options();
   o.demo = true;
   o.max_wall_s = 110.0;

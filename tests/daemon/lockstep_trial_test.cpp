@@ -32,7 +32,8 @@ TEST(LockstepTrial, TurnsTheScheduledValveAndReturns) {
   // valve (tilted 40 deg up and 15 deg aside), as valve-eval's trial 4 runs it.
   ASSERT_FALSE(trial.schedule.empty());
   trial.schedule.resize(1);
-  trial.schedule[0].valve = sim::valve_index(trial, "left/d");
+  const char* valve = std::getenv("VALVED_TRIAL_VALVE");
+  trial.schedule[0].valve = sim::valve_index(trial, valve != nullptr ? valve : "left/d");
   ASSERT_GE(trial.schedule[0].valve, 0);
   trial.schedule[0].direction = sim::Direction::kClockwise;
   trial.schedule[0].angle = M_PI / 2.0;

@@ -15,9 +15,57 @@ constexpr std::size_t kMaxBlobs = 512;
 constexpr std::size_t kMaxCandidates = 24;
 constexpr int kRingSamples = 16;
 constexpr std::size_t kMaxValidQuads = 64;
+constexpr std::size_t kMaxEdgePoints = 2048;
 
 inline int min3(const std::uint8_t* p) {
   return std::min(p[0], std::min(p[1], p[2]));
+}
+
+/// The halo's chroma of a pixel for an LED colour (1 red, 2 green): that channel above the others.
+inline int chroma(const std::uint8_t* p, int colour) {
+  return colour == 1 ? p[2] - std::max(p[0], p[1]) : p[1] - std::max(p[0], p[2]);
+}
+
+/// Candidates for the fourth corner (camera frame) of a square of side s whose corners a, b, c
+/// (b between the other two) are seen at normalized points: depths by Newton's method on
+/// |AB| = |CB| = s and AB . CB = 0 from several starts around the weak-perspective depth, since
+/// three points of a plane have more than one such solution (the P3P ambiguity). Returns how
+/// many distinct ones were written to d_cam.
+int fourth_corners(const Eigen::Vector2d& na, const Eigen::Vector2d& nb, const Eigen::Vector2d& nc, double s,
+                   std::array<Eigen::Vector3d, 4>& d_cam) {
+  const Eigen::Vector3d ra(na.x(), na.y(), 1.0), rb(nb.x(), nb.y(), 1.0), rc(nc.x(), nc.y(), 1.0);
+  const double side_n = 0.5 * ((na - nb).norm() + (nc - nb).norm());
+  if (!(side_n > 1e-9)) return 0;
+  static constexpr std::array<std::array<double, 3>, 5> kStarts{
+      {{1.0, 1.0, 1.0}, {0.8, 1.0, 1.25}, {1.25, 1.0, 0.8}, {1.25, 1.0, 1.25}, {0.8, 1.0, 0.8}}};
+  int count = 0;
+  for (const auto& st : kStarts) {
+    Eigen::Vector3d z = (s / side_n) * Eigen::Vector3d(st[0], st[1], st[2]);
+    for (int it = 0; it < 30; ++it) {
+      const Eigen::Vector3d A = z(0) * ra, B = z(1) * rb, C = z(2) * rc;
+      const Eigen::Vector3d ab = A - B, cb = C - B;
+      const Eigen::Vector3d f(ab.squaredNorm() - s * s, cb.squaredNorm() - s * s, ab.dot(cb));
+      Eigen::Matrix3d J;
+      J << 2.0 * ab.dot(ra), -2.0 * ab.dot(rb), 0.0, 0.0, -2.0 * cb.dot(rb), 2.0 * cb.dot(rc), cb.dot(ra),
+          -(ab + cb).dot(rb), ab.dot(rc);
+      const Eigen::Vector3d step = J.fullPivLu().solve(f);
+      if (!step.allFinite()) break;
+      z -= step;
+      if (step.norm() < 1e-9 * z.norm()) break;
+    }
+    if (!z.allFinite() || !(z.minCoeff() > 0.0)) continue;
+    const Eigen::Vector3d A = z(0) * ra, B = z(1) * rb, C = z(2) * rc;
+    if (std::abs((A - B).norm() - s) > 0.02 * s || std::abs((C - B).norm() - s) > 0.02 * s ||
+        std::abs((A - B).dot(C - B)) > 0.02 * s * s) {
+      continue;
+    }
+    const Eigen::Vector3d d = A + C - B;
+    if (!(d.z() > 0.0)) continue;
+    bool seen = false;
+    for (int k = 0; k < count; ++k) seen = seen || (d / d.z() - d_cam[k] / d_cam[k].z()).norm() < 1e-3;
+    if (!seen && count < 4) d_cam[static_cast<std::size_t>(count++)] = d;
+  }
+  return count;
 }
 
 }  // namespace
@@ -58,6 +106,7 @@ LedDetector::LedDetector(const CameraModel& camera, const LedDetectorParams& par
   blobs_.reserve(kMaxBlobs);
   cands_.reserve(kMaxBlobs);
   norm_.reserve(kMaxBlobs);
+  edge_.reserve(kMaxEdgePoints);
   centroids_.reserve(1024);
   merged_.reserve(1024);
   merged_count_.reserve(1024);
@@ -114,7 +163,230 @@ LedDetection LedDetector::detect_fast(const cv::Mat& bgr, const cv::Rect& window
   std::sort(cands_.begin(), cands_.end(),
             [](const LedCandidate& a, const LedCandidate& b) { return a.halo > b.halo; });
   if (cands_.size() > kMaxCandidates) cands_.resize(kMaxCandidates);
-  return choose_square();
+  LedDetection r = choose_square();
+  if (!r.found && params_.recover_fourth &&
+      (r.reason == DetectReason::kFewerThanFour || r.reason == DetectReason::kNotASquare)) {
+    LedDetection c = complete_square(bgr, window, level);
+    if (c.found) return c;
+  }
+  return r;
+}
+
+LedDetection LedDetector::complete_square(const cv::Mat& bgr, const cv::Rect& window, int level) {
+  LedDetection res;
+  const int n = static_cast<int>(cands_.size());
+  res.candidates = n;
+  res.reason = n < 4 ? DetectReason::kFewerThanFour : DetectReason::kNotASquare;
+  if (n < 3) return res;
+  norm_.clear();
+  for (const auto& c : cands_) norm_.push_back(camera_.normalize(c.px));
+  const double s = params_.led_square_side_m;
+  double best = 1e9;
+  std::array<Eigen::Vector2d, 4> best_px{};
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      if (cands_[j].colour != cands_[i].colour) continue;
+      for (int k = j + 1; k < n; ++k) {
+        if (cands_[k].colour != cands_[i].colour) continue;
+        const std::array<int, 3> id{i, j, k};
+        double rmin = 1e9, rmax = 0, rsum = 0;
+        for (int t : id) {
+          rmin = std::min(rmin, cands_[t].radius_px);
+          rmax = std::max(rmax, cands_[t].radius_px);
+          rsum += cands_[t].radius_px;
+        }
+        if (rmax > params_.max_size_ratio * rmin + 1.0) continue;
+        const double rmean = rsum / 3.0;
+        for (int corner = 0; corner < 3; ++corner) {
+          // The corner between the other two: the fourth is the parallelogram's opposite vertex
+          // (affine prediction; perspective moves it a few pixels, hence the search radius).
+          const int b = id[static_cast<std::size_t>(corner)];
+          const int a = id[static_cast<std::size_t>((corner + 1) % 3)];
+          const int c = id[static_cast<std::size_t>((corner + 2) % 3)];
+          std::array<Eigen::Vector3d, 4> d_cam;
+          const int nd = fourth_corners(norm_[a], norm_[b], norm_[c], s, d_cam);
+          for (int h = 0; h < nd; ++h) {
+            Eigen::Vector2d guess;
+            if (!camera_.project(d_cam[static_cast<std::size_t>(h)], guess)) continue;
+            if (guess.x() < window.x || guess.y() < window.y || guess.x() >= window.x + window.width ||
+                guess.y() >= window.y + window.height) {
+              continue;
+            }
+            bool near_candidate = false;
+            for (const auto& cd : cands_)
+              near_candidate = near_candidate || (cd.px - guess).norm() < 2.0 * rmean + 2.0;
+            if (near_candidate) continue;  // the ordinary square search judged that quadruple
+            const double side_px =
+                0.5 * ((cands_[a].px - cands_[b].px).norm() + (cands_[c].px - cands_[b].px).norm());
+            LedCandidate fourth;
+            if (!peel_led(bgr, window, level, guess, std::max(4.0, 0.08 * side_px), rmean, cands_[i].colour,
+                          fourth)) {
+              continue;
+            }
+            std::array<Eigen::Vector2d, 4> q{norm_[a], norm_[b], norm_[c], camera_.normalize(fourth.px)};
+            if (!detail::order_square(q)) continue;
+            const detail::SquareFit f = detail::fit_square(q, s);
+            if (f.error > params_.recover_square_tolerance || f.distance < params_.min_distance_m ||
+                f.distance > params_.max_distance_m || f.tilt > params_.max_tilt_rad || f.error >= best) {
+              continue;
+            }
+            best = f.error;
+            best_px = {cands_[a].px, cands_[b].px, cands_[c].px, fourth.px};
+          }
+        }
+      }
+    }
+  }
+  if (best > params_.recover_square_tolerance) return res;
+  detail::order_square(best_px);
+  res.points = best_px;
+  res.found = true;
+  res.recovered = true;
+  res.reason = DetectReason::kFound;
+  res.square_error = best;
+  return res;
+}
+
+bool LedDetector::peel_led(const cv::Mat& bgr, const cv::Rect& window, int level,
+                           const Eigen::Vector2d& guess, double search_px, double radius_px, int colour,
+                           LedCandidate& out) {
+  // The core's edge where it borders its own coloured halo (not the glare): saturated pixel,
+  // unsaturated neighbour, and the halo's chroma a little farther out. Those edge points lie on
+  // the core's circle; the glare's own boundary has no chroma (white) and is left out.
+  const int half = static_cast<int>(std::ceil(search_px + 1.6 * radius_px + 3.0));
+  const int pad = 7;  // the halo samples reach 6 px past the box
+  const int gu = static_cast<int>(std::lround(guess.x())), gv = static_cast<int>(std::lround(guess.y()));
+  const int u0 = std::max({pad, window.x, gu - half});
+  const int u1 = std::min({bgr.cols - 1 - pad, window.x + window.width - 1, gu + half});
+  const int v0 = std::max({pad, window.y, gv - half});
+  const int v1 = std::min({bgr.rows - 1 - pad, window.y + window.height - 1, gv + half});
+  if (u0 > u1 || v0 > v1) return false;
+  const double thr = params_.halo_min_excess;
+  static constexpr int kDu[4] = {1, -1, 0, 0}, kDv[4] = {0, 0, 1, -1};
+  edge_.clear();
+  double chroma_sum = 0.0;
+  for (int v = v0; v <= v1; ++v) {
+    const std::uint8_t* row = bgr.ptr<std::uint8_t>(v);
+    for (int u = u0; u <= u1; ++u) {
+      const int m = min3(row + 3 * u);
+      if (m < level) continue;
+      for (int d = 0; d < 4; ++d) {
+        const std::uint8_t* q = bgr.ptr<std::uint8_t>(v + kDv[d]) + 3 * (u + kDu[d]);
+        const int mq = min3(q);
+        if (mq >= level) continue;
+        // Glare near the core whitens the halo's inner part: look 2 to 6 px out for its colour.
+        int ch = -255;
+        for (int k = 2; k <= 6; ++k) {
+          ch = std::max(ch, chroma(bgr.ptr<std::uint8_t>(v + k * kDv[d]) + 3 * (u + k * kDu[d]), colour));
+        }
+        if (ch < 0.67 * thr) continue;
+        if (edge_.size() >= kMaxEdgePoints) return false;
+        const double t = static_cast<double>(m - level) / std::max(1, m - mq);  // level crossing
+        edge_.emplace_back(u + t * kDu[d], v + t * kDv[d]);
+        chroma_sum += ch;
+      }
+    }
+  }
+  if (edge_.size() < 6) return false;
+  const std::size_t n_edge = edge_.size();
+  // Hough vote for the centre of a circle of the other LEDs' radius through the edge points
+  // (the glare's boundary, where the halo overlaps it, votes elsewhere), then a free fit to the
+  // points near the winning circle.
+  constexpr int kAcc = 48;
+  std::array<float, kAcc * kAcc> acc{};
+  const int ah = std::min(kAcc / 2 - 1, static_cast<int>(std::ceil(search_px)) + 1);
+  const int ag0u = gu - ah, ag0v = gv - ah, an = 2 * ah + 1;
+  for (const auto& p : edge_) {
+    for (int k = 0; k < 32; ++k) {
+      const double a = 2.0 * M_PI * k / 32.0;
+      const int au = static_cast<int>(std::lround(p.x() + radius_px * std::cos(a))) - ag0u;
+      const int av = static_cast<int>(std::lround(p.y() + radius_px * std::sin(a))) - ag0v;
+      if (au < 0 || av < 0 || au >= an || av >= an) continue;
+      acc[static_cast<std::size_t>(av * kAcc + au)] += 1.0f;
+    }
+  }
+  int best_i = -1;
+  float best_v = 0.0f;
+  for (int av = 0; av < an; ++av) {
+    for (int au = 0; au < an; ++au) {
+      // 3x3 box sum: the vote of a slightly wrong radius spreads over neighbours.
+      float v = 0.0f;
+      for (int dv = -1; dv <= 1; ++dv) {
+        for (int du = -1; du <= 1; ++du) {
+          const int qu = au + du, qv = av + dv;
+          if (qu >= 0 && qv >= 0 && qu < an && qv < an) v += acc[static_cast<std::size_t>(qv * kAcc + qu)];
+        }
+      }
+      if (v > best_v) {
+        best_v = v;
+        best_i = av * kAcc + au;
+      }
+    }
+  }
+  if (best_i < 0) return false;
+  Eigen::Vector2d c(ag0u + best_i % kAcc, ag0v + best_i / kAcc);
+  double r = radius_px;
+  const double keep = std::max(1.5, 0.2 * r);
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < edge_.size(); ++i) {
+    if (std::abs((edge_[i] - c).norm() - r) <= keep) edge_[w++] = edge_[i];
+  }
+  edge_.resize(w);  // shrinks: no allocation
+  // The visible arc is often short: fit the centre with the radius held at the other LEDs'
+  // (Gauss-Newton on the geometric distance), trim once more and refit.
+  for (int pass = 0; pass < 2; ++pass) {
+    if (edge_.size() < 6) return false;
+    for (int it = 0; it < 10; ++it) {
+      Eigen::Matrix2d JtJ = Eigen::Matrix2d::Zero();
+      Eigen::Vector2d Jte = Eigen::Vector2d::Zero();
+      for (const auto& p : edge_) {
+        const Eigen::Vector2d d = c - p;
+        const double len = d.norm();
+        if (len < 1e-9) continue;
+        const Eigen::Vector2d j = d / len;
+        JtJ += j * j.transpose();
+        Jte += j * (len - r);
+      }
+      const Eigen::Vector2d step = JtJ.ldlt().solve(Jte);
+      if (!step.allFinite()) return false;
+      c -= step;
+      if (step.norm() < 1e-4) break;
+    }
+    if (pass == 0) {
+      const double tight = std::max(1.0, 0.15 * r);
+      w = 0;
+      for (std::size_t i = 0; i < edge_.size(); ++i) {
+        if (std::abs((edge_[i] - c).norm() - r) <= tight) edge_[w++] = edge_[i];
+      }
+      edge_.resize(w);
+    }
+  }
+  if ((c - guess).norm() > search_px + 1.0) return false;
+  double ss = 0.0;
+  std::array<bool, 12> sector{};
+  for (const auto& p : edge_) {
+    const Eigen::Vector2d d = p - c;
+    const double e = d.norm() - r;
+    ss += e * e;
+    const double a = std::atan2(d.y(), d.x()) + M_PI;
+    sector[static_cast<std::size_t>(std::min(11, static_cast<int>(a / (2.0 * M_PI) * 12.0)))] = true;
+  }
+  if (std::sqrt(ss / static_cast<double>(edge_.size())) > 0.5 + 0.05 * r) return false;
+  if (chroma_sum / static_cast<double>(n_edge) < thr) return false;  // a faint tint is not a halo
+  // At least a quarter of the circle seen (three 30-degree sectors), so the centre is fixed.
+  int seen = 0;
+  for (bool b : sector) seen += b ? 1 : 0;
+  if (seen < 3) return false;
+  const int cu = static_cast<int>(std::lround(c.x())), cv = static_cast<int>(std::lround(c.y()));
+  if (cu < 0 || cv < 0 || cu >= bgr.cols || cv >= bgr.rows ||
+      min3(bgr.ptr<std::uint8_t>(cv) + 3 * cu) < level) {
+    return false;
+  }
+  out.px = c;
+  out.radius_px = r;
+  out.colour = colour;
+  out.halo = chroma_sum / static_cast<double>(edge_.size());
+  return true;
 }
 
 void LedDetector::find_blobs(const cv::Mat& bgr, const cv::Rect& w, int level) {

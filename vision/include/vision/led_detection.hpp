@@ -28,6 +28,7 @@ struct LedDetection {
   std::array<Eigen::Vector2d, 4> points{};  ///< valid when found
   int candidates = 0;                       ///< LED-like blobs considered
   bool tracked = false;                     ///< found inside the tracking window (no full-frame search)
+  bool recovered = false;                   ///< fast mode: one LED was peeled out of a glare blob
   double square_error = 0.0;                ///< fast mode: metric misfit of the chosen square (0 = perfect)
 };
 

@@ -15,7 +15,9 @@
 ///   are rejected; sub-pixel brightness-weighted centroids; of all same-coloured quadruples, the
 ///   one that best fits a square seen by this calibrated camera (the plane homography's first
 ///   two columns orthogonal and of equal length, a plausible distance and tilt); two disjoint
-///   such squares = ambiguous. After a success the next frame is searched first in a window
+///   such squares = ambiguous. When no four are found but three LEDs fit three corners of a
+///   square, the predicted fourth corner is searched for an LED core merged with a specular
+///   streak (recover_fourth). After a success the next frame is searched first in a window
 ///   around the previous LEDs (falling back to the full frame). Allocation-free after
 ///   construction for frames of the configured size.
 
@@ -51,6 +53,10 @@ struct LedDetectorParams {
   double max_tilt_rad = 1.3;       ///< valve normal vs line of sight
   double square_tolerance = 0.25;  ///< metric misfit accepted as a square
   double max_size_ratio = 2.6;     ///< largest / smallest core radius of one valve's LEDs
+  /// Three LEDs of a square and a fourth merged with glare: the fourth's core is peeled out of
+  /// the saturated blob by its coloured halo (the arc of its edge that borders the halo).
+  bool recover_fourth = true;
+  double recover_square_tolerance = 0.15;  ///< a recovered quadruple must fit this well
   bool tracking = true;
   double track_window_scale = 2.0;  ///< window = this x the previous LEDs' bounding box
   int track_window_min_px = 64;
@@ -93,6 +99,9 @@ class LedDetector {
   void find_blobs(const cv::Mat& bgr, const cv::Rect& window, int level);
   bool make_candidate(const cv::Mat& bgr, const Blob& b, LedCandidate& out) const;
   LedDetection choose_square();
+  LedDetection complete_square(const cv::Mat& bgr, const cv::Rect& window, int level);
+  bool peel_led(const cv::Mat& bgr, const cv::Rect& window, int level, const Eigen::Vector2d& guess,
+                double search_px, double radius_px, int colour, LedCandidate& out);
 
   CameraModel camera_;
   LedDetectorParams params_;
@@ -104,6 +113,7 @@ class LedDetector {
   std::vector<Blob> blobs_;
   std::vector<LedCandidate> cands_;
   std::vector<Eigen::Vector2d> norm_;  ///< candidates in normalized coordinates
+  std::vector<Eigen::Vector2d> edge_;  ///< peel_led's core edge points
 
   // Paper mode buffers.
   cv::Mat luv_, v_, edges_;

@@ -2,35 +2,13 @@
 
 #include <chrono>
 
+#include "daemon/sim_mapping.hpp"
 #include "sim/camera_renderer.hpp"
 #include "sim/render_scene.hpp"
 
 namespace valved {
 
 namespace {
-
-sim::CameraIntrinsics intrinsics(const CameraConfig& c) {
-  sim::CameraIntrinsics k;
-  k.width = c.width;
-  k.height = c.height;
-  k.fx = c.fx;
-  k.fy = c.fy;
-  k.cx = c.cx;
-  k.cy = c.cy;
-  k.distortion = c.distortion;
-  return k;
-}
-
-/// (panel, valve) numbers, 1-based, of a flat valve index.
-fsm::ValveId valve_id(const sim::Scene& scene, int flat) {
-  int i = 0;
-  for (std::size_t p = 0; p < scene.panels.size(); ++p) {
-    for (std::size_t v = 0; v < scene.panels[p].valves.size(); ++v, ++i) {
-      if (i == flat) return {static_cast<std::uint8_t>(p + 1), static_cast<std::uint8_t>(v + 1)};
-    }
-  }
-  return {};
-}
 
 // The sim thread's step in wall time: fine enough that a reading is never older than a few ms
 // (the control core faults beyond robot_state_timeout_s), coarse enough to cost little.
@@ -45,7 +23,7 @@ class SimBackend::Camera final : public CameraBackend {
   Camera(SimBackend& backend, fsm::CameraId id)
       : backend_(backend),
         id_(id),
-        renderer_(intrinsics(backend.cameras_[static_cast<int>(id)])),
+        renderer_(to_sim_intrinsics(backend.cameras_[static_cast<int>(id)])),
         period_s_(1.0 / backend.cameras_[static_cast<int>(id)].fps) {}
 
   bool grab(cv::Mat& out, double& capture_t) override {
@@ -95,9 +73,9 @@ SimBackend::SimBackend(const Config& config, const kinematics::RobotDescription&
       cameras_{config.cameras.head, config.cameras.left_hand, config.cameras.right_hand},
       world_(std::make_unique<sim::World>(
           nominal, scene, seed,
-          std::array<sim::CameraIntrinsics, 3>{intrinsics(config.cameras.head),
-                                               intrinsics(config.cameras.left_hand),
-                                               intrinsics(config.cameras.right_hand)})),
+          std::array<sim::CameraIntrinsics, 3>{to_sim_intrinsics(config.cameras.head),
+                                               to_sim_intrinsics(config.cameras.left_hand),
+                                               to_sim_intrinsics(config.cameras.right_hand)})),
       seed_(seed) {}
 
 SimBackend::~SimBackend() {

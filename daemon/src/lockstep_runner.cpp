@@ -7,6 +7,7 @@
 
 #include "daemon/camera_pipeline.hpp"
 #include "daemon/core_params.hpp"
+#include "daemon/sim_mapping.hpp"
 #include "fsm/alignment.hpp"
 #include "kinematics/arm.hpp"
 #include "kinematics/forward_kinematics.hpp"
@@ -17,18 +18,6 @@ namespace valved {
 
 namespace {
 
-sim::CameraIntrinsics intrinsics(const CameraConfig& c) {
-  sim::CameraIntrinsics k;
-  k.width = c.width;
-  k.height = c.height;
-  k.fx = c.fx;
-  k.fy = c.fy;
-  k.cx = c.cx;
-  k.cy = c.cy;
-  k.distortion = c.distortion;
-  return k;
-}
-
 constexpr double kRad2Deg = 180.0 / M_PI;
 
 }  // namespace
@@ -37,9 +26,9 @@ struct LockstepRunner::Impl {
   Impl(const Config& c, const kinematics::RobotDescription& d, const sim::Scene& s, std::uint64_t seed)
       : config(c),
         scene(s),
-        world(
-            d, s, seed,
-            {intrinsics(c.cameras.head), intrinsics(c.cameras.left_hand), intrinsics(c.cameras.right_hand)}),
+        world(d, s, seed,
+              {to_sim_intrinsics(c.cameras.head), to_sim_intrinsics(c.cameras.left_hand),
+               to_sim_intrinsics(c.cameras.right_hand)}),
         left(d.arm(kinematics::Side::kLeft)),
         right(d.arm(kinematics::Side::kRight)),
         head(d.head),
@@ -50,16 +39,7 @@ struct LockstepRunner::Impl {
 
   const kinematics::Arm& arm(kinematics::Side s) const { return s == kinematics::Side::kLeft ? left : right; }
 
-  /// (panel, valve) numbers, 1-based, of a flat valve index.
-  fsm::ValveId valve_id(int flat) const {
-    int i = 0;
-    for (std::size_t p = 0; p < scene.panels.size(); ++p) {
-      for (std::size_t v = 0; v < scene.panels[p].valves.size(); ++v, ++i) {
-        if (i == flat) return {static_cast<std::uint8_t>(p + 1), static_cast<std::uint8_t>(v + 1)};
-      }
-    }
-    return {};
-  }
+  fsm::ValveId valve_id(int flat) const { return valved::valve_id(scene, flat); }
 
   /// Whether camera c is worth rendering in the machine's current state.
   bool needed(int c) const {

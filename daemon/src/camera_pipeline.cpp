@@ -38,6 +38,16 @@ vision::PoseEstimatorParams pose_params(const VisionConfig& v) {
   return p;
 }
 
+vision::RimFitParams rim_params(const VisionConfig& v) {
+  vision::RimFitParams p;
+  p.rim_radius_m = v.rim_radius_m;
+  p.rim_thickness_m = v.rim_thickness_m;
+  p.rim_bgr = v.rim_bgr;
+  p.square_side_m = v.led_square_side_m;
+  p.led_front_m = v.led_front_m;
+  return p;
+}
+
 }  // namespace
 
 CameraPipeline::CameraPipeline(const CameraConfig& camera, const VisionConfig& vision,
@@ -45,6 +55,9 @@ CameraPipeline::CameraPipeline(const CameraConfig& camera, const VisionConfig& v
     : model_(to_camera_model(camera)),
       detector_(model_, detector_params(vision, head)),
       estimator_(model_, pose_params(vision)),
+      // A grey paint is refused by the config for wheel_plane: rim; unused, the defaults stand in.
+      rim_(model_, !head && vision.wheel_plane == "rim" ? rim_params(vision) : vision::RimFitParams{}),
+      use_rim_(!head && vision.wheel_plane == "rim"),
       roi_lo_px_(procedure.roi_band[0] * camera.width),
       roi_hi_px_(procedure.roi_band[1] * camera.width) {}
 
@@ -85,6 +98,10 @@ fsm::CameraObservation CameraPipeline::process(const cv::Mat& bgr, double captur
   bool ok = false;
   try {
     ok = estimator_.estimate(detection_.points, pose_, have_previous_ ? &previous_ : nullptr, nullptr);
+    if (ok && use_rim_) {
+      vision::ValvePose refined;
+      if (rim_.refine(bgr, pose_, detection_.points, refined)) pose_ = refined;
+    }
   } catch (...) {
     ok = false;
   }

@@ -10,7 +10,8 @@ valved_add_test(NAME vision_led_detector_test SOURCES led_detector_test.cpp LIBS
 valved_add_test(NAME vision_pose_estimator_test SOURCES pose_estimator_test.cpp LIBS ${vision_test_libs} TIMEOUT 120)
 valved_add_test(NAME vision_estimate_filter_test SOURCES estimate_filter_test.cpp LIBS ${vision_test_libs} TIMEOUT 60)
 valved_add_test(NAME vision_frame_processor_test SOURCES frame_processor_test.cpp LIBS ${vision_test_libs} TIMEOUT 120)
+valved_add_test(NAME vision_rim_fit_test SOURCES rim_fit_test.cpp LIBS ${vision_test_libs} TIMEOUT 120)
 foreach(t vision_camera_renderer_test vision_camera_model_test vision_led_detector_test vision_pose_estimator_test
-          vision_estimate_filter_test vision_frame_processor_test)
+          vision_estimate_filter_test vision_frame_processor_test vision_rim_fit_test)
   target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()

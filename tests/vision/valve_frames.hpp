@@ -32,6 +32,11 @@ struct ValveFrameSpec {
   bool lit = true;
   bool panel = true;
   double panel_behind = 0.08;  ///< wheel mid-plane in front of the panel [m]
+  bool wheel = true;
+  Eigen::Vector3d wheel_bgr{60.0, 60.0, 170.0};  ///< paint (the paper scene's: 40, 50, 160)
+  std::array<Eigen::Vector3d, 4> led_offsets{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                             Eigen::Vector3d::Zero(),
+                                             Eigen::Vector3d::Zero()};  ///< placement errors, valve frame [m]
   sim::RenderConditions conditions{};
 };
 
@@ -41,8 +46,9 @@ inline std::array<Eigen::Vector3d, 4> led_points_cam(const ValveFrameSpec& s) {
   for (int k = 0; k < 4; ++k) {
     const double a = s.led_angle0 + k * M_PI / 2;
     p[static_cast<std::size_t>(k)] =
-        s.T_cam_valve * Eigen::Vector3d(s.led_radius_on_wheel * std::cos(a),
-                                        s.led_radius_on_wheel * std::sin(a), s.led_front);
+        s.T_cam_valve * (Eigen::Vector3d(s.led_radius_on_wheel * std::cos(a),
+                                         s.led_radius_on_wheel * std::sin(a), s.led_front) +
+                         s.led_offsets[static_cast<std::size_t>(k)]);
   }
   return p;
 }
@@ -57,10 +63,13 @@ inline void add_valve(sim::RenderScene& scene, const ValveFrameSpec& s) {
     panel.bgr = Eigen::Vector3d(140, 145, 150);
     scene.panels.push_back(panel);
   }
-  sim::RenderWheel wheel;
-  wheel.T_world_valve = s.T_cam_valve;
-  wheel.spoke_angle0_rad = s.led_angle0;
-  scene.wheels.push_back(wheel);
+  if (s.wheel) {
+    sim::RenderWheel wheel;
+    wheel.T_world_valve = s.T_cam_valve;
+    wheel.spoke_angle0_rad = s.led_angle0;
+    wheel.bgr = s.wheel_bgr;
+    scene.wheels.push_back(wheel);
+  }
   const auto pts = led_points_cam(s);
   for (const auto& p : pts) {
     sim::RenderLed led;
@@ -72,6 +81,12 @@ inline void add_valve(sim::RenderScene& scene, const ValveFrameSpec& s) {
     led.intensity = s.led_intensity;
     scene.leds.push_back(led);
   }
+}
+
+/// Per-axis Gaussian LED placement errors of the given sigma (the paper scene: 1.5 mm).
+inline void add_placement_errors(ValveFrameSpec& s, std::mt19937_64& rng, double sigma_m) {
+  std::normal_distribution<double> g(0.0, sigma_m);
+  for (auto& o : s.led_offsets) o = Eigen::Vector3d(g(rng), g(rng), g(rng));
 }
 
 inline sim::RenderScene make_valve_scene(const ValveFrameSpec& s) {

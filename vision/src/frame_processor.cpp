@@ -7,7 +7,11 @@
 namespace vision {
 
 FrameProcessor::FrameProcessor(const CameraModel& camera, const FrameProcessorParams& params)
-    : camera_(camera), params_(params), detector_(camera, params.detector), estimator_(camera, params.pose) {}
+    : camera_(camera),
+      params_(params),
+      detector_(camera, params.detector),
+      estimator_(camera, params.pose),
+      rim_(camera, params.rim) {}
 
 void FrameProcessor::reset() {
   detector_.reset_tracking();
@@ -29,6 +33,10 @@ Measurement FrameProcessor::process(const cv::Mat& bgr) {
   if (!params_.estimate_pose) return m;
   const ValvePose* prev = params_.use_previous_pose && previous_.valid ? &previous_ : nullptr;
   if (estimator_.estimate(detection_.points, pose_, prev, have_prior_ ? &prior_ : nullptr)) {
+    if (params_.rim_refine) {
+      ValvePose refined;
+      if (rim_.refine(bgr, pose_, detection_.points, refined)) pose_ = refined;
+    }
     previous_ = pose_;
     m.pose_valid = true;
     m.pose_ambiguous = pose_.ambiguous;

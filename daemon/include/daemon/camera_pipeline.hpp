@@ -1,7 +1,9 @@
 #pragma once
 /// valved::CameraPipeline: what one vision thread (or the lock-step runner) does with a frame of
 /// one camera: LED detection (sec. 3.1), pose estimation (sec. 3.2) and the region-of-interest
-/// test of Fig. 8, turned into the fsm::CameraObservation the control core takes. One per camera;
+/// test of Fig. 8, turned into the fsm::CameraObservation the control core takes. On the hand
+/// cameras the wheel's plane and centre come from its rim (vision::RimFitter) when
+/// vision.wheel_plane is "rim", the roll from the LEDs. One per camera;
 /// not thread-safe; preallocated by its detector.
 
 #include <opencv2/core.hpp>
@@ -11,6 +13,7 @@
 #include "vision/camera_model.hpp"
 #include "vision/led_detector.hpp"
 #include "vision/pose_estimator.hpp"
+#include "vision/rim_fit.hpp"
 
 namespace valved {
 
@@ -30,6 +33,8 @@ class CameraPipeline {
   /// The last detection (for annotation and tools).
   const vision::LedDetection& last_detection() const noexcept { return detection_; }
   const vision::ValvePose& last_pose() const noexcept { return pose_; }
+  /// The last rim fit (hand cameras with vision.wheel_plane = rim).
+  const vision::RimFit& last_rim() const noexcept { return rim_.last(); }
   const vision::CameraModel& camera() const noexcept { return model_; }
   /// Forgets tracking and the previous pose (a new target).
   void reset() noexcept;
@@ -38,6 +43,8 @@ class CameraPipeline {
   vision::CameraModel model_;
   vision::LedDetector detector_;
   vision::PoseEstimator estimator_;
+  vision::RimFitter rim_;
+  bool use_rim_;
   double roi_lo_px_, roi_hi_px_;
   vision::LedDetection detection_;
   vision::ValvePose pose_;

@@ -12,12 +12,15 @@
 #include "vision/led_detector.hpp"
 #include "vision/measurement.hpp"
 #include "vision/pose_estimator.hpp"
+#include "vision/rim_fit.hpp"
 
 namespace vision {
 
 struct FrameProcessorParams {
   LedDetectorParams detector;
   PoseEstimatorParams pose;
+  bool rim_refine = true;  ///< normal and centre from the wheel's rim (RimFitter); false: LEDs only
+  RimFitParams rim;
   std::array<double, 2> roi_band{0.4, 0.6};  ///< region R of Fig. 8 (fractions of the width)
   bool estimate_pose = true;                 ///< false: detection only (e.g. head search)
   bool use_previous_pose = true;             ///< break the mirror ambiguity with the last pose
@@ -41,6 +44,8 @@ class FrameProcessor {
 
   const LedDetection& last_detection() const { return detection_; }
   const ValvePose& last_pose() const { return pose_; }
+  /// The last rim fit (valid when rim_refine and a pose was estimated).
+  const RimFit& last_rim() const { return rim_.last(); }
   const CameraModel& camera() const { return camera_; }
 
  private:
@@ -48,6 +53,7 @@ class FrameProcessor {
   FrameProcessorParams params_;
   LedDetector detector_;
   PoseEstimator estimator_;
+  RimFitter rim_;
   LedDetection detection_;
   ValvePose pose_;
   ValvePose previous_;

@@ -30,6 +30,7 @@ struct ValvePose {
   double phi_rad = 0.0;                                       ///< roll for the gripper, eq. (3)
   double reprojection_px = 0.0;                               ///< RMS over the four LEDs
   bool ambiguous = false;  ///< the mirror solution fitted almost as well; a prior chose
+  bool from_rim = false;   ///< normal and centre from the rim (RimFitter), roll from the LEDs
 };
 
 /// alpha of eq. (1) from eta (camera frame). RT-safe.

@@ -67,8 +67,12 @@ vision:                     # sec. 3.1, 3.2
   led_square_side_m: 0.0707107 # LEDs at 50 mm from the wheel centre, 90 deg apart
   track_window_scale: 2.0
   led_front_m: 0.006        # LEDs stand this far in front of the wheel's mid-plane
-  square_tolerance: 0.25    # metric misfit of four LEDs accepted as the square (hand cameras)
+  square_tolerance: 0.4     # metric misfit of four LEDs accepted as the square (hand cameras; LED placement errors)
   head_square_tolerance: 0.6  # the head camera sees the square ~35 px across: noisier
+  wheel_plane: rim          # hand cameras: wheel plane and centre from the rim's ellipse, roll from the LEDs (leds: IPPE only)
+  rim_radius_m: 0.055       # the wheel's rim: centre-line radius,
+  rim_thickness_m: 0.008    # width seen face-on,
+  rim_bgr: [40, 50, 160]    # and paint colour (B, G, R), which the rim is found by
 
 procedure:                  # sec. 4
   head_sweep_min_rad: -1.3

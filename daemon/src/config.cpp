@@ -1,5 +1,6 @@
 #include "daemon/config.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 
@@ -113,6 +114,18 @@ VisionConfig read_vision(ConfigReader r) {
   c.square_tolerance = r.number("square_tolerance", c.square_tolerance, Range::open_closed(0.0, 2.0));
   c.head_square_tolerance =
       r.number("head_square_tolerance", c.head_square_tolerance, Range::open_closed(0.0, 2.0));
+  c.wheel_plane = r.choice("wheel_plane", c.wheel_plane, {"rim", "leds"});
+  c.rim_radius_m = r.number("rim_radius_m", c.rim_radius_m, Range::open_closed(0.0, 1.0));
+  c.rim_thickness_m = r.number("rim_thickness_m", c.rim_thickness_m, Range::open_closed(0.0, 0.2));
+  c.rim_bgr = r.numbers<3>("rim_bgr", c.rim_bgr, Range::closed(0.0, 255.0));
+  {
+    const double mean = (c.rim_bgr[0] + c.rim_bgr[1] + c.rim_bgr[2]) / 3.0;
+    double chroma = 0.0;
+    for (double x : c.rim_bgr) chroma += (x - mean) * (x - mean);
+    if (c.wheel_plane == "rim" && std::sqrt(chroma) < 10.0) {
+      r.fail("rim_bgr", "is grey: the rim is found by its paint's colour (use wheel_plane: leds)");
+    }
+  }
   r.finish();
   return c;
 }
@@ -275,7 +288,9 @@ std::string to_yaml(const Config& c) {
     << "\n  led_radius_max_px: " << v.led_radius_max_px << "\n  min_solidity: " << v.min_solidity
     << "\n  led_square_side_m: " << v.led_square_side_m << "\n  track_window_scale: " << v.track_window_scale
     << "\n  led_front_m: " << v.led_front_m << "\n  square_tolerance: " << v.square_tolerance
-    << "\n  head_square_tolerance: " << v.head_square_tolerance << "\n";
+    << "\n  head_square_tolerance: " << v.head_square_tolerance << "\n  wheel_plane: " << v.wheel_plane
+    << "\n  rim_radius_m: " << v.rim_radius_m << "\n  rim_thickness_m: " << v.rim_thickness_m
+    << "\n  rim_bgr: [" << v.rim_bgr[0] << ", " << v.rim_bgr[1] << ", " << v.rim_bgr[2] << "]\n";
   const auto& p = c.procedure;
   o << "procedure:\n  head_sweep_min_rad: " << p.head_sweep_min_rad
     << "\n  head_sweep_max_rad: " << p.head_sweep_max_rad << "\n  head_speed_rad_s: " << p.head_speed_rad_s

@@ -70,6 +70,10 @@ struct VisionConfig {
   double led_front_m = 0.006;          ///< LEDs stand this far in front of the wheel's mid-plane
   double square_tolerance = 0.25;      ///< metric misfit of four LEDs accepted as the square (hand cameras)
   double head_square_tolerance = 0.6;  ///< the same for the head camera, whose square is ~35 px across
+  std::string wheel_plane = "rim";     ///< hand cameras: "rim" (plane and centre from the rim) or "leds"
+  double rim_radius_m = 0.055;         ///< rim centre-line radius
+  double rim_thickness_m = 0.008;      ///< rim width seen face-on
+  std::array<double, 3> rim_bgr{40.0, 50.0, 160.0};  ///< rim paint (B, G, R); must not be grey
 };
 
 /// sec. 4: the operating procedure.

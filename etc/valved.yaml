@@ -99,7 +99,7 @@ procedure:                  # sec. 4
   insertion_depth_m: 0.035      # step 6: fingertips past the wheel plane, less approach_margin_m
   approach_speed_m_s: 0.05
   turn_speed_rad_s: 0.5
-  turn_play_deg: 19.5           # the fingers turn this far between the spokes before they push
+  turn_play_deg: 15             # the fingers turn this far between the spokes before they push
   switched_off_s: 1.0           # steps 5-6: no LEDs this long means the valve was switched off
   max_search_attempts: 3
   spoke_count: 4                # the wheel type: spokes, and the LEDs' angle from the first spoke

@@ -431,6 +431,9 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       }
       if (motion_reached(in)) {
         go(State::kTurn, Reason::kInserted, in, out);
+        turn_tracking_ = false;
+        wheel_turned_ = 0.0;
+        turn_extra_rad_ = 0.0;
         // Clockwise as seen from the robot facing the wheel is a positive turn about the gripper
         // axis, which points into the wheel.
         const double sign = job_.direction == Direction::kClockwise ? 1.0 : -1.0;
@@ -439,13 +442,46 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       }
       return;
 
-    case State::kTurn:
-      if (motion_reached(in)) {
+    case State::kTurn: {
+      // The LEDs turn with the wheel and the camera with the gripper: the LED pattern's angle
+      // about the wheel axis, in the base frame, is the wheel's own angle. Watch it, stop when the
+      // wheel (not the gripper) has turned as asked, and turn on a little if the fingers slipped.
+      const double sign = job_.direction == Direction::kClockwise ? -1.0 : 1.0;  // about n
+      if (new_hand && valve_in_view(hand)) {
+        const Eigen::Vector3d n = estimate_.n_base.normalized();
+        const Eigen::Vector3d ref = n.unitOrthogonal();
+        const Eigen::Vector3d ref2 = n.cross(ref);
+        const double a = std::atan2(hand.led_base.dot(ref2), hand.led_base.dot(ref));
+        if (turn_tracking_) {
+          const double period = 2.0 * M_PI / 4.0;  // four LEDs look alike every quarter turn
+          wheel_turned_ += std::remainder(a - turn_last_angle_, period);
+        }
+        turn_tracking_ = true;
+        turn_last_angle_ = a;
+        turn_last_seen_t_ = in.t;
+      }
+      const bool watching = turn_tracking_ && in.t - turn_last_seen_t_ < 0.3;
+      const double turned = sign * wheel_turned_;
+      // Stopping early on what the LEDs say would trust one noisy view of a wheel half hidden by
+      // the fingers; turning on after the planned turn, when they say it fell short, does not.
+      const bool done = watching && turned >= job_.angle_rad + params_.turn_tolerance_rad;
+      if (!done && motion_reached(in)) {
+        const double remaining = job_.angle_rad - turned;
+        if (watching && remaining > params_.turn_tolerance_rad &&
+            turn_extra_rad_ + remaining <= params_.max_turn_extra_rad) {
+          turn_extra_rad_ += remaining;
+          request(ArmMode::kTurn, ToolFrame::kGripper, inserted_, params_.turn_speed_rad_s, -sign * remaining,
+                  true);
+          return;
+        }
+      }
+      if (done || motion_reached(in)) {
         job_turned_ = true;
         go(State::kRetract, Reason::kTurned, in, out);
         request(ArmMode::kLine, ToolFrame::kGripper, pre_approach_, params_.approach_speed_m_s, 0.0, true);
       }
       return;
+    }
 
     case State::kRetract:
       request(ArmMode::kLine, ToolFrame::kGripper, pre_approach_, params_.approach_speed_m_s, 0.0, false);

@@ -1,6 +1,5 @@
 // Every class of bad configuration input gives a ConfigError naming file, line and key.
-#include <gtest/gtest.h>
-#include <sys/wait.h>
+#include "daemon/config.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -9,7 +8,9 @@
 #include <sstream>
 #include <string>
 
-#include "daemon/config.hpp"
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
 #include "daemon/config_error.hpp"
 #include "daemon/robot_loader.hpp"
 
@@ -28,9 +29,8 @@ std::string read_file(const fs::path& p) {
 class ConfigFixture : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("valved-config-test-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("valved-config-test-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     fs::copy(fs::path(VALVED_SOURCE_DIR) / "etc", dir_, fs::copy_options::recursive);

@@ -181,7 +181,7 @@ TEST(DaemonIntegration, TurnsOneEasyValveThroughTheRealThreads) {
   const std::string scene = single_valve_scene("right/a");
   valved::DaemonOptions o = quiet_options();
   o.demo = true;
-  o.max_wall_s = 110.0;
+  o.max_wall_s = 240.0;  // the run itself takes 60-120 s; a detour to the other arm adds up to 60 s
   SimDaemon d(config, scene, o);
   std::filesystem::remove(scene);
   d.daemon->start();

@@ -28,12 +28,12 @@ TEST(LockstepTrial, TurnsTheScheduledValveAndReturns) {
   const sim::Scene scene = valved::load_scene(root + "/etc/scenes/paper.yaml", robot);
   const std::uint64_t seed = trial_seed();
   sim::Scene trial = sim::randomize_scene(scene, seed);
-  // One job keeps this under a minute: the scheduled valve's turn, on the panel's lower-right
-  // valve (tilted 40 deg up and 15 deg aside), as valve-eval's trial 4 runs it.
+  // One job keeps this under a minute: the scheduled valve's turn, on the right panel's upper-left
+  // valve (tilted 15 deg up and 20 deg aside), a valve the procedure turns today.
   ASSERT_FALSE(trial.schedule.empty());
   trial.schedule.resize(1);
   const char* valve = std::getenv("VALVED_TRIAL_VALVE");
-  trial.schedule[0].valve = sim::valve_index(trial, valve != nullptr ? valve : "left/d");
+  trial.schedule[0].valve = sim::valve_index(trial, valve != nullptr ? valve : "right/a");
   ASSERT_GE(trial.schedule[0].valve, 0);
   trial.schedule[0].direction = sim::Direction::kClockwise;
   trial.schedule[0].angle = M_PI / 2.0;

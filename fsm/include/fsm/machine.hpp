@@ -94,7 +94,12 @@ class Machine {
   int abort_phase_ = 0;
   Reason abort_reason_ = Reason::kNone;
   bool job_turned_ = false;
-  int refine_left_ = 0;  ///< step 5: centre samples still to take at the standoff
+  bool turn_tracking_ = false;  ///< step 6: the wheel's angle is being watched through its LEDs
+  double wheel_turned_ = 0.0;   ///< signed about n [rad]
+  double turn_last_angle_ = 0.0;
+  double turn_last_seen_t_ = -1.0;
+  double turn_extra_rad_ = 0.0;  ///< turned on beyond the plan after a slip
+  int refine_left_ = 0;          ///< step 5: centre samples still to take at the standoff
   int refine_count_ = 0;
   Eigen::Vector3d refine_sum_ = Eigen::Vector3d::Zero();
 };

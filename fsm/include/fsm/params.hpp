@@ -29,7 +29,10 @@ struct MachineParams {
   double approach_margin_m = 0.01;    ///< security value subtracted from d_t (paper)
   double approach_speed_m_s = 0.05;
   double turn_speed_rad_s = 0.5;
-  double turn_play_rad = 0.2;         ///< free rotation of the fingers between the spokes before they push
+  double turn_play_rad = 0.2;
+  double turn_tolerance_rad = 0.035;  ///< the wheel's turn, watched through its LEDs, is done within this
+  double max_turn_extra_rad = 0.6;    ///< at most this much more turn after a slip         ///< free rotation
+                                      ///< of the fingers between the spokes before they push
   int spoke_count = 4;                ///< the roll phi puts the fingers between spokes
   double led_spoke_offset_rad = 0.0;  ///< angle from an LED to the nearest spoke
   int max_search_attempts = 3;        ///< Head Search restarts before a job fails

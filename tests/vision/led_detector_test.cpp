@@ -171,7 +171,8 @@ TEST_P(LedDetectorConditions, FastFindsAtLeastAsOftenAsPaperAndIsNeverWrong) {
     const auto dp = paper.detect(img);
     if (df.found) {
       ++fast_found;
-      EXPECT_LT(match_error(df.points, truth), 1.5) << name(c) << " seed " << seed << " frame " << i;
+      EXPECT_LT(match_error(df.points, truth), 1.5)
+          << name(c) << " seed " << seed << " frame " << i << " recovered " << df.recovered;
       // Ordered as the model square: clockwise on screen from the top-left.
       const Eigen::Vector2d a = df.points[1] - df.points[0], b = df.points[2] - df.points[1];
       EXPECT_GT(a.x() * b.y() - a.y() * b.x(), 0.0);

@@ -371,12 +371,12 @@ bool LedDetector::peel_led(const cv::Mat& bgr, const cv::Rect& window, int level
     const double a = std::atan2(d.y(), d.x()) + M_PI;
     sector[static_cast<std::size_t>(std::min(11, static_cast<int>(a / (2.0 * M_PI) * 12.0)))] = true;
   }
-  if (std::sqrt(ss / static_cast<double>(edge_.size())) > 0.5 + 0.05 * r) return false;
+  if (std::sqrt(ss / static_cast<double>(edge_.size())) > 0.35 + 0.03 * r) return false;
   if (chroma_sum / static_cast<double>(n_edge) < thr) return false;  // a faint tint is not a halo
-  // At least a quarter of the circle seen (three 30-degree sectors), so the centre is fixed.
+  // At least a third of the circle seen (four 30-degree sectors), so the centre is fixed.
   int seen = 0;
   for (bool b : sector) seen += b ? 1 : 0;
-  if (seen < 3) return false;
+  if (seen < 4) return false;
   const int cu = static_cast<int>(std::lround(c.x())), cv = static_cast<int>(std::lround(c.y()));
   if (cu < 0 || cv < 0 || cu >= bgr.cols || cv >= bgr.rows ||
       min3(bgr.ptr<std::uint8_t>(cv) + 3 * cu) < level) {

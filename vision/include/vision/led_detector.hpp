@@ -56,7 +56,7 @@ struct LedDetectorParams {
   /// Three LEDs of a square and a fourth merged with glare: the fourth's core is peeled out of
   /// the saturated blob by its coloured halo (the arc of its edge that borders the halo).
   bool recover_fourth = true;
-  double recover_square_tolerance = 0.3;  ///< a recovered quadruple must fit this well
+  double recover_square_tolerance = 0.2;  ///< a recovered quadruple must fit this well
   bool tracking = true;
   double track_window_scale = 2.0;  ///< window = this x the previous LEDs' bounding box
   int track_window_min_px = 64;

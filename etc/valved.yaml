@@ -87,7 +87,7 @@ procedure:                  # sec. 4
   filter_gate_rad: 1.3      # paper: drop |alpha|, |beta| > 1.3 rad
   filter_sigmas: 2          # paper: drop estimates beyond two standard deviations
   samples_per_estimate: 20
-  t_wait_s: 10              # T_wait
+  t_wait_s: 4               # T_wait
   occlusion_timeout_s: 5
   approach_margin_m: 0.01
   default_turn_deg: 90

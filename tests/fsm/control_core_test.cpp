@@ -53,6 +53,19 @@ class CoreFixture : public ::testing::Test {
     return o;
   }
 
+  /// The head camera's result: one lit set, `du_px` right of the image centre, in the ROI or not.
+  fsm::CameraObservation head_sees(double t, std::uint64_t seq, double du_px, bool in_roi) const {
+    fsm::CameraObservation o;
+    o.seq = seq;
+    o.capture_t = t;
+    o.frame_ok = true;
+    o.lit_sets = 1;
+    o.in_roi = in_roi;
+    o.centre_u_px = params.head_cx_px + du_px;
+    o.centre_v_px = params.head_cy_px;
+    return o;
+  }
+
   void target(int panel, int valve) {
     in.command.kind = fsm::CommandKind::kTarget;
     in.command.id = 7;
@@ -100,13 +113,7 @@ TEST_F(CoreFixture, CommandsStayInsideLimitsAndRampDuringAJob) {
   std::array<kinematics::JointVector, 2> last{kinematics::JointVector::Zero(),
                                               kinematics::JointVector::Zero()};
   for (int i = 0; i < 1500; ++i) {
-    in.cameras[0].seq = i + 1;
-    in.cameras[0].capture_t = in.t;
-    in.cameras[0].frame_ok = true;
-    in.cameras[0].lit_sets = 1;
-    in.cameras[0].in_roi = true;
-    in.cameras[0].centre_u_px = params.head_cx_px - 200.0;
-    in.cameras[0].centre_v_px = params.head_cy_px;
+    in.cameras[0] = head_sees(in.t, i + 1, -200.0, true);
     in.cameras[1] = valve_seen(in.t, i + 1);
     in.cameras[2] = valve_seen(in.t, i + 1);
     tick();
@@ -130,14 +137,7 @@ TEST_F(CoreFixture, CommandsStayInsideLimitsAndRampDuringAJob) {
 TEST_F(CoreFixture, StaleHandDataNeverMovesTheArm) {
   target(1, 1);
   for (int i = 0; i < 300 && core.machine().state() != fsm::State::kArmSearch; ++i) {
-    in.cameras[0] = {};
-    in.cameras[0].seq = i + 1;
-    in.cameras[0].capture_t = in.t;
-    in.cameras[0].frame_ok = true;
-    in.cameras[0].lit_sets = 1;
-    in.cameras[0].in_roi = true;
-    in.cameras[0].centre_u_px = params.head_cx_px - 200.0;
-    in.cameras[0].centre_v_px = params.head_cy_px;
+    in.cameras[0] = head_sees(in.t, i + 1, -200.0, true);
     in.cameras[1] = valve_seen(in.t, i + 1);
     tick();
   }
@@ -157,13 +157,7 @@ TEST_F(CoreFixture, TicksDoNotAllocate) {
   int transitions = 0;
   testing_support::AllocationScope scope;
   for (int i = 0; i < 3000; ++i) {
-    in.cameras[0].seq = i + 1;
-    in.cameras[0].capture_t = in.t;
-    in.cameras[0].frame_ok = true;
-    in.cameras[0].lit_sets = 1;
-    in.cameras[0].in_roi = i > 100;
-    in.cameras[0].centre_u_px = params.head_cx_px + 150.0;
-    in.cameras[0].centre_v_px = params.head_cy_px;
+    in.cameras[0] = head_sees(in.t, i + 1, 150.0, i > 100);
     in.cameras[1] = valve_seen(in.t, i + 1);
     in.cameras[2] = valve_seen(in.t, i + 1);
     if (i == 500) in.command.kind = fsm::CommandKind::kPause;

@@ -52,7 +52,8 @@ class FaultyCamera final : public valved::CameraBackend {
             out = cv::Mat(17, 23, CV_8UC3, cv::Scalar(255, 255, 255));  // wrong size
             break;
           case 2:
-            cv::randu(out, 0, 255);  // noise of the right size
+            out.create(800, 1280, CV_8UC3);  // the last garbage may have been empty or wrongly sized
+            cv::randu(out, 0, 255);          // noise of the right size
             break;
           default:
             out = cv::Mat(800, 1280, CV_16UC1, cv::Scalar(4000));  // wrong type

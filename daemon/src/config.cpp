@@ -1,7 +1,9 @@
 #include "daemon/config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "daemon/config_error.hpp"
@@ -183,6 +185,57 @@ ProcedureConfig read_procedure(ConfigReader r) {
   return c;
 }
 
+// The first bytes of a file (for a format check), empty when it cannot be read.
+std::string file_head(const std::string& file, std::size_t n) {
+  std::ifstream in(file, std::ios::binary);
+  std::string head(n, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(n));
+  head.resize(static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
+  return head;
+}
+
+DdsSecurityConfig read_dds_security(ConfigReader r) {
+  DdsSecurityConfig c;
+  c.enabled = r.boolean("enabled", c.enabled);
+  // Enabled: every document is required. Disabled: they may be named ahead of deployment.
+  auto path = [&](std::string_view key) {
+    const std::string v = c.enabled ? r.string(key) : r.string(key, "");
+    return resolve(r.file(), v);
+  };
+  c.identity_ca = path("identity_ca");
+  c.identity_certificate = path("identity_certificate");
+  c.private_key = path("private_key");
+  c.permissions_ca = path("permissions_ca");
+  c.governance = path("governance");
+  c.permissions = path("permissions");
+  c.plugin_dir = resolve(r.file(), r.string("plugin_dir", ""));
+  r.finish();
+  if (!c.enabled) return c;
+
+  // A wrong file here would otherwise surface as an opaque handshake or plugin failure.
+  auto require = [&](std::string_view key, const std::string& file, std::string_view marker,
+                     const char* expected) {
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec)) r.fail(key, "no such file: " + file);
+    if (file_head(file, 4096).find(marker) == std::string::npos) {
+      r.fail(key, file + " is not " + expected);
+    }
+  };
+  require("identity_ca", c.identity_ca, "-----BEGIN", "a PEM certificate");
+  require("identity_certificate", c.identity_certificate, "-----BEGIN", "a PEM certificate");
+  require("private_key", c.private_key, "PRIVATE KEY-----", "a PEM private key");
+  require("permissions_ca", c.permissions_ca, "-----BEGIN", "a PEM certificate");
+  require("governance", c.governance, "pkcs7-signature",
+          "a signed S/MIME document (openssl smime -sign -text ...)");
+  require("permissions", c.permissions, "pkcs7-signature",
+          "a signed S/MIME document (openssl smime -sign -text ...)");
+  std::error_code ec;
+  if (!c.plugin_dir.empty() && !fs::is_directory(c.plugin_dir, ec)) {
+    r.fail("plugin_dir", "no such directory: " + c.plugin_dir);
+  }
+  return c;
+}
+
 }  // namespace
 
 Config load_config(const std::string& path) {
@@ -211,6 +264,7 @@ Config load_config(const std::string& path) {
     c.dds.config = n->string("config", c.dds.config);
     c.dds.robot_id = n->string("robot_id", c.dds.robot_id);
     c.dds.status_rate_hz = n->number("status_rate_hz", c.dds.status_rate_hz, Range::open_closed(0.0, 1000.0));
+    if (auto sec = n->optional_child("security")) c.dds.security = read_dds_security(*sec);
     n->finish();
   }
   if (auto n = r.optional_child("rt")) {
@@ -315,6 +369,18 @@ std::string to_yaml(const Config& c) {
     << "\n  seed: " << c.backend.seed << "\n  time_scale: " << c.backend.time_scale << "\n";
   o << "dds:\n  domain_id: " << c.dds.domain_id << "\n  config: " << c.dds.config
     << "\n  robot_id: " << c.dds.robot_id << "\n  status_rate_hz: " << c.dds.status_rate_hz << "\n";
+  const auto& sec = c.dds.security;
+  o << "  security:\n    enabled: " << (sec.enabled ? "true" : "false") << "\n";
+  // Empty paths are left out: an empty value is not valid YAML input for these keys.
+  for (const auto& [key, value] : {std::pair<const char*, const std::string&>{"identity_ca", sec.identity_ca},
+                                   {"identity_certificate", sec.identity_certificate},
+                                   {"private_key", sec.private_key},
+                                   {"permissions_ca", sec.permissions_ca},
+                                   {"governance", sec.governance},
+                                   {"permissions", sec.permissions},
+                                   {"plugin_dir", sec.plugin_dir}}) {
+    if (!value.empty()) o << "    " << key << ": " << value << "\n";
+  }
   o << "rt:\n  policy: " << c.rt.policy << "\n  priority: " << c.rt.priority << "\n  cpu: " << c.rt.cpu
     << "\n  lock_memory: " << (c.rt.lock_memory ? "true" : "false") << "\n";
   return o.str();

@@ -8,9 +8,11 @@
 
 #include <time.h>
 
+#include "daemon/daemon_box.hpp"
 #include "daemon/dds_participant.hpp"
 #include "daemon/dds_topic.hpp"
-#include "dds_spsc.hpp"
+#include "rt/latest_value.hpp"
+#include "rt/spsc_queue.hpp"
 
 namespace valved {
 namespace {
@@ -41,8 +43,6 @@ struct DdsEndpoint::Impl {
         joint_writer(joint_topic),
         pose_writer(pose_topic),
         command_reader(command_topic),
-        commands(options.command_capacity),
-        events(options.event_capacity),
         joint_sample(options.joint_names),
         pose_sample(options.frame_id) {
     if (!validator_or_default()) throw std::invalid_argument("no validator");
@@ -77,10 +77,7 @@ struct DdsEndpoint::Impl {
       const double until_status = std::chrono::duration<double>(next_status - now).count();
       const double wait_s = std::max(0.0, std::min(until_status, options.event_poll_s));
       if (wait_s > 0 && command_reader.wait(wait_s)) handle_commands();
-      if (latest_box.load(scratch)) {
-        latest = scratch;
-        have_latest = true;
-      }
+      take_latest();
       publish_events();
       if (Clock::now() >= next_status) {
         publish_status();
@@ -93,10 +90,7 @@ struct DdsEndpoint::Impl {
 
   void handle_commands() {
     // Newest snapshot first: the state the validator judges must be current.
-    if (latest_box.load(scratch)) {
-      latest = scratch;
-      have_latest = true;
-    }
+    take_latest();
     command_reader.take([this](const valved_msg_Command& m, const dds_sample_info_t& info) {
       if (!info.valid_data) return;
       if (options.dds.robot_id != std::string_view(m.robot_id, ::strnlen(m.robot_id, sizeof m.robot_id)))
@@ -109,7 +103,7 @@ struct DdsEndpoint::Impl {
       } else {
         reason = options.validator(c, have_latest ? &latest : nullptr);
       }
-      if (!reason && !commands.push(c)) reason = "command queue full";
+      if (!reason && !commands.try_push(c)) reason = "command queue full";
       if (reason) {
         rejected.fetch_add(1, std::memory_order_relaxed);
         Event e;
@@ -135,6 +129,15 @@ struct DdsEndpoint::Impl {
     });
   }
 
+  void take_latest() {
+    std::uint64_t seq = 0;
+    const auto& newest = latest_box.peek(&seq);
+    if (seq == 0 || seq == latest_seq) return;  // nothing offered yet, or nothing new
+    latest_seq = seq;
+    latest = newest.value;
+    have_latest = true;
+  }
+
   void write_event(Event& e) {
     if (e.stamp_ns == 0) e.stamp_ns = realtime_ns();
     valved_msg_Event m{};
@@ -148,7 +151,7 @@ struct DdsEndpoint::Impl {
 
   void publish_events() {
     Event e;
-    while (events.pop(e)) write_event(e);
+    while (events.try_pop(e)) write_event(e);
   }
 
   void publish_status() {
@@ -181,12 +184,12 @@ struct DdsEndpoint::Impl {
   DdsWriter<geometry_msgs_msg_dds__PoseStamped_> pose_writer;
   DdsReader<valved_msg_Command> command_reader;
 
-  detail::SpscRing<Command> commands;  // DDS thread -> control thread
-  detail::SpscRing<Event> events;      // control thread -> DDS thread
-  detail::LatestBox<StatusSnapshot> latest_box;
+  rt::SpscQueue<Command, kDdsCommandCapacity> commands;  // DDS thread -> control thread
+  rt::SpscQueue<Event, kDdsEventCapacity> events;        // control thread -> DDS thread
+  rt::LatestValue<NothrowCopy<StatusSnapshot>> latest_box;
 
   // DDS thread only.
-  StatusSnapshot scratch;
+  std::uint64_t latest_seq = 0;  // sequence of latest_box last taken (0: none yet)
   StatusSnapshot latest;
   bool have_latest = false;
   DdsStatusSample status_sample;
@@ -218,17 +221,17 @@ DdsEndpoint::~DdsEndpoint() {
 }
 
 void DdsEndpoint::offer_status(const StatusSnapshot& snapshot) noexcept {
-  impl_->latest_box.store(snapshot);
+  impl_->latest_box.write(snapshot);
 }
 
 bool DdsEndpoint::push_event(const Event& event) noexcept {
-  if (impl_->events.push(event)) return true;
+  if (impl_->events.try_push(event)) return true;
   impl_->events_dropped.fetch_add(1, std::memory_order_relaxed);
   return false;
 }
 
 bool DdsEndpoint::pop_command(Command& out) noexcept {
-  return impl_->commands.pop(out);
+  return impl_->commands.try_pop(out);
 }
 
 DdsEndpointStats DdsEndpoint::stats() const noexcept {

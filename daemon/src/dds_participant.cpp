@@ -6,6 +6,8 @@
 #include <mutex>
 
 #include "daemon/dds_error.hpp"
+#include "daemon/dds_qos.hpp"
+#include "daemon/dds_security.hpp"
 
 namespace valved {
 namespace {
@@ -58,12 +60,30 @@ DdsParticipant::DdsParticipant(const DdsConfig& config) {
     uses_registry_ = true;
     domain_id_ = config.domain_id;
   }
-  const dds_entity_t p = dds_create_participant(domain, nullptr, nullptr);
+  DdsQos qos;
+  if (config.security.enabled) {
+    try {
+      qos.reset(dds_create_qos());
+      apply_dds_security(qos.get(), config.security);
+    } catch (...) {
+      release_domain();
+      throw;
+    }
+  }
+  const dds_entity_t p = dds_create_participant(domain, qos.get(), nullptr);
   if (p < 0) {
     release_domain();
+    if (config.security.enabled) {
+      // Cyclone validated the identity and permissions here and logged which check failed.
+      throw DdsSecurityError("dds_create_participant with DDS Security (identity " +
+                                 config.security.identity_certificate + ", permissions " +
+                                 config.security.permissions + "; Cyclone's log says why)",
+                             p);
+    }
     throw DdsError("dds_create_participant", p);
   }
   participant_ = DdsEntity(p);
+  secured_ = config.security.enabled;
 }
 
 DdsParticipant::~DdsParticipant() {

@@ -123,11 +123,26 @@ struct BackendConfig {
   double time_scale = 1.0;  ///< sim: simulated seconds per wall second
 };
 
+/// OMG DDS Security (Cyclone's builtin PKI-DH authentication, access control and AES-GCM
+/// plugins). When enabled, every participant valved and valvectl create carries these documents
+/// in its QoS; load_config resolves every path and checks that each file exists.
+struct DdsSecurityConfig {
+  bool enabled = false;
+  std::string identity_ca;           ///< X.509 PEM of the CA that signs every identity
+  std::string identity_certificate;  ///< this participant's certificate (PEM), signed by identity_ca
+  std::string private_key;           ///< its private key (PEM, unencrypted)
+  std::string permissions_ca;        ///< X.509 PEM of the CA that signs governance and permissions
+  std::string governance;            ///< signed governance document (S/MIME, .p7s)
+  std::string permissions;           ///< signed permissions document (S/MIME, .p7s)
+  std::string plugin_dir;            ///< where libdds_security_*.so are; empty: beside libddsc
+};
+
 struct DdsConfig {
   int domain_id = 0;
   std::string config = "cyclonedds-loopback.xml";  ///< resolved path of the Cyclone XML
   std::string robot_id = "baxter";
   double status_rate_hz = 50.0;
+  DdsSecurityConfig security;
 };
 
 struct RtConfig {

@@ -33,9 +33,12 @@ struct DdsEndpointOptions {
   std::array<std::string, kRosJointCount> joint_names = baxter_joint_names();
   std::string frame_id = "base";  ///< frame of rt/valved/valve_pose
   double event_poll_s = 0.002;    ///< how often queued events are looked for [s]
-  std::size_t command_capacity = 64;
-  std::size_t event_capacity = 256;
 };
+
+/// Accepted commands waiting for the control core; one more is rejected "command queue full".
+inline constexpr std::size_t kDdsCommandCapacity = 64;
+/// Events waiting for the DDS thread; push_event drops (and counts) past this.
+inline constexpr std::size_t kDdsEventCapacity = 256;
 
 /// Counters of the endpoint, readable from any thread.
 struct DdsEndpointStats {

@@ -122,6 +122,16 @@ dds:
   config: cyclonedds-loopback.xml
   robot_id: baxter
   status_rate_hz: 50
+  security:                 # OMG DDS Security; see README "DDS Security". Off: any participant
+    enabled: false          # on the domain reads status and sends commands
+    # Required when enabled (relative to this file; each must exist):
+    # identity_ca: security/identity_ca.pem            # CA that signs every identity
+    # identity_certificate: security/valved_cert.pem   # this daemon's certificate
+    # private_key: security/valved_key.pem
+    # permissions_ca: security/permissions_ca.pem      # CA that signs the two documents below
+    # governance: security/governance.p7s              # signed: openssl smime -sign -text
+    # permissions: security/permissions.p7s
+    # plugin_dir: /usr/lib/x86_64-linux-gnu/libddsc0debian   # default: found beside libddsc
 
 rt:
   policy: try               # try: report what was refused and run; enforce: refuse to run

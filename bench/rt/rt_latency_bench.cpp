@@ -1,17 +1,30 @@
 // The control thread's wake-up latency and compute time at the paper's 20 ms period, idle and with
 // both cores loaded, side by side with cyclictest (rt-tests) at the same period and priority,
-// running at the same time in the same run. Figures (all us unless named otherwise):
+// running at the same time in the same run. The periodic thread runs the real fsm::ControlCore,
+// fed each tick with the simulator's joint reading, the cameras' vision results and the operator's
+// commands of a closed-loop trial of etc/valved.yaml's scene recorded beforehand in lock-step
+// (trial_recording.hpp): rendering and vision never run on the rt thread, as in the daemon.
+// Each phase starts a fresh core 1 s before the trial's first Arm Search (the earlier ticks are
+// replayed off the rt thread), so even a quick run measures the arm's steps, not the head's sweep.
+// Figures (all us unless named otherwise):
 //   rt.{idle,loaded}.{wake,compute,cyclictest}_{p50,p99,max}_us,
 //   rt.{idle,loaded}.wake_p99_ratio_vs_cyclictest, and the headline rt.wake_p99_us, rt.wake_max_us,
 //   rt.cyclictest_p99_us, rt.cyclictest_max_us, rt.wake_p99_ratio_vs_cyclictest, rt.compute_p99_us (worst of
-//   the two phases), rt.missed_periods (sum).
-// --mode=full measures 5 minutes (150 s per phase), --mode=quick 30 s; --seconds=N sets each phase.
+//   the two phases), rt.missed_periods (sum); what the core did: rt.{idle,loaded}.core_transitions,
+//   core_states_visited, replay_mismatched_ticks (commands that differ from the recorded trial's,
+//   0 unless a missed period made the core hold), and rt.trial_record_s (wall time of the recording).
+// --mode=full measures 5 minutes (150 s per phase), --mode=quick 30 s; --seconds=N sets each phase;
+// --config=FILE another valved.yaml. Exits 1 when a phase's core made no transition (it did not
+// run the procedure) or cyclictest gave no result.
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -21,15 +34,17 @@
 #include <unistd.h>
 
 #include "bench_report.hpp"
-#include "control_workload.hpp"
+#include "daemon/config.hpp"
+#include "daemon/core_params.hpp"
+#include "daemon/robot_loader.hpp"
 #include "rt/latency_histogram.hpp"
 #include "rt/periodic_thread.hpp"
+#include "trial_recording.hpp"
 
 namespace {
 
-constexpr std::int64_t kPeriodNs = 20'000'000;  // the paper's 20 ms control period
-constexpr int kPriority = 80;                   // etc/valved.yaml rt.priority
-constexpr int kHistogramUs = 20'000;            // cyclictest -h: one bucket per us up to a period
+constexpr int kPriority = 80;         // etc/valved.yaml rt.priority
+constexpr int kHistogramUs = 20'000;  // cyclictest -h: one bucket per us up to a period
 
 struct Figures {
   rt::LatencySummary wake;
@@ -130,7 +145,7 @@ std::string run_capture(const std::string& command) {
 }
 
 // One phase: cyclictest and the control thread run together for `seconds`.
-Figures run_phase(int seconds, bool loaded, rt::CycleCallback callback) {
+Figures run_phase(int seconds, std::int64_t period_ns, bool loaded, rt::CycleCallback callback) {
   Figures f;
   CpuLoad load;
   if (loaded) load.start(std::max(2u, std::thread::hardware_concurrency()));
@@ -138,14 +153,14 @@ Figures run_phase(int seconds, bool loaded, rt::CycleCallback callback) {
   std::string cyclictest_out;
   std::thread cyclictest([&] {
     const std::string cmd = "cyclictest -q -m -t1 -p" + std::to_string(kPriority) + " -i" +
-                            std::to_string(kPeriodNs / 1000) + " -h" + std::to_string(kHistogramUs) + " -D" +
+                            std::to_string(period_ns / 1000) + " -h" + std::to_string(kHistogramUs) + " -D" +
                             std::to_string(seconds) + " 2>&1";
     cyclictest_out = run_capture(cmd);
   });
 
   rt::ThreadConfig config;
   config.name = "valved-control";
-  config.loop.period_ns = kPeriodNs;
+  config.loop.period_ns = period_ns;
   config.rt.mode = rt::RtMode::kTry;
   config.rt.priority = kPriority;
   config.rt.lock_memory = true;
@@ -181,30 +196,71 @@ void print_row(const char* what, const rt::LatencySummary& s) {
 int main(int argc, char** argv) {
   const bench::Options options = bench::parse_options(argc, argv);
   int seconds = options.quick ? 15 : 150;
+  std::string config_path = std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml";
   for (int i = 1; i < argc; ++i) {
     if (std::strncmp(argv[i], "--seconds=", 10) == 0) seconds = std::max(1, std::atoi(argv[i] + 10));
+    if (std::strncmp(argv[i], "--config=", 9) == 0) config_path = argv[i] + 9;
   }
   if (std::system("command -v cyclictest >/dev/null 2>&1") != 0) {
     std::fprintf(stderr, "bench_rt_latency: cyclictest not found (Debian package rt-tests)\n");
     return 1;
   }
 
-  bench_rt::ControlWorkload workload;
+  // The trial the core replays: from 1 s before the first Arm Search, a phase's worth of ticks
+  // and 5 s more (missed periods skip ticks; stopping the thread takes up to a period).
+  const valved::Config config = valved::load_config(config_path);
+  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
+  const fsm::CoreParams params = valved::to_core_params(config);
+  const double dt = config.control.period_s;
+  const auto period_ns = static_cast<std::int64_t>(std::lround(dt * 1e9));
+  const auto lead_ticks = static_cast<std::int64_t>(std::lround(1.0 / dt));
+  const auto phase_ticks = static_cast<std::int64_t>(std::lround((seconds + 5.0) / dt));
+  std::printf("recording a lock-step trial of %s for the core to replay...\n", config.backend.scene.c_str());
+  std::fflush(stdout);
+  std::int64_t start = -1;
+  const bench_rt::TrialRecording trial =
+      bench_rt::record_trial(config, robot, 600.0 + seconds, [&](const bench_rt::TrialRecording& r) {
+        if (start < 0 && r.ticks.back().state == fsm::State::kArmSearch)
+          start = std::max<std::int64_t>(0, static_cast<std::int64_t>(r.ticks.size()) - 1 - lead_ticks);
+        return start >= 0 && static_cast<std::int64_t>(r.ticks.size()) >= start + phase_ticks;
+      });
+  if (start < 0) {
+    std::fprintf(stderr, "bench_rt_latency: the recorded trial never reached Arm Search\n");
+    return 1;
+  }
+  std::printf("  %zu ticks, %llu frames rendered and processed in %.1f s; phases start at t = %.2f s\n",
+              trial.ticks.size(), static_cast<unsigned long long>(trial.frames), trial.wall_s,
+              trial.ticks[static_cast<std::size_t>(start)].t);
+
   bench::Report report;
+  report.set("rt.trial_record_s", trial.wall_s);
   double worst_ratio = 0.0, worst_wake_p99 = 0.0, worst_wake_max = 0.0, worst_ct_p99 = 0.0,
          worst_ct_max = 0.0, worst_compute_p99 = 0.0;
   std::uint64_t missed = 0;
   bool ok = true;
   for (const bool loaded : {false, true}) {
     const char* phase = loaded ? "loaded" : "idle";
-    std::printf("rt latency, %s, %d s at 20 ms, SCHED_FIFO %d, cyclictest alongside...\n", phase, seconds,
-                kPriority);
+    // A fresh core per phase, brought to the phase's start off the rt thread.
+    auto replay = std::make_unique<bench_rt::CoreReplay>(trial, robot, params);
+    replay->fast_forward(start);
+    std::printf(
+        "rt latency, %s, %d s at %.0f ms, SCHED_FIFO %d, cyclictest alongside, control core from %s...\n",
+        phase, seconds, dt * 1e3, kPriority, fsm::to_string(replay->core().machine().state()));
     std::fflush(stdout);
-    const Figures f = run_phase(seconds, loaded, rt::CycleCallback::bind(workload));
+    const Figures f = run_phase(seconds, period_ns, loaded, rt::CycleCallback::bind(*replay));
     std::printf("  %s\n  %-22s %9s %9s %9s\n", f.rt_outcome.c_str(), "us", "p50", "p99", "max");
     print_row("valved wake-up", f.wake);
     print_row("cyclictest", f.cyclictest);
-    print_row("valved compute", f.compute);
+    print_row("control core compute", f.compute);
+    std::printf("  core: %d transitions, %llu of %llu ticks differ from the recorded trial's commands%s\n",
+                replay->transitions(), static_cast<unsigned long long>(replay->mismatched_ticks()),
+                static_cast<unsigned long long>(f.compute.count),
+                replay->ticks_past_end() > 0 ? " (the recording ran out)" : "");
+    for (int i = 0; i < replay->stored_transitions(); ++i) {
+      const auto& tr = replay->transition(i);
+      std::printf("    [%7.2f s] %s -> %s (%s)\n", tr.t, fsm::to_string(tr.from), fsm::to_string(tr.to),
+                  fsm::to_string(tr.reason));
+    }
     const std::string p = std::string("rt.") + phase + ".";
     report.set(p + "wake_p50_us", us(f.wake.p50_ns));
     report.set(p + "wake_p99_us", us(f.wake.p99_ns));
@@ -215,10 +271,17 @@ int main(int argc, char** argv) {
     report.set(p + "missed_periods", static_cast<double>(f.missed));
     report.set(p + "overruns", static_cast<double>(f.overruns));
     report.set(p + "cycles", static_cast<double>(f.wake.count));
+    report.set(p + "core_transitions", replay->transitions());
+    report.set(p + "core_states_visited", std::popcount(replay->states_visited()));
+    report.set(p + "replay_mismatched_ticks", static_cast<double>(replay->mismatched_ticks()));
     worst_wake_p99 = std::max(worst_wake_p99, us(f.wake.p99_ns));
     worst_wake_max = std::max(worst_wake_max, us(f.wake.max_ns));
     worst_compute_p99 = std::max(worst_compute_p99, us(f.compute.p99_ns));
     missed += f.missed;
+    if (replay->transitions() == 0) {
+      std::fprintf(stderr, "bench_rt_latency: %s: the control core made no transition\n", phase);
+      ok = false;
+    }
     if (f.cyclictest_ok) {
       const double ratio = static_cast<double>(f.wake.p99_ns) /
                            static_cast<double>(std::max<std::int64_t>(f.cyclictest.p99_ns, 1000));
@@ -244,7 +307,6 @@ int main(int argc, char** argv) {
     report.set("rt.cyclictest_max_us", worst_ct_max);
     report.set("rt.wake_p99_ratio_vs_cyclictest", worst_ratio);
   }
-  std::printf("workload check: %.3g\n", workload.error());
   if (!report.finish(options)) return 1;
   return ok ? 0 : 1;
 }

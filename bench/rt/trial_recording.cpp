@@ -1,0 +1,181 @@
+#include "trial_recording.hpp"
+
+#include <chrono>
+#include <deque>
+
+#include <opencv2/core.hpp>
+
+#include "daemon/camera_pipeline.hpp"
+#include "daemon/core_params.hpp"
+#include "daemon/scene_loader.hpp"
+#include "daemon/sim_mapping.hpp"
+#include "kinematics/arm.hpp"
+#include "kinematics/head.hpp"
+#include "sim/world.hpp"
+
+namespace bench_rt {
+
+std::int64_t TrialRecording::first_tick_in(fsm::State s) const noexcept {
+  for (std::size_t k = 0; k < ticks.size(); ++k) {
+    if (ticks[k].state == s) return static_cast<std::int64_t>(k);
+  }
+  return -1;
+}
+
+namespace {
+
+/// Whether camera c is worth rendering in the machine's current state (as LockstepRunner and the
+/// daemon decide it: the head camera in Head Search, the active arm's hand camera after it).
+bool needed(const fsm::Machine& m, int c) {
+  const fsm::State s = m.state();
+  if (c == 0) return s == fsm::State::kHeadSearch;
+  if (!m.has_job() && s != fsm::State::kWait) return false;
+  if (c != 1 + static_cast<int>(m.active_arm())) return false;
+  return s != fsm::State::kHeadSearch && s != fsm::State::kIdle && s != fsm::State::kFault;
+}
+
+}  // namespace
+
+TrialRecording record_trial(const valved::Config& config, const kinematics::RobotDescription& robot,
+                            double max_sim_s, const std::function<bool(const TrialRecording&)>& until) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const sim::Scene scene = valved::load_scene(config.backend.scene, robot);
+  sim::World world(
+      robot, scene, static_cast<std::uint64_t>(config.backend.seed),
+      {valved::to_sim_intrinsics(config.cameras.head), valved::to_sim_intrinsics(config.cameras.left_hand),
+       valved::to_sim_intrinsics(config.cameras.right_hand)});
+  const kinematics::Arm left(robot.arm(kinematics::Side::kLeft));
+  const kinematics::Arm right(robot.arm(kinematics::Side::kRight));
+  const kinematics::Head head(robot.head);
+  fsm::ControlCore core(left, right, head, valved::to_core_params(config));
+  std::array<valved::CameraPipeline, 3> pipelines{
+      valved::CameraPipeline(config.cameras.head, config.vision, config.procedure, true),
+      valved::CameraPipeline(config.cameras.left_hand, config.vision, config.procedure),
+      valved::CameraPipeline(config.cameras.right_hand, config.vision, config.procedure)};
+  const double dt = config.control.period_s;
+  const std::array<double, 3> frame_period{1.0 / config.cameras.head.fps, 1.0 / config.cameras.left_hand.fps,
+                                           1.0 / config.cameras.right_hand.fps};
+  std::array<double, 3> next_frame{0.0, 0.0, 0.0};
+  std::array<std::uint64_t, 3> seq{0, 0, 0};
+
+  TrialRecording rec;
+  rec.ticks.reserve(static_cast<std::size_t>(max_sim_s / dt) + 2);
+  std::deque<fsm::Command> to_send;
+  std::uint32_t command_id = 0;
+  cv::Mat frame;
+  fsm::CoreInputs in;
+  fsm::CoreOutputs out;
+  double t = 0.0;
+  for (std::int64_t k = 0; t <= max_sim_s; ++k, t += dt) {
+    // The operator's "valve lit" events become target commands, one per tick (as the daemon's).
+    sim::OperatorEvent ev;
+    while (world.poll_event(ev)) {
+      if (ev.kind != sim::OperatorEvent::Kind::kLit) continue;
+      fsm::Command c;
+      c.kind = fsm::CommandKind::kTarget;
+      c.id = ++command_id;
+      c.job_count = 1;
+      c.jobs[0].valve = valved::valve_id(scene, ev.what.valve);
+      c.jobs[0].direction = ev.what.direction == sim::Direction::kClockwise
+                                ? fsm::Direction::kClockwise
+                                : fsm::Direction::kCounterClockwise;
+      c.jobs[0].angle_rad = ev.what.angle;
+      to_send.push_back(c);
+    }
+    // Cameras due: render and vision here, never on the rt thread that replays their results.
+    for (int c = 0; c < 3; ++c) {
+      if (t + 1e-9 < next_frame[c]) continue;
+      next_frame[c] += frame_period[c];
+      if (!needed(core.machine(), c)) continue;
+      world.render(static_cast<sim::CameraId>(c), frame);
+      in.cameras[c] = pipelines[c].process(frame, t, ++seq[c]);
+      rec.observations[c].push_back({k, in.cameras[c]});
+      ++rec.frames;
+    }
+    const sim::ArmReading l = world.read_arm(kinematics::Side::kLeft);
+    const sim::ArmReading r = world.read_arm(kinematics::Side::kRight);
+    in.t = t;
+    in.robot.valid = true;
+    in.robot.stamp_t = t;
+    in.robot.q = {l.position, r.position};
+    in.robot.head_pan = world.read_head().pan;
+    in.command = {};
+    if (!to_send.empty()) {
+      in.command = to_send.front();
+      to_send.pop_front();
+      rec.commands.push_back({k, in.command});
+    }
+    core.tick(in, out);
+    rec.ticks.push_back({t, in.robot, out.qdot, out.head_velocity, core.machine().state()});
+    world.set_arm_velocity(kinematics::Side::kLeft, out.qdot[0]);
+    world.set_arm_velocity(kinematics::Side::kRight, out.qdot[1]);
+    world.set_head_velocity(out.head_velocity);
+    world.step(dt);
+    if (until(rec)) break;
+  }
+  rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return rec;
+}
+
+CoreReplay::CoreReplay(const TrialRecording& recording, const kinematics::RobotDescription& robot,
+                       const fsm::CoreParams& params)
+    : rec_(recording),
+      left_(robot.arm(kinematics::Side::kLeft)),
+      right_(robot.arm(kinematics::Side::kRight)),
+      head_(robot.head),
+      core_(left_, right_, head_, params) {}
+
+void CoreReplay::fast_forward(std::int64_t ticks) noexcept {
+  for (std::int64_t k = 0; k < ticks && k < static_cast<std::int64_t>(rec_.ticks.size()); ++k)
+    feed(k, 0, false);
+  next_ = std::max<std::int64_t>(next_, ticks);
+  // The phase's figures start here.
+  mismatched_ = 0;
+  transition_count_ = 0;
+  states_visited_ = 1u << static_cast<unsigned>(core_.machine().state());
+}
+
+rt::CycleAction CoreReplay::on_cycle(const rt::CycleInfo& info) noexcept {
+  // A missed period is a reading the daemon never saw: skip its recorded tick too, and let the
+  // core hold the command as it does in the daemon.
+  std::int64_t k = next_ + info.missed_periods;
+  const auto last = static_cast<std::int64_t>(rec_.ticks.size()) - 1;
+  if (k > last) {
+    ++past_end_;
+    k = last;
+  }
+  feed(k, info.missed_periods, info.overrun_fault);
+  next_ = k + 1;
+  return rt::CycleAction::kContinue;
+}
+
+void CoreReplay::feed(std::int64_t k, std::uint32_t missed, bool overrun_fault) noexcept {
+  const RecordedTick& r = rec_.ticks[static_cast<std::size_t>(k)];
+  in_.t = r.t;
+  in_.robot = r.robot;
+  // The newest result of each camera by now (what the daemon's latest-value boxes hold).
+  for (int c = 0; c < fsm::kCameras; ++c) {
+    const auto& obs = rec_.observations[c];
+    std::size_t& i = camera_cursor_[c];
+    while (i < obs.size() && obs[i].tick <= k) in_.cameras[c] = obs[i++].observation;
+  }
+  in_.command = {};
+  if (command_cursor_ < rec_.commands.size() && rec_.commands[command_cursor_].tick <= k)
+    in_.command = rec_.commands[command_cursor_++].command;
+  in_.missed_periods = missed;
+  in_.overrun_fault = overrun_fault;
+
+  core_.tick(in_, out_);
+
+  if (out_.qdot[0] != r.qdot[0] || out_.qdot[1] != r.qdot[1] || out_.head_velocity != r.head_velocity)
+    ++mismatched_;
+  const fsm::Transition& tr = out_.machine.transition;
+  if (tr.happened) {
+    if (transition_count_ < kMaxTransitions)
+      transitions_[transition_count_] = {r.t, tr.from, tr.to, tr.reason};
+    ++transition_count_;
+  }
+  states_visited_ |= 1u << static_cast<unsigned>(core_.machine().state());
+}
+
+}  // namespace bench_rt

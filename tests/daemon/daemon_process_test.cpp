@@ -1,5 +1,5 @@
-// The real valved binary as a child process: SIGTERM while the arm moves, and valvectl (issue 8)
-// against the real daemon over DDS on loopback.
+// The real valved binary as a child process: SIGTERM while the arm moves and mid-approach (issue 7),
+// and valvectl (issue 8) against the real daemon over DDS on loopback.
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -151,6 +151,49 @@ TEST(ValvedProcess, SigtermWhileTheArmMovesZeroVelocityAndExit0WithinASecond) {
   EXPECT_NE(c.output().find("last command max |v| 0.000000 rad/s (zero velocity)"), std::string::npos)
       << c.output();
   EXPECT_NE(c.output().find("stopped on"), std::string::npos) << c.output();
+}
+
+TEST(ValvedProcess, SigtermMidApproachZeroVelocityAndExit0WithinASecond) {
+  // The schedule's first valve (left/b) is reached on the straight line about 35 s in, so the test
+  // runs in real time: --time-scale would save little and, on 2 shared cores, starve the hand
+  // camera's render + vision of daemon time. The joint-reading timeout is raised from 0.1 s to
+  // 0.5 s: the simulator's thread runs at normal priority next to other tests, and one stall of it
+  // would be a robot_silent fault that holds the arm until an operator resumes, ending the test
+  // long before the approach. SIGTERM handling does not read that timeout.
+  std::string config = test_config("daemon-approach-test");
+  {
+    std::ifstream in(config);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string t = ss.str();
+    const std::string key = "robot_state_timeout_s: 0.1";
+    const std::size_t at = t.find(key);
+    ASSERT_NE(at, std::string::npos) << "etc/valved.yaml no longer has " << key;
+    t.replace(at, key.size(), "robot_state_timeout_s: 0.5");
+    std::ofstream(config) << t;
+  }
+  Child c({kValved, "--config", config, "--no-dds"});
+  ASSERT_GT(c.pid(), 0);
+  // A detour to the other arm (the first one cannot reach) adds up to 50 s.
+  const bool approaching = c.wait_for_output("-> approach ", 100.0);
+  std::filesystem::remove(config);
+  ASSERT_TRUE(approaching) << c.output();
+  // The line (about 0.19 m at procedure.approach_speed_m_s 0.05, ramped from rest) lasts about
+  // 5 s: 1 s in, the gripper moves toward the wheel.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  const auto t0 = Clock::now();
+  ASSERT_EQ(::kill(c.pid(), SIGTERM), 0);
+  const int code = c.wait_exit(5.0);
+  const double took = std::chrono::duration<double>(Clock::now() - t0).count();
+  EXPECT_EQ(code, 0) << c.output();
+  EXPECT_LT(took, 1.0) << c.output();
+  EXPECT_NE(c.output().find("stopped on"), std::string::npos) << c.output();
+  EXPECT_NE(c.output().find("last command max |v| 0.000000 rad/s (zero velocity)"), std::string::npos)
+      << c.output();
+  // Still on the line when the signal came: the daemon prints every transition, those of its last
+  // cycles too (the status thread drains them before it stops); none leaves approach.
+  const std::string leaves_approach = "] approach" + std::string(22 - 8, ' ') + " -> ";  // "%-22s -> "
+  EXPECT_EQ(c.output().find(leaves_approach), std::string::npos) << c.output();
 }
 
 TEST(ValvedProcess, ValvectlStatusJsonParsesAndARejectedCommandExits3WithStateUnchanged) {

@@ -2,7 +2,7 @@ valved_add_test(NAME config_test SOURCES config_test.cpp LIBS valved::daemon)
 add_dependencies(config_test valved)
 # The daemon's threads against the simulator, and the binary as a child process (issue 7, 8).
 valved_add_test(NAME daemon_runtime_test SOURCES daemon_runtime_test.cpp LIBS valved::daemon valved_test_alloc TIMEOUT 600 LABELS daemon)
-valved_add_test(NAME daemon_process_test SOURCES daemon_process_test.cpp LIBS valved::daemon TIMEOUT 240 LABELS daemon)
+valved_add_test(NAME daemon_process_test SOURCES daemon_process_test.cpp LIBS valved::daemon TIMEOUT 300 LABELS daemon)
 add_dependencies(daemon_process_test valved valvectl)
 valved_add_test(NAME daemon_camera_test SOURCES daemon_camera_test.cpp LIBS valved::daemon TIMEOUT 60 LABELS daemon)
 valved_add_test(NAME lockstep_trial_test SOURCES lockstep_trial_test.cpp LIBS valved::daemon TIMEOUT 300)

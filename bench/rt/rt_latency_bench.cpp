@@ -12,7 +12,8 @@
 //   rt.cyclictest_p99_us, rt.cyclictest_max_us, rt.wake_p99_ratio_vs_cyclictest, rt.compute_p99_us (worst of
 //   the two phases), rt.missed_periods (sum); what the core did: rt.{idle,loaded}.core_transitions,
 //   core_states_visited, replay_mismatched_ticks (commands that differ from the recorded trial's,
-//   0 unless a missed period made the core hold), and rt.trial_record_s (wall time of the recording).
+//   0 unless a missed period made the core hold), core_tick_p99_us.STATE (core.tick() alone, by the
+//   state it started in), and rt.trial_record_s (wall time of the recording).
 // --mode=full measures 5 minutes (150 s per phase), --mode=quick 30 s; --seconds=N sets each phase;
 // --config=FILE another valved.yaml. Exits 1 when a phase's core made no transition (it did not
 // run the procedure) or cyclictest gave no result.
@@ -262,6 +263,14 @@ int main(int argc, char** argv) {
                   fsm::to_string(tr.reason));
     }
     const std::string p = std::string("rt.") + phase + ".";
+    std::printf("  core.tick() alone, by state   p50       p99       max\n");
+    for (int st = 0; st < fsm::kStateCount; ++st) {
+      const auto state = static_cast<fsm::State>(st);
+      const rt::LatencySummary s = replay->tick_time(state).summary();
+      if (s.count == 0) continue;
+      print_row(fsm::to_string(state), s);
+      report.set(p + "core_tick_p99_us." + fsm::to_string(state), us(s.p99_ns));
+    }
     report.set(p + "wake_p50_us", us(f.wake.p50_ns));
     report.set(p + "wake_p99_us", us(f.wake.p99_ns));
     report.set(p + "wake_max_us", us(f.wake.max_ns));

@@ -133,6 +133,7 @@ void CoreReplay::fast_forward(std::int64_t ticks) noexcept {
   mismatched_ = 0;
   transition_count_ = 0;
   states_visited_ = 1u << static_cast<unsigned>(core_.machine().state());
+  for (auto& h : tick_time_) h.clear();
 }
 
 rt::CycleAction CoreReplay::on_cycle(const rt::CycleInfo& info) noexcept {
@@ -165,7 +166,10 @@ void CoreReplay::feed(std::int64_t k, std::uint32_t missed, bool overrun_fault) 
   in_.missed_periods = missed;
   in_.overrun_fault = overrun_fault;
 
+  const auto from = static_cast<std::size_t>(core_.machine().state());
+  const std::int64_t t0 = clock_.now_ns();
   core_.tick(in_, out_);
+  tick_time_[from].record(clock_.now_ns() - t0);
 
   if (out_.qdot[0] != r.qdot[0] || out_.qdot[1] != r.qdot[1] || out_.head_velocity != r.head_velocity)
     ++mismatched_;

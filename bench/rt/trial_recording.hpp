@@ -19,7 +19,9 @@
 #include "daemon/config.hpp"
 #include "fsm/control_core.hpp"
 #include "kinematics/robot_description.hpp"
+#include "rt/clock.hpp"
 #include "rt/cycle_info.hpp"
+#include "rt/latency_histogram.hpp"
 
 namespace bench_rt {
 
@@ -91,6 +93,10 @@ class CoreReplay {
   const TransitionRecord& transition(int i) const noexcept { return transitions_[i]; }
   int stored_transitions() const noexcept { return std::min(transition_count_, kMaxTransitions); }
   std::uint32_t states_visited() const noexcept { return states_visited_; }  ///< bit per fsm::State
+  /// Time of core.tick() alone, by the state the tick started in (where the compute goes).
+  const rt::LatencyHistogram& tick_time(fsm::State s) const noexcept {
+    return tick_time_[static_cast<std::size_t>(s)];
+  }
   const fsm::ControlCore& core() const noexcept { return core_; }
 
  private:
@@ -110,6 +116,8 @@ class CoreReplay {
   std::array<TransitionRecord, kMaxTransitions> transitions_{};
   int transition_count_ = 0;
   std::uint32_t states_visited_ = 0;
+  rt::MonotonicClock clock_;
+  std::array<rt::LatencyHistogram, fsm::kStateCount> tick_time_{};
 };
 
 }  // namespace bench_rt

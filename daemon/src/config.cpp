@@ -39,6 +39,8 @@ ControlConfig read_control(ConfigReader r) {
   c.damping_min = r.number("damping_min", c.damping_min, Range::positive());
   c.damping_max = r.number("damping_max", c.damping_max, Range::positive());
   require_order(r, "damping_min", c.damping_min, "damping_max", c.damping_max, false);
+  c.line_damping_max = r.number("line_damping_max", c.line_damping_max, Range::positive());
+  require_order(r, "damping_min", c.damping_min, "line_damping_max", c.line_damping_max, false);
   c.joint_speed_limit = r.number("joint_speed_limit", c.joint_speed_limit, Range::open_closed(0.0, 4.0));
   c.joint_limit_margin = r.number("joint_limit_margin", c.joint_limit_margin, Range::closed(0.0, 0.3));
   c.max_measurement_age_s = r.number("max_measurement_age_s", c.max_measurement_age_s, Range::positive());
@@ -165,6 +167,8 @@ ProcedureConfig read_procedure(ConfigReader r) {
       r.number("approach_standoff_m", c.approach_standoff_m, Range::open_closed(0.0, 1.0));
   c.insertion_depth_m = r.number("insertion_depth_m", c.insertion_depth_m, Range::closed(0.0, 0.2));
   c.approach_speed_m_s = r.number("approach_speed_m_s", c.approach_speed_m_s, Range::open_closed(0.0, 0.5));
+  c.approach_servo_gain = r.number("approach_servo_gain", c.approach_servo_gain, Range::closed(0.0, 1.0));
+  c.approach_servo_max_m = r.number("approach_servo_max_m", c.approach_servo_max_m, Range::closed(0.0, 0.05));
   c.turn_speed_rad_s = r.number("turn_speed_rad_s", c.turn_speed_rad_s, Range::open_closed(0.0, 4.0));
   c.turn_play_deg = r.number("turn_play_deg", c.turn_play_deg, Range::closed(0.0, 90.0));
   c.switched_off_s = r.number("switched_off_s", c.switched_off_s, Range::positive());
@@ -319,7 +323,7 @@ std::string to_yaml(const Config& c) {
   o << "# effective configuration of " << c.file << "\n"
     << "control:\n  period_s: " << ct.period_s << "\n  kp: " << ct.kp << "\n  ko: " << ct.ko
     << "\n  kj: " << ct.kj << "\n  damping_min: " << ct.damping_min << "\n  damping_max: " << ct.damping_max
-    << "\n  joint_speed_limit: " << ct.joint_speed_limit
+    << "\n  line_damping_max: " << ct.line_damping_max << "\n  joint_speed_limit: " << ct.joint_speed_limit
     << "\n  joint_limit_margin: " << ct.joint_limit_margin
     << "\n  max_measurement_age_s: " << ct.max_measurement_age_s
     << "\n  robot_state_timeout_s: " << ct.robot_state_timeout_s
@@ -359,6 +363,8 @@ std::string to_yaml(const Config& c) {
     << "\n  centring_tolerance_m: " << p.centring_tolerance_m << "\n  refine_samples: " << p.refine_samples
     << "\n  approach_standoff_m: " << p.approach_standoff_m
     << "\n  insertion_depth_m: " << p.insertion_depth_m << "\n  approach_speed_m_s: " << p.approach_speed_m_s
+    << "\n  approach_servo_gain: " << p.approach_servo_gain
+    << "\n  approach_servo_max_m: " << p.approach_servo_max_m
     << "\n  turn_speed_rad_s: " << p.turn_speed_rad_s << "\n  turn_play_deg: " << p.turn_play_deg
     << "\n  switched_off_s: " << p.switched_off_s << "\n  max_search_attempts: " << p.max_search_attempts
     << "\n  spoke_count: " << p.spoke_count << "\n  led_spoke_offset_rad: " << p.led_spoke_offset_rad

@@ -14,6 +14,7 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   p.vision_down_s = c.control.vision_down_s;
   p.joint_accel_limit = c.control.joint_accel_limit;
   p.stall_timeout_s = c.control.stall_timeout_s;
+  p.line_damping_max = c.control.line_damping_max;
   p.head_fx_px = c.cameras.head.fx;
   p.head_cx_px = c.cameras.head.cx;
   p.head_fy_px = c.cameras.head.fy;
@@ -38,6 +39,8 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   m.insertion_depth_m = s.insertion_depth_m;
   m.approach_margin_m = s.approach_margin_m;
   m.approach_speed_m_s = s.approach_speed_m_s;
+  m.approach_servo_gain = s.approach_servo_gain;
+  m.approach_servo_max_m = s.approach_servo_max_m;
   m.turn_speed_rad_s = s.turn_speed_rad_s;
   m.turn_play_rad = s.turn_play_deg * M_PI / 180.0;
   m.spoke_count = s.spoke_count;

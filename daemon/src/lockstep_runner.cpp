@@ -71,6 +71,54 @@ struct LockstepRunner::Impl {
     o.base_position_error_mm = 1000.0 * (e.p_base - truth.T_base_wheel.translation()).norm();
   }
 
+  /// One line of ground truth about the active gripper and the job's wheel.
+  std::string diagnose(int valve, double start_angle) const {
+    const fsm::Machine& m = core.machine();
+    const kinematics::Side side = m.active_arm();
+    const sim::ValveTruth truth = world.valve_truth(valve, sim::hand_camera(side));
+    const Eigen::Isometry3d T_wg =
+        truth.T_base_wheel.inverse() * world.true_pose(side, kinematics::ToolFrame::kGripper);
+    const fsm::ValveId id = valve_id(valve);
+    const sim::Valve& v = scene.panels[id.panel - 1].valves[id.valve - 1];
+    const Eigen::Vector3d y = T_wg.linear().col(1);
+    const double roll = std::atan2(y.y(), y.x());
+    // The fingers' worst angular distance from the middle of a gap (0: centred; pi/n: on a spoke).
+    const double gap = M_PI / v.spoke_count;
+    double off = 0.0;
+    for (double finger : {0.0, M_PI}) {
+      const double rel = std::remainder(roll + finger - v.spoke_angle0 - gap, 2.0 * gap);
+      off = std::max(off, std::abs(rel));
+    }
+    const double tilt = std::acos(std::clamp(-T_wg.linear().col(2).z(), -1.0, 1.0));
+    // What the controller believes against the truth, in the wheel frame: the estimate's centre,
+    // and the nominal model's gripper at the true joint angles (the model error).
+    const Eigen::Matrix3d R_wb = truth.T_base_wheel.linear().transpose();
+    const Eigen::Vector3d est_err = R_wb * (m.estimate().p_base - truth.T_base_wheel.translation());
+    kinematics::ArmData data;
+    const Eigen::Vector3d model_err =
+        R_wb * (kinematics::forward(arm(side), data, world.true_arm(side), kinematics::ToolFrame::kGripper)
+                    .translation() -
+                world.true_pose(side, kinematics::ToolFrame::kGripper).translation());
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "truth: gripper in wheel x %.1f y %.1f z %.1f mm, axis tilt %.1f deg, fingers %.1f deg "
+                  "off mid-gap, wheel turned %.1f deg, q7 %.1f deg; estimate off %.1f %.1f %.1f mm, "
+                  "model off %.1f %.1f %.1f mm, q [%.3f %.3f %.3f %.3f %.3f %.3f %.3f]",
+                  1000.0 * T_wg.translation().x(), 1000.0 * T_wg.translation().y(),
+                  1000.0 * T_wg.translation().z(), kRad2Deg * tilt, kRad2Deg * off,
+                  kRad2Deg * (world.valve(valve).angle - start_angle), kRad2Deg * world.true_arm(side)(6),
+                  1000.0 * est_err.x(), 1000.0 * est_err.y(), 1000.0 * est_err.z(), 1000.0 * model_err.x(),
+                  1000.0 * model_err.y(), 1000.0 * model_err.z(), world.true_arm(side)(0),
+                  world.true_arm(side)(1), world.true_arm(side)(2), world.true_arm(side)(3),
+                  world.true_arm(side)(4), world.true_arm(side)(5), world.true_arm(side)(6));
+    return buf;
+  }
+
+  // Vision error statistics of the current state, for on_diagnostic.
+  Eigen::Vector3d meas_sum = Eigen::Vector3d::Zero(), meas_last = Eigen::Vector3d::Zero();
+  double meas_sq = 0.0, meas_dist = 0.0;
+  int meas_n = 0;
+
   Config config;
   sim::Scene scene;
   sim::World world;
@@ -169,6 +217,16 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
       m.world.render(static_cast<sim::CameraId>(c), frame);
       in.cameras[c] = m.pipelines[c].process(frame, t, ++seq[c]);
       ++result.frames;
+      if (options.on_diagnostic && c > 0 && in.cameras[c].has_pose && !jobs.empty()) {
+        // The hand camera's measurement against the truth, in the true camera's frame.
+        const sim::ValveTruth tr = m.world.valve_truth(valve_of[jobs.front()], static_cast<sim::CameraId>(c));
+        const Eigen::Vector3d e = in.cameras[c].p_cam - tr.T_cam_wheel.translation();
+        m.meas_sum += e;
+        m.meas_sq += e.squaredNorm();
+        m.meas_n += 1;
+        m.meas_last = e;
+        m.meas_dist = tr.T_cam_wheel.translation().norm();
+      }
       if (options.on_frame) options.on_frame(t, c, frame, in.cameras[c]);
     }
 
@@ -200,6 +258,26 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
         m.record_estimate(outcomes[jobs.front()], valve_of[jobs.front()]);
       }
       if (options.on_transition) options.on_transition(t, mo.transition, m.core);
+      const fsm::State to = mo.transition.to;
+      if (options.on_diagnostic && !jobs.empty() &&
+          (to == fsm::State::kApproach || to == fsm::State::kTurn || to == fsm::State::kRetract)) {
+        const int k = jobs.front();
+        options.on_diagnostic(t, m.diagnose(valve_of[k], m.world.commands()[k].start_angle));
+      }
+      if (options.on_diagnostic && m.meas_n > 0) {
+        char buf[200];
+        const Eigen::Vector3d mean = m.meas_sum / m.meas_n;
+        std::snprintf(buf, sizeof buf,
+                      "vision in %s: %d frames, mean error %.1f %.1f %.1f mm (rms %.1f), last %.1f %.1f %.1f "
+                      "at %.0f mm",
+                      fsm::to_string(mo.transition.from), m.meas_n, 1000 * mean.x(), 1000 * mean.y(),
+                      1000 * mean.z(), 1000 * std::sqrt(m.meas_sq / m.meas_n), 1000 * m.meas_last.x(),
+                      1000 * m.meas_last.y(), 1000 * m.meas_last.z(), 1000 * m.meas_dist);
+        options.on_diagnostic(t, buf);
+        m.meas_sum.setZero();
+        m.meas_sq = 0.0;
+        m.meas_n = 0;
+      }
     }
     if (mo.job_result.happened && !jobs.empty()) {
       const int k = jobs.front();

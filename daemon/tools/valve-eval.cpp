@@ -38,6 +38,7 @@ struct Args {
   std::string config = "etc/valved.yaml";
   std::string out;
   long trials = 10;
+  long first_trial = 1;  ///< 1-based number of the first trial (to re-run one from a report)
   long seed = 1;
   std::string targets = "all";
   double angle_deg = 90.0;
@@ -51,7 +52,8 @@ struct Args {
   std::fprintf(stderr,
                "valve-eval: %s\n"
                "usage: valve-eval --scene FILE --trials N --seed S --out DIR [--config FILE]\n"
-               "                  [--targets all|schedule] [--angle-deg D] [--jobs J] [--max-sim-s T]\n",
+               "                  [--targets all|schedule] [--angle-deg D] [--jobs J] [--max-sim-s T]\n"
+               "                  [--first-trial K] [--trace] [--frames DIR]\n",
                what.c_str());
   std::exit(kExitUsage);
 }
@@ -85,7 +87,7 @@ Args parse(int argc, char** argv) {
       std::printf(
           "usage: valve-eval --scene FILE --trials N --seed S --out DIR [--config FILE] [--targets "
           "all|schedule]\n"
-          "                  [--angle-deg D] [--jobs J] [--max-sim-s T]\n");
+          "                  [--angle-deg D] [--jobs J] [--max-sim-s T] [--first-trial K] [--trace]\n");
       std::exit(0);
     }
     if (f == "--trace") {
@@ -105,6 +107,8 @@ Args parse(int argc, char** argv) {
       have_out = true;
     } else if (f == "--trials") {
       a.trials = to_long(f, v, 1, 100000);
+    } else if (f == "--first-trial") {
+      a.first_trial = to_long(f, v, 1, 100000);
     } else if (f == "--seed") {
       a.seed = to_long(f, v, 0, 2147483647L);
     } else if (f == "--targets") {
@@ -190,9 +194,11 @@ int main(int argc, char** argv) {
   const auto wall0 = std::chrono::steady_clock::now();
   auto worker = [&]() {
     for (;;) {
-      const long i = next.fetch_add(1);
-      if (i >= args.trials) return;
-      Row& row = rows[static_cast<std::size_t>(i)];
+      const long slot = next.fetch_add(1);
+      if (slot >= args.trials) return;
+      // Trial i (0-based) always has seed S + i and valve i mod n, so one can be re-run alone.
+      const long i = args.first_trial - 1 + slot;
+      Row& row = rows[static_cast<std::size_t>(slot)];
       row.trial = i;
       row.seed = args.seed + i;
       sim::Scene s = sim::randomize_scene(scene, static_cast<std::uint64_t>(row.seed));
@@ -222,6 +228,10 @@ int main(int argc, char** argv) {
         };
       }
       if (args.trace) {
+        opt.on_diagnostic = [&](double t, const std::string& line) {
+          std::lock_guard<std::mutex> lock(print);
+          std::fprintf(stderr, "  [trial %ld] t=%7.2f %s\n", i + 1, t, line.c_str());
+        };
         opt.on_transition = [&](double t, const fsm::Transition& tr, const fsm::ControlCore& core) {
           std::lock_guard<std::mutex> lock(print);
           const auto& m = core.machine();

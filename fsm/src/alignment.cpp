@@ -53,8 +53,11 @@ kinematics::Pose zoom_pose(const Eigen::Vector3d& valve_base, const Eigen::Vecto
   return p;
 }
 
-Eigen::Matrix3d gripper_rotation(const ValveEstimate& valve, int spoke_count, double led_spoke_offset_rad,
-                                 const Eigen::Matrix3d& current) noexcept {
+namespace {
+
+/// The 2 * spoke_count orientations with z into the wheel and the fingers mid-gap.
+template <class F>
+void for_each_grip(const ValveEstimate& valve, int spoke_count, double led_spoke_offset_rad, F&& f) noexcept {
   const Eigen::Vector3d z = -valve.n_base.normalized();
   // The LED direction projected into the wheel plane, then turned to the middle of a gap.
   Eigen::Vector3d led = valve.led_base - valve.led_base.dot(z) * z;
@@ -62,8 +65,6 @@ Eigen::Matrix3d gripper_rotation(const ValveEstimate& valve, int spoke_count, do
   led.normalize();
   const int spokes = spoke_count > 0 ? spoke_count : 4;
   const double gap = M_PI / spokes;
-  Eigen::Matrix3d best = Eigen::Matrix3d::Identity();
-  double best_angle = 1e9;
   // Fingers sit at +-y: the gripper is symmetric under a half turn, the wheel under 2 pi/spokes.
   for (int k = 0; k < 2 * spokes; ++k) {
     const double a = led_spoke_offset_rad + gap + (k / 2) * (2.0 * M_PI / spokes);
@@ -72,12 +73,59 @@ Eigen::Matrix3d gripper_rotation(const ValveEstimate& valve, int spoke_count, do
     r.col(1) = y;
     r.col(2) = z;
     r.col(0) = y.cross(z);
+    f(r);
+  }
+}
+
+/// The roll about r's z from `current` (its z first turned onto r's z by the least rotation).
+double roll_to(const Eigen::Matrix3d& current, const Eigen::Matrix3d& r) noexcept {
+  const Eigen::Matrix3d aligned =
+      Eigen::Quaterniond::FromTwoVectors(current.col(2), r.col(2)).toRotationMatrix() * current;
+  return std::atan2(aligned.col(1).cross(r.col(1)).dot(r.col(2)), aligned.col(1).dot(r.col(1)));
+}
+
+}  // namespace
+
+Grip gripper_rotation(const ValveEstimate& valve, int spoke_count, double led_spoke_offset_rad,
+                      const Eigen::Matrix3d& current, const WristRoom& room) noexcept {
+  // Preference: room for the turn, then a roll the servo can make, then the least rotation.
+  Grip best, roomiest;
+  double best_cost = 1e18, most_room = -1e18;
+  for_each_grip(valve, spoke_count, led_spoke_offset_rad, [&](const Eigen::Matrix3d& r) {
+    const double angle = Eigen::AngleAxisd(current.transpose() * r).angle();
+    // The last joint may also reach the same orientation a whole turn round the other way.
+    for (int wind = -1; wind <= 1; ++wind) {
+      const double roll = roll_to(current, r) + 2.0 * M_PI * wind;
+      const double q_at = room.q_now + room.axis_sign * roll;
+      const double q_end = q_at + room.axis_sign * room.turn_rad;
+      const double margin =
+          std::min({q_at - room.lower, room.upper - q_at, q_end - room.lower, room.upper - q_end});
+      const double cost =
+          angle + 2.0 * M_PI * std::abs(wind) + (std::abs(roll) > kLargestServoRoll ? 10.0 : 0.0);
+      if (margin >= room.min_margin && cost < best_cost) {
+        best_cost = cost;
+        best = {r, roll, true};
+      }
+      if (margin > most_room) {
+        most_room = margin;
+        roomiest = {r, roll, false};
+      }
+    }
+  });
+  return best.has_room ? best : roomiest;
+}
+
+Eigen::Matrix3d gripper_rotation(const ValveEstimate& valve, int spoke_count, double led_spoke_offset_rad,
+                                 const Eigen::Matrix3d& current) noexcept {
+  Eigen::Matrix3d best = Eigen::Matrix3d::Identity();
+  double best_angle = 1e9;
+  for_each_grip(valve, spoke_count, led_spoke_offset_rad, [&](const Eigen::Matrix3d& r) {
     const double angle = Eigen::AngleAxisd(current.transpose() * r).angle();
     if (angle < best_angle) {
       best_angle = angle;
       best = r;
     }
-  }
+  });
   return best;
 }
 

@@ -18,9 +18,35 @@ bool finite(const JointVector& v) {
 
 }  // namespace
 
+namespace {
+
+/// The machine's parameters with the last joints' limits and sense taken from the arm model.
+MachineParams with_wrists(MachineParams m, const kinematics::Arm& left, const kinematics::Arm& right,
+                          const kinematics::ControllerParams& c) noexcept {
+  const kinematics::Arm* arms[2] = {&left, &right};
+  for (int s = 0; s < 2; ++s) {
+    const int last = kinematics::kArmJoints - 1;
+    m.wrist_lower_rad[s] = arms[s]->lower()[last] + c.joint_limit_margin;
+    m.wrist_upper_rad[s] = arms[s]->upper()[last] - c.joint_limit_margin;
+    // As kinematics::plan_turn: the joint's axis seen from the tool.
+    const Eigen::Vector3d axis =
+        arms[s]->wrist_to_tool(kinematics::ToolFrame::kGripper).linear().transpose() *
+        arms[s]->joint_axis(last);
+    m.wrist_axis_sign[s] = axis.z() < 0.0 ? -1.0 : 1.0;
+  }
+  return m;
+}
+
+}  // namespace
+
 ControlCore::ControlCore(const kinematics::Arm& left, const kinematics::Arm& right,
                          const kinematics::Head& head, const CoreParams& params) noexcept
-    : arms_{&left, &right}, head_(&head), params_(params), machine_(params.machine) {
+    : arms_{&left, &right},
+      head_(&head),
+      params_(params),
+      machine_(with_wrists(params.machine, left, right, params.control)) {
+  line_control_ = params.control;
+  line_control_.damping_max = std::max(params.control.damping_min, params.line_damping_max);
   head_history_t_.fill(-1.0);
 }
 
@@ -90,6 +116,7 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       const Eigen::Vector3d d = req.target.translation() - start.translation();
       line_ = kinematics::LineReference(start, d, d.norm(), req.speed, params_.line_accel_m_s2);
       line_t0_ = in.t;
+      line_end_ = req.target.translation();
     } else if (req.mode == ArmMode::kTurn) {
       turn_ = kinematics::plan_turn(arm, cp, q, std::abs(req.turn_rad),
                                     req.turn_rad >= 0.0 ? kinematics::TurnDirection::kClockwise
@@ -112,7 +139,10 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
         s = kinematics::control_step(arm, data_, cp, q, req.target, req.frame);
       } else {
         const double tr = in.t - line_t0_;
-        s = kinematics::control_step(arm, data_, cp, q, line_.pose(tr), req.frame, line_.twist(tr));
+        // A line whose end the machine moves (the servoed approach) shifts as a whole.
+        Pose ref = line_.pose(tr);
+        ref.translation() += req.target.translation() - line_end_;
+        s = kinematics::control_step(arm, data_, line_control_, q, ref, req.frame, line_.twist(tr));
         late = tr - line_.duration_s();  // < 0: the reference is still moving
       }
       desired = s.qdot;

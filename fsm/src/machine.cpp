@@ -368,9 +368,17 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
           return;
         }
         estimate_ = e;
-        const Eigen::Matrix3d r =
-            gripper_rotation(estimate_, params_.spoke_count, params_.led_spoke_offset_rad,
-                             in.arms[idx(side_)].gripper.linear());
+        WristRoom room;
+        room.q_now = in.arms[idx(side_)].q[6];
+        room.lower = params_.wrist_lower_rad[idx(side_)];
+        room.upper = params_.wrist_upper_rad[idx(side_)];
+        room.axis_sign = params_.wrist_axis_sign[idx(side_)];
+        // The whole turn: the asked angle, the play, and what a slip may add (step 6b).
+        room.turn_rad = (job_.direction == Direction::kClockwise ? 1.0 : -1.0) *
+                        (job_.angle_rad + params_.turn_play_rad + params_.max_turn_extra_rad);
+        const Grip grip = gripper_rotation(estimate_, params_.spoke_count, params_.led_spoke_offset_rad,
+                                           in.arms[idx(side_)].gripper.linear(), room);
+        const Eigen::Matrix3d& r = grip.rotation;
         pre_approach_ = alignment_pose(estimate_, params_.approach_standoff_m, r);
         // d_t of sec. 6 less the security value.
         inserted_ = insertion_pose(estimate_, params_.insertion_depth_m - params_.approach_margin_m, r);
@@ -378,19 +386,36 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         refine_left_ = params_.refine_samples;
         refine_count_ = 0;
         refine_sum_.setZero();
-        request(ArmMode::kPose, ToolFrame::kGripper, pre_approach_, 0.0, 0.0, true);
+        // A half turn of the wrist is made by the last joint alone, the way round that leaves
+        // room for the turn; the pose servo then has only a small roll left.
+        wrist_first_ = std::abs(grip.roll_rad) > kLargestServoRoll;
+        wrist_roll_ = grip.roll_rad;
+        if (wrist_first_) {
+          request(ArmMode::kTurn, ToolFrame::kGripper, pre_approach_, params_.turn_speed_rad_s, wrist_roll_,
+                  true);
+        } else {
+          request(ArmMode::kPose, ToolFrame::kGripper, pre_approach_, 0.0, 0.0, true);
+        }
       }
       return;
     }
 
     case State::kAlignment:
-      request(ArmMode::kPose, ToolFrame::kGripper, pre_approach_, 0.0, 0.0, false);
       if (hand.fresh && hand.lit_sets == 0 && in.t - last_leds_t_ > params_.switched_off_s) {
         abort_reason_ = Reason::kValveSwitchedOff;
         abort_phase_ = 1;
         go(State::kAborting, Reason::kValveSwitchedOff, in, out);
         return;
       }
+      if (wrist_first_) {
+        request(ArmMode::kTurn, ToolFrame::kGripper, pre_approach_, params_.turn_speed_rad_s, wrist_roll_,
+                false);
+        if (!motion_reached(in)) return;
+        wrist_first_ = false;
+        request(ArmMode::kPose, ToolFrame::kGripper, pre_approach_, 0.0, 0.0, true);
+        return;
+      }
+      request(ArmMode::kPose, ToolFrame::kGripper, pre_approach_, 0.0, 0.0, false);
       if (motion_unreachable(in)) {
         try_other_arm(in, out);
         return;
@@ -416,12 +441,25 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         }
         go(State::kApproach, Reason::kAligned, in, out);
         inside_wheel_ = true;
+        approach_shift_.setZero();
         request(ArmMode::kLine, ToolFrame::kGripper, inserted_, params_.approach_speed_m_s, 0.0, true);
       }
       return;
 
-    case State::kApproach:
-      request(ArmMode::kLine, ToolFrame::kGripper, inserted_, params_.approach_speed_m_s, 0.0, false);
+    case State::kApproach: {
+      if (new_hand && valve_in_view(hand)) {
+        // Visual servo on the line (step 6a): the centre seen now, relative to the camera that
+        // moves with the gripper, corrects the end sideways; the depth stays the step-5 one.
+        const Eigen::Vector3d n = estimate_.n_base.normalized();
+        Eigen::Vector3d lateral = hand.p_base - estimate_.p_base;
+        lateral -= lateral.dot(n) * n;
+        approach_shift_ += params_.approach_servo_gain * (lateral - approach_shift_);
+        const double norm = approach_shift_.norm();
+        if (norm > params_.approach_servo_max_m) approach_shift_ *= params_.approach_servo_max_m / norm;
+      }
+      kinematics::Pose end = inserted_;
+      end.translation() += approach_shift_;
+      request(ArmMode::kLine, ToolFrame::kGripper, end, params_.approach_speed_m_s, 0.0, false);
       // Close up the LEDs may leave the view or blur: "switched off" is judged before the line only.
       if (motion_unreachable(in)) {
         abort_reason_ = Reason::kUnreachable;
@@ -437,10 +475,12 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         // Clockwise as seen from the robot facing the wheel is a positive turn about the gripper
         // axis, which points into the wheel.
         const double sign = job_.direction == Direction::kClockwise ? 1.0 : -1.0;
+        inserted_ = end;  // where the fingers are: the turn and the retreat start from here
         request(ArmMode::kTurn, ToolFrame::kGripper, inserted_, params_.turn_speed_rad_s,
                 sign * (job_.angle_rad + params_.turn_play_rad), true);
       }
       return;
+    }
 
     case State::kTurn: {
       // The LEDs turn with the wheel and the camera with the gripper: the LED pattern's angle

@@ -86,6 +86,54 @@ TEST(Alignment, NearestSymmetricSolutionIsChosen) {
   EXPECT_LT((a - b).norm(), 1e-9);
 }
 
+TEST(Alignment, TheRollLeavesTheLastJointRoomForTheWholeTurn) {
+  const auto v = valve_facing({0.8, 0.0, 0.1}, 0.1, -0.2);
+  // The gripper already on -n, 20 degrees of roll away from a mid-gap solution.
+  const Eigen::Matrix3d mid = fsm::gripper_rotation(v, 4, 0.0, Eigen::Matrix3d::Identity());
+  const Eigen::Matrix3d current = Eigen::AngleAxisd(0.35, mid.col(2)).toRotationMatrix() * mid;
+  // The roll each candidate asks of the last joint, from `current`.
+  auto roll_of = [&](const Eigen::Matrix3d& r) {
+    return std::atan2(current.col(1).cross(r.col(1)).dot(r.col(2)), current.col(1).dot(r.col(1)));
+  };
+  // 90 degrees asked, the play and the slip allowance: 2.43 rad of 6.1 fits from anywhere.
+  for (double turn : {2.43, -2.43, 1.0, -1.0}) {
+    for (double q_now : {-2.95, -1.5, 0.0, 1.5, 2.95}) {
+      fsm::WristRoom room;
+      room.q_now = q_now;
+      room.turn_rad = turn;
+      const fsm::Grip g = fsm::gripper_rotation(v, 4, 0.0, current, room);
+      EXPECT_TRUE(g.has_room) << q_now << " " << turn;
+      EXPECT_NEAR(std::remainder(g.roll_rad - roll_of(g.rotation), 2.0 * M_PI), 0.0, 1e-9);
+      const double q_at = q_now + g.roll_rad;
+      const double q_end = q_at + turn;
+      EXPECT_GE(std::min(q_at, q_end), room.lower + room.min_margin - 1e-9) << q_now << " " << turn;
+      EXPECT_LE(std::max(q_at, q_end), room.upper - room.min_margin + 1e-9) << q_now << " " << turn;
+      // Still midway between spokes, pointing into the wheel.
+      EXPECT_LT((g.rotation.col(2) + v.n_base).norm(), 1e-12);
+      // From the middle of the range the servo's own roll is enough.
+      if (std::abs(q_now) < 0.1) EXPECT_LE(std::abs(g.roll_rad), fsm::kLargestServoRoll);
+    }
+  }
+  // With room to spare the nearest solution is kept (the joint turns least).
+  fsm::WristRoom ample;
+  ample.turn_rad = 0.5;
+  EXPECT_LT((fsm::gripper_rotation(v, 4, 0.0, current, ample).rotation - mid).norm(), 1e-9);
+  // More than the joint's whole range cannot fit: the roomiest is offered, and said to be short.
+  fsm::WristRoom huge;
+  huge.turn_rad = 6.0;
+  EXPECT_FALSE(fsm::gripper_rotation(v, 4, 0.0, current, huge).has_room);
+  // The axis sign mirrors the choice: a joint turning the tool the other way needs room above.
+  fsm::WristRoom mirrored;
+  mirrored.q_now = -2.9;
+  mirrored.axis_sign = -1.0;
+  mirrored.turn_rad = -2.2;  // the joint itself turns up by 2.2 rad
+  const fsm::Grip g = fsm::gripper_rotation(v, 4, 0.0, current, mirrored);
+  ASSERT_TRUE(g.has_room);
+  const double q_at = mirrored.q_now - g.roll_rad;
+  EXPECT_GE(q_at, mirrored.lower + mirrored.min_margin - 1e-9);
+  EXPECT_LE(q_at + 2.2, mirrored.upper - mirrored.min_margin + 1e-9);
+}
+
 TEST(SampleFilter, GatesAndDropsOutliersBeyondTwoSigma) {
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 0.002);

@@ -331,6 +331,33 @@ TEST(Machine, FullJobTurnsInTheCommandedDirectionAndReturns) {
   }
 }
 
+TEST(Machine, ApproachServoMovesTheLinesEndSidewaysOnlyAndWithinItsBound) {
+  Driver d;
+  d.run_to(State::kApproach);
+  d.reach_after = 1000000;  // the line never ends: watch its target
+  const Eigen::Vector3d end0 = d.out.arm.target.translation();
+  const Eigen::Vector3d p0(0.8, 0.3, 0.1);  // where hand_sees() put the valve
+  // The camera now sees the centre 4 mm to the side and 6 mm deeper (n = -x): only the side counts.
+  d.hand_sees(Side::kLeft, true, p0 + Eigen::Vector3d(0.006, 0.004, 0.0));
+  d.tick(60);
+  ASSERT_EQ(d.m.state(), State::kApproach);
+  Eigen::Vector3d shift = d.out.arm.target.translation() - end0;
+  EXPECT_NEAR(shift.y(), 0.004, 2e-4);
+  EXPECT_NEAR(shift.x(), 0.0, 1e-12);
+  EXPECT_NEAR(shift.z(), 0.0, 1e-12);
+  // A view 5 cm off moves the end by no more than the configured bound.
+  d.hand_sees(Side::kLeft, true, p0 + Eigen::Vector3d(0.0, 0.0, 0.05));
+  d.tick(60);
+  shift = d.out.arm.target.translation() - end0;
+  EXPECT_LE(shift.norm(), d.m.params().approach_servo_max_m + 1e-12);
+  EXPECT_GT(shift.z(), 0.005);
+  // Views without the valve leave the correction where it is.
+  const Eigen::Vector3d held = d.out.arm.target.translation();
+  d.hand_sees_nothing(Side::kLeft);
+  d.tick(10);
+  EXPECT_LT((d.out.arm.target.translation() - held).norm(), 1e-12);
+}
+
 TEST(Machine, ValveLitOnTheSamePanelDuringWaitGoesStraightToArmSearch) {
   Driver d;
   d.run_to(State::kWait);

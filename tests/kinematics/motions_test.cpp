@@ -1,6 +1,7 @@
 // The other motions of sec. 4: head pan, straight-line approach/retreat, the last-joint turn.
 
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -90,6 +91,44 @@ TEST(LineReference, ControlLawTracksTheApproachLineWithinAMillimetre) {
   const Pose end = kinematics::forward(a, data, q, ToolFrame::kGripper);
   EXPECT_LT(worst, 1e-3);
   EXPECT_LT((end.translation() - (start.translation() + 0.10 * dir)).norm(), 1e-3);
+}
+
+// Baxter's joints follow a velocity command with a lag: the tracked line lags behind its
+// reference, |e| grows, and lambda = |e|/w of eq. (12) climbs to its cap. A cap of 0.05 then damps
+// the arm's weaker directions and bends the line sideways by centimetres; the line cap of 0.01
+// (control.line_damping_max) keeps it within a few millimetres (what is left is the lag itself:
+// the joint velocities a straight line needs keep changing, and the arm follows them late).
+double lateral_deviation_with_lag(double damping_max) {
+  kinematics::ControllerParams p = params();
+  p.damping_max = damping_max;
+  const kinematics::Arm& a = arm(Side::kLeft);
+  kinematics::ArmData data;
+  JointVector q;
+  q << -0.133, -2.001, -1.191, 2.343, 0.835, 0.689, -1.283;  // the left arm aligned on a tilted valve
+  const Pose start = kinematics::forward(a, data, q, ToolFrame::kGripper);
+  const Eigen::Vector3d dir = start.linear().col(2);
+  const kinematics::LineReference line(start, dir, 0.17, 0.05);
+  JointVector v = JointVector::Zero();
+  const double lag = 1.0 - std::exp(-p.period_s / 0.05);  // first-order, tau = 50 ms
+  double worst = 0.0;
+  for (double t = 0.0; t < line.duration_s() + 2.0; t += p.period_s) {
+    const auto s = kinematics::control_step(a, data, p, q, line.pose(t), ToolFrame::kGripper, line.twist(t));
+    v += (s.qdot - v) * lag;
+    q += v * p.period_s;
+    const Eigen::Vector3d off =
+        kinematics::forward(a, data, q, ToolFrame::kGripper).translation() - start.translation();
+    worst = std::max(worst, (off - off.dot(dir) * dir).norm());
+  }
+  return worst;
+}
+
+TEST(LineReference, ALaggingArmStaysOnTheLineWithTheLineDampingCap) {
+  const double straight = lateral_deviation_with_lag(0.01);
+  const double bent = lateral_deviation_with_lag(0.05);
+  std::printf("lateral deviation with a 50 ms lag: cap 0.01 %.2f mm, cap 0.05 %.2f mm\n", 1e3 * straight,
+              1e3 * bent);
+  EXPECT_LT(straight, 4e-3);
+  EXPECT_GT(bent, 3.0 * straight);
 }
 
 TEST(JointTurn, ClockwiseIsPositiveAboutTheToolAxisAndOnlyTheLastJointMoves) {

@@ -17,6 +17,7 @@ struct ControlConfig {
   double kj = 20.0;                           ///< joint-limit avoidance gain, eq. (14)
   double damping_min = 1e-3;                  ///< lower bound on lambda of eq. (12)
   double damping_max = 0.05;                  ///< upper bound on lambda of eq. (12)
+  double line_damping_max = 0.01;             ///< the same on straight lines (steps 6a, 6c)
   double joint_speed_limit = 1.0;             ///< |qdot| cap [rad/s], below the URDF limits
   double joint_limit_margin = 0.02;           ///< stay this far inside position limits [rad]
   double max_measurement_age_s = 0.3;         ///< older vision results never move the arm
@@ -101,6 +102,8 @@ struct ProcedureConfig {
   double approach_standoff_m = 0.15;     ///< step 5: gripper endpoint to the wheel plane before the line
   double insertion_depth_m = 0.035;      ///< step 6: fingertips past the wheel plane (less the margin)
   double approach_speed_m_s = 0.05;
+  double approach_servo_gain = 0.3;    ///< step 6a: fraction of the seen lateral error taken per frame
+  double approach_servo_max_m = 0.01;  ///< step 6a: largest servo correction of the line's end
   double turn_speed_rad_s = 0.5;
   double turn_play_deg = 12.0;  ///< extra turn taking up the fingers' play between the spokes
   double switched_off_s = 1.0;  ///< steps 5-6: no LEDs this long = the valve was switched off

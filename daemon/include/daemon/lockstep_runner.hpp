@@ -57,6 +57,9 @@ struct RunOptions {
   std::function<void(double t, int camera, const cv::Mat& bgr, const fsm::CameraObservation&)> on_frame;
   /// Called when a command has been judged.
   std::function<void(const CommandOutcome&)> on_outcome;
+  /// Ground truth at the steps that touch the wheel (entering Approach, Turn, Retract): the
+  /// gripper in the wheel's frame and the fingers' angle to the spokes, for diagnosing failures.
+  std::function<void(double t, const std::string& line)> on_diagnostic;
 };
 
 class LockstepRunner {

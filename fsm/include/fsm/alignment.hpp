@@ -37,6 +37,36 @@ kinematics::Pose zoom_pose(const Eigen::Vector3d& valve_base, const Eigen::Vecto
 Eigen::Matrix3d gripper_rotation(const ValveEstimate& valve, int spoke_count, double led_spoke_offset_rad,
                                  const Eigen::Matrix3d& current) noexcept;
 
+/// Room the last joint needs for the turn that follows the alignment (step 6b).
+struct WristRoom {
+  double q_now = 0.0;     ///< last joint now [rad]
+  double lower = -3.059;  ///< its limits, less any margin [rad]
+  double upper = 3.059;
+  double axis_sign = 1.0;   ///< +1 when a positive joint turn is a positive roll about the tool's z
+  double turn_rad = 0.0;    ///< the roll about the tool's z the turn will make (cw > 0) [rad]
+  double min_margin = 0.3;  ///< candidates closer than this to a limit are avoided [rad]
+};
+
+/// A grip chosen with room for the turn.
+struct Grip {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  double roll_rad = 0.0;  ///< roll about the tool's z from the current orientation to it (may exceed pi)
+  bool has_room = false;  ///< false: no candidate fits the turn; this one has the most room
+};
+
+/// A roll beyond this is not left to the pose servo: a half-turn's quaternion error could send
+/// the wrist either way round, and the prediction of the last joint would not hold.
+inline constexpr double kLargestServoRoll = 0.75 * 3.14159265358979;
+
+/// As above, but among the symmetric solutions only those from which the last joint can make the
+/// whole turn without reaching a limit (Baxter's w2 spans 350 degrees: a gripper aligned near one
+/// end cannot turn far towards it). The joint's angle at each candidate is predicted from the
+/// roll between `current` and the candidate, either way round; rolls beyond kLargestServoRoll are
+/// the last resort (the caller turns the wrist first, see Grip::roll_rad). When none has room,
+/// the one with the most.
+Grip gripper_rotation(const ValveEstimate& valve, int spoke_count, double led_spoke_offset_rad,
+                      const Eigen::Matrix3d& current, const WristRoom& room) noexcept;
+
 /// Step 5 in general form: the gripper endpoint on the wheel's normal line at `standoff_m` in
 /// front of the wheel, pointing into it. With the camera aligned and centred this is the pose of
 /// eqs. (4)-(6), for any camera pose it stays exact.

@@ -31,6 +31,7 @@ struct CoreParams {
   double joint_accel_limit = 6.0;      ///< |d qdot / dt| cap [rad/s^2]: commands ramp
   double stall_timeout_s = 4.0;        ///< no progress this long toward a pose: unreachable
   double line_accel_m_s2 = 0.1;        ///< approach/retreat acceleration
+  double line_damping_max = 0.01;      ///< damping cap on lines: the cap bends a tracked line sideways
   double head_fx_px = 402.3;           ///< head camera intrinsics, for the bearing of a set
   double head_cx_px = 669.6;
   double head_fy_px = 402.3;
@@ -126,6 +127,8 @@ class ControlCore {
   std::uint32_t active_id_ = 0;
   kinematics::LineReference line_{kinematics::Pose::Identity(), Eigen::Vector3d::UnitX(), 0.0, 1.0};
   double line_t0_ = 0.0;
+  Eigen::Vector3d line_end_ = Eigen::Vector3d::Zero();  ///< the line's end as planned
+  kinematics::ControllerParams line_control_;           ///< control with line_damping_max
   kinematics::TurnPlan turn_{};
   int converged_ticks_ = 0;
   double best_error_ = 1e9;

@@ -102,6 +102,9 @@ class Machine {
   int refine_left_ = 0;          ///< step 5: centre samples still to take at the standoff
   int refine_count_ = 0;
   Eigen::Vector3d refine_sum_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d approach_shift_ = Eigen::Vector3d::Zero();  ///< step 6a: lateral servo correction
+  bool wrist_first_ = false;  ///< step 5 begins with a last-joint turn of wrist_roll_
+  double wrist_roll_ = 0.0;
 };
 
 }  // namespace fsm

@@ -28,6 +28,11 @@ struct MachineParams {
   double insertion_depth_m = 0.035;   ///< fingertips past the wheel plane at the end of the line
   double approach_margin_m = 0.01;    ///< security value subtracted from d_t (paper)
   double approach_speed_m_s = 0.05;
+  /// Step 6a, closed on the hand camera: each new view of the centre moves the line's end sideways
+  /// by this fraction of the lateral error, within approach_servo_max_m of the step-5 estimate.
+  /// Camera and gripper move together, so the arm model's drift along the line cancels.
+  double approach_servo_gain = 0.3;
+  double approach_servo_max_m = 0.01;
   double turn_speed_rad_s = 0.5;
   double turn_play_rad = 0.2;
   double turn_tolerance_rad = 0.035;  ///< the wheel's turn, watched through its LEDs, is done within this
@@ -35,7 +40,12 @@ struct MachineParams {
                                       ///< of the fingers between the spokes before they push
   int spoke_count = 4;                ///< the roll phi puts the fingers between spokes
   double led_spoke_offset_rad = 0.0;  ///< angle from an LED to the nearest spoke
-  int max_search_attempts = 3;        ///< Head Search restarts before a job fails
+  // The last joint (w2), filled from the arm model by the control core: the alignment's roll is
+  // chosen so that the turn fits between its limits.
+  double wrist_lower_rad[2] = {-3.059, -3.059};  ///< per side (left, right), limits less the margin
+  double wrist_upper_rad[2] = {3.059, 3.059};
+  double wrist_axis_sign[2] = {1.0, 1.0};
+  int max_search_attempts = 3;  ///< Head Search restarts before a job fails
   // When a motion counts as reached: coarse for the looking and zoom poses (the camera only
   // needs to see; the servo refines), fine for the alignment the straight line starts from.
   double coarse_position_tolerance_m = 0.01;

@@ -5,3 +5,7 @@ valved_add_test(NAME kinematics_test SOURCES control_law_test.cpp motions_test.c
                 LIBS valved::kinematics valved::daemon TIMEOUT 120 LABELS kinematics)
 valved_add_test(NAME kinematics_alloc_test SOURCES allocation_test.cpp
                 LIBS valved::kinematics valved::daemon valved_test_alloc TIMEOUT 60 LABELS kinematics)
+valved_add_test(NAME kinematics_ik_test SOURCES inverse_kinematics_test.cpp
+                LIBS valved::kinematics valved::daemon valved_test_alloc ${orocos_kdl_LIBRARIES} TIMEOUT 120
+                LABELS kinematics)
+target_include_directories(kinematics_ik_test PRIVATE ${orocos_kdl_INCLUDE_DIRS})

@@ -38,7 +38,9 @@ namespace kinematics {
 struct IkOptions {
   double position_tolerance_m = 1e-6;       ///< converged when |p_d - p| is below this [m]
   double orientation_tolerance_rad = 1e-5;  ///< ... and the rotation angle to the target too [rad]
-  int max_iterations = 64;                  ///< per seed; each is one Jacobian (with FK)
+  /// Per seed; each iteration is one Jacobian (with FK). Converging runs from random seeds need
+  /// 12 (median) to 34 (99th percentile); 40 loses none of the multi-seed successes 64 had.
+  int max_iterations = 40;
   /// Metres per radian in the error norm. 0.5 m is about the reach of the wrist: a rotation
   /// costs what the same angle would move the hand.
   double orientation_weight_m = 0.5;
@@ -98,7 +100,7 @@ int ik_seeds(const Arm& arm, const ControllerParams& params, const JointVector& 
 
 /// Runs solve_ik from every seed of ik_seeds(q) and returns the converged solution with the
 /// largest min_limit_margin, or, when none converges, the one with the smallest error.
-/// Worst case (kIkStructuredSeeds + random_seeds) * max_iterations iterations: 15 * 64 = 960
+/// Worst case (kIkStructuredSeeds + random_seeds) * max_iterations iterations: 15 * 40 = 600
 /// Jacobians with the defaults, each with one 6x6 Cholesky solve per saturation round (at most
 /// 8). RT-safe; uses data as scratch.
 [[nodiscard]] IkResult solve_ik_multi(const Arm& arm, ArmData& data, const ControllerParams& params,

@@ -9,6 +9,8 @@
 //   kinematics.ik_success, .ik_multi_success, .kdl_lma_success, .kdl_lma_success_in_limits
 //   kinematics.ik_iteration_ns               time per iteration (one Jacobian) of solve_ik_multi
 //   kinematics.ik_multi_iterations_max, .ik_multi_worst_case_iterations (the documented bound)
+//   kinematics.ik_multi_worst_target_us      the target that took most iterations, best of 50
+//                                            repetitions (its cost with the core to itself)
 //   kinematics.ik_multi_allocations          heap allocations per solve_ik_multi (counted)
 
 #include <chrono>
@@ -72,6 +74,11 @@ int main(int argc, char** argv) {
   int ours_ok = 0, multi_ok = 0, quick_ok = 0, kdl_ok = 0, kdl_ok_in_limits = 0, worst_iterations = 0,
       total = 0;
   std::uint64_t allocations = 0;
+  struct Case {
+    kinematics::Side side;
+    Pose target;
+    JointVector seed;
+  } worst{kinematics::Side::kLeft, Pose::Identity(), JointVector::Zero()};
   for (const kinematics::Side side : {kinematics::Side::kLeft, kinematics::Side::kRight}) {
     const kinematics::Arm arm(robot.arm(side));
     const KDL::Chain chain = kinematics_test::kdl_chain(robot.arm(side), ToolFrame::kGripper);
@@ -100,7 +107,10 @@ int main(int argc, char** argv) {
       t_multi.push_back(dt);
       multi_time += dt;
       multi_iterations += m.iterations;
-      worst_iterations = std::max(worst_iterations, m.iterations);
+      if (m.iterations > worst_iterations) {
+        worst_iterations = m.iterations;
+        worst = {side, target, seed};
+      }
       multi_ok += m.converged && solved(arm, d, m.q, target);
 
       t0 = Clock::now();
@@ -127,7 +137,23 @@ int main(int argc, char** argv) {
     }
   }
 
+  // Timing of the hardest case alone: the minimum over repetitions removes preemption by other
+  // processes, which on a shared machine dominates the maximum above.
+  double worst_target_us = 1e300;
+  {
+    const kinematics::Arm arm(robot.arm(worst.side));
+    kinematics::ArmData d;
+    for (int k = 0; k < 50; ++k) {
+      const auto t0 = Clock::now();
+      const kinematics::IkResult m =
+          kinematics::solve_ik_multi(arm, d, params, worst.target, ToolFrame::kGripper, worst.seed, ik);
+      worst_target_us = std::min(worst_target_us, us_since(t0));
+      if (m.iterations != worst_iterations) return 1;  // deterministic: the same work each time
+    }
+  }
+
   bench::Report report;
+  report.set("kinematics.ik_multi_worst_target_us", worst_target_us);
   const double n = static_cast<double>(total);
   report.set("kinematics.ik_us", bench::percentile(t_ours, 0.5));
   report.set("kinematics.kdl_lma_us", bench::percentile(t_kdl, 0.5));

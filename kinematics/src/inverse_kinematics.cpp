@@ -16,15 +16,19 @@ using detail::IkRun;
 
 constexpr double kPi = 3.14159265358979323846;
 
-// The target once per solve: its quaternion normalised, so every iteration skips that.
+// The target and tolerances once per solve, in the forms every iteration compares cheaply.
 struct Goal {
   Eigen::Vector3d position;
   Eigen::Quaterniond rotation;
   ToolFrame frame;
+  double position_tolerance_sq;  // tolerance^2 [m^2]
+  double half_angle_tan;         // tan(tolerance / 2): angle < tol <=> sin(a/2) < cos(a/2) tan(tol/2)
 };
 
-Goal make_goal(const Pose& target, ToolFrame frame) noexcept {
-  Goal g{target.translation(), Eigen::Quaterniond(target.linear()), frame};
+Goal make_goal(const Pose& target, ToolFrame frame, const IkOptions& o) noexcept {
+  Goal g{target.translation(), Eigen::Quaterniond(target.linear()), frame,
+         o.position_tolerance_m * std::abs(o.position_tolerance_m),
+         std::tan(0.5 * std::clamp(o.orientation_tolerance_rad, 0.0, 3.0))};
   g.rotation.normalize();
   return g;
 }
@@ -44,8 +48,9 @@ struct Evaluation {
   Jacobian j;
   Twist e;
   double energy;
-  double position_error_m;
-  double orientation_error_rad;
+  double position_sq;  // |p_d - p|^2
+  double half_sin;     // sin(angle / 2) = |e_o|
+  double half_cos;     // cos(angle / 2) = |Q . Q_d|
 };
 
 void evaluate(const Arm& arm, ArmData& data, const Goal& goal, double weight, const JointVector& q,
@@ -56,27 +61,29 @@ void evaluate(const Arm& arm, ArmData& data, const Goal& goal, double weight, co
   const Eigen::Quaterniond now(data.tool.linear());
   // 2 e_o is the rotation vector for small angles (|e_o| = sin(angle/2)): Newton's model then
   // matches J_w to first order and converges quadratically.
-  const Eigen::Vector3d e_o = 2.0 * quaternion_error(now, goal.rotation);
-  out.e << e_p, weight * e_o;
+  const Eigen::Vector3d e_o = quaternion_error(now, goal.rotation);
+  out.e << e_p, (2.0 * weight) * e_o;
   out.energy = 0.5 * out.e.squaredNorm();
-  out.position_error_m = e_p.norm();
-  out.orientation_error_rad = rotation_angle(now, goal.rotation);
+  // The angles themselves (atan2) only for the result: the tolerance test needs none.
+  out.position_sq = e_p.squaredNorm();
+  out.half_sin = e_o.norm();
+  out.half_cos = std::abs(now.dot(goal.rotation));
   if (!std::isfinite(out.energy)) out.energy = std::numeric_limits<double>::infinity();
 }
 
-bool within_tolerance(const Evaluation& ev, const IkOptions& o) noexcept {
-  return ev.position_error_m < o.position_tolerance_m &&
-         ev.orientation_error_rad < o.orientation_tolerance_rad;
+bool within_tolerance(const Evaluation& ev, const Goal& g) noexcept {
+  return ev.position_sq < g.position_tolerance_sq && ev.half_sin < ev.half_cos * g.half_angle_tan;
 }
 
-void take(IkRun& r, const JointVector& q, const Evaluation& ev, const IkOptions& o) noexcept {
+void take(IkRun& r, const JointVector& q, const Evaluation& ev, const Goal& g) noexcept {
   r.q = q;
   r.j = ev.j;
   r.e = ev.e;
   r.energy = ev.energy;
-  r.position_error_m = ev.position_error_m;
-  r.orientation_error_rad = ev.orientation_error_rad;
-  r.converged = within_tolerance(ev, o);
+  r.position_sq = ev.position_sq;
+  r.half_sin = ev.half_sin;
+  r.half_cos = ev.half_cos;
+  r.converged = within_tolerance(ev, g);
   if (r.converged) r.finished = true;
 }
 
@@ -129,7 +136,7 @@ void begin_run(const Arm& arm, ArmData& data, const ControllerParams& params, co
   q = q.cwiseMax(r.lo).cwiseMin(r.hi);
   Evaluation ev;
   evaluate(arm, data, goal, o.orientation_weight_m, q, ev);
-  take(r, q, ev, o);
+  take(r, q, ev, goal);
   r.best_energy = r.energy;
   if (!std::isfinite(r.energy) || r.iterations >= o.max_iterations) r.finished = true;
 }
@@ -144,7 +151,7 @@ void iterate(const Arm& arm, ArmData& data, const Goal& goal, const IkOptions& o
   evaluate(arm, data, goal, o.orientation_weight_m, q_trial, ev);
   ++r.iterations;
   if (ev.energy < r.energy) {
-    take(r, q_trial, ev, o);
+    take(r, q_trial, ev, goal);
     r.mu = std::max(o.min_damping, r.mu * 0.1);
   } else {
     // Refused: the model overshot. More damping shortens the next step towards the gradient.
@@ -164,8 +171,8 @@ IkResult to_result(const Arm& arm, const IkRun& r) noexcept {
   IkResult out;
   out.q = r.q;
   out.converged = r.converged;
-  out.position_error_m = r.position_error_m;
-  out.orientation_error_rad = r.orientation_error_rad;
+  out.position_error_m = std::sqrt(r.position_sq);
+  out.orientation_error_rad = 2.0 * std::atan2(r.half_sin, r.half_cos);
   out.iterations = r.iterations;
   out.min_limit_margin = limit_margin(arm, r.q);
   out.seed_index = 0;
@@ -225,7 +232,7 @@ double limit_margin(const Arm& arm, const JointVector& q) noexcept {
 
 IkResult solve_ik(const Arm& arm, ArmData& data, const ControllerParams& params, const Pose& target,
                   ToolFrame frame, const JointVector& seed, const IkOptions& options) noexcept {
-  const Goal goal = make_goal(target, frame);
+  const Goal goal = make_goal(target, frame, options);
   IkRun r;
   begin_run(arm, data, params, goal, options, seed, r);
   while (!r.finished) iterate(arm, data, goal, options, r);
@@ -266,8 +273,8 @@ IkResult solve_ik_multi(const Arm& arm, ArmData& data, const ControllerParams& p
                         ToolFrame frame, const JointVector& q, const IkOptions& options) noexcept {
   IkSearch search(arm, params);
   search.start(target, frame, q, options);
-  // Each call runs at least one iteration until done, so this loop is bounded by the worst case.
-  while (!search.step(options.max_iterations * kIkMaxSeeds + kIkMaxSeeds, data)) {
+  // Each call runs at least one iteration until done, so this ends within the worst case.
+  while (!search.step(1 << 20, data)) {
   }
   return search.result();
 }
@@ -296,7 +303,7 @@ bool IkSearch::step(int max_iterations) noexcept {
 
 bool IkSearch::step(int max_iterations, ArmData& scratch) noexcept {
   if (done_) return true;
-  const Goal goal = make_goal(target_, frame_);
+  const Goal goal = make_goal(target_, frame_, options_);
   int budget = std::max(1, max_iterations);
   while (budget > 0 && !done_) {
     if (!run_started_) {

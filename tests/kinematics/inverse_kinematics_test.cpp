@@ -155,8 +155,8 @@ TEST(InverseKinematics, StalledWristGetsASolutionWithW0WellInside) {
   const kinematics::Arm& a = arm(Side::kRight);
   kinematics::ArmData data;
   const JointVector q0 = stalled_posture();
-  // The pose the servo was after lies past w0's limit on this branch: the gripper moved on
-  // and tilted, which w0 would have had to continue.
+  // A pose past w0's limit on this branch: 2 cm on and tilted 0.3 rad about the gripper's y,
+  // which the local iteration can only follow by pushing w0 further.
   const Pose here = kinematics::forward(a, data, q0, ToolFrame::kGripper);
   Pose target = here;
   target.linear() = here.linear() * Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();

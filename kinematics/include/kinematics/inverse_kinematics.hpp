@@ -72,7 +72,7 @@ struct IkResult {
   /// min_i min(q_i - lower_i, upper_i - q_i) / ((upper_i - lower_i) / 2): 1 with every joint at
   /// mid-range, 0 with one at a limit (the hard limit, not the margin).
   double min_limit_margin = 0.0;
-  int seed_index = -1;  ///< which seed of solve_ik_multi gave q (0 for solve_ik)
+  int seed_index = -1;  ///< which seed of solve_ik_multi gave q (0 for solve_ik; -1 if none ran)
 };
 
 /// Structured seeds (current, wrist flip, elbow variants and their combinations, mid-range) plus
@@ -116,7 +116,7 @@ struct IkRun {
   double energy = 0.0;    // E = |e|^2 / 2 at q
   double best_energy = 0.0;
   double mu = 0.0;
-  double position_error_m = 0.0, orientation_error_rad = 0.0;
+  double position_sq = 0.0, half_sin = 0.0, half_cos = 1.0;  // |e_p|^2, sin and cos of half the angle
   int iterations = 0;
   int since_best = 0;  // iterations since E last fell by stall_ratio
   bool finished = false;
@@ -136,7 +136,8 @@ class IkSearch {
   /// Begins a search for `target` from the current joints q; discards any search under way.
   void start(const Pose& target, ToolFrame frame, const JointVector& q,
              const IkOptions& options = {}) noexcept;
-  /// Runs at most max_iterations iterations; returns done().
+  /// Runs at most max(1, max_iterations) iterations; returns done(). Each iteration costs about
+  /// 0.6 us here, so step(100) fits a 20 ms tick easily and the default search ends within 6.
   bool step(int max_iterations) noexcept;
   bool done() const noexcept { return done_; }
   /// The best posture so far (converged ones first, then margin; otherwise the smallest error).

@@ -95,6 +95,7 @@ procedure:                  # sec. 4
   default_direction: cw
   step_timeout_s: 60
   centring_tolerance_m: 0.004   # step 3: the valve this close to the optical axis is centred
+  zoom_limit_factor: 1.5        # step 3 stopped short by the arm's reach: estimate from within 1.5 d
   refine_samples: 5             # step 5: re-measure the centre at the standoff (cancels arm model error)
   approach_standoff_m: 0.15     # step 5: gripper endpoint to the wheel before the straight line
   insertion_depth_m: 0.035      # step 6: fingertips past the wheel plane, less approach_margin_m

@@ -162,6 +162,7 @@ ProcedureConfig read_procedure(ConfigReader r) {
   c.step_timeout_s = r.number("step_timeout_s", c.step_timeout_s, Range::positive());
   c.centring_tolerance_m =
       r.number("centring_tolerance_m", c.centring_tolerance_m, Range::open_closed(0.0, 0.1));
+  c.zoom_limit_factor = r.number("zoom_limit_factor", c.zoom_limit_factor, Range::closed(1.0, 5.0));
   c.refine_samples = static_cast<int>(r.integer("refine_samples", c.refine_samples, 0, 100));
   c.approach_standoff_m =
       r.number("approach_standoff_m", c.approach_standoff_m, Range::open_closed(0.0, 1.0));
@@ -360,7 +361,8 @@ std::string to_yaml(const Config& c) {
     << "\n  t_wait_s: " << p.t_wait_s << "\n  occlusion_timeout_s: " << p.occlusion_timeout_s
     << "\n  approach_margin_m: " << p.approach_margin_m << "\n  default_turn_deg: " << p.default_turn_deg
     << "\n  default_direction: " << p.default_direction << "\n  step_timeout_s: " << p.step_timeout_s
-    << "\n  centring_tolerance_m: " << p.centring_tolerance_m << "\n  refine_samples: " << p.refine_samples
+    << "\n  centring_tolerance_m: " << p.centring_tolerance_m
+    << "\n  zoom_limit_factor: " << p.zoom_limit_factor << "\n  refine_samples: " << p.refine_samples
     << "\n  approach_standoff_m: " << p.approach_standoff_m
     << "\n  insertion_depth_m: " << p.insertion_depth_m << "\n  approach_speed_m_s: " << p.approach_speed_m_s
     << "\n  approach_servo_gain: " << p.approach_servo_gain

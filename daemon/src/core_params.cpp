@@ -31,6 +31,7 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   m.zoom_distance_m = s.zoom_distance_m;
   m.zoom_frontal_weight = s.zoom_frontal_weight;
   m.centring_tolerance_m = s.centring_tolerance_m;
+  m.zoom_limit_factor = s.zoom_limit_factor;
   m.samples_per_estimate = s.samples_per_estimate;
   m.filter_gate_rad = s.filter_gate_rad;
   m.filter_sigmas = s.filter_sigmas;

@@ -118,6 +118,7 @@ struct LockstepRunner::Impl {
   Eigen::Vector3d meas_sum = Eigen::Vector3d::Zero(), meas_last = Eigen::Vector3d::Zero();
   double meas_sq = 0.0, meas_dist = 0.0;
   int meas_n = 0;
+  std::size_t collisions_seen = 0;
 
   Config config;
   sim::Scene scene;
@@ -260,7 +261,9 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
       if (options.on_transition) options.on_transition(t, mo.transition, m.core);
       const fsm::State to = mo.transition.to;
       if (options.on_diagnostic && !jobs.empty() &&
-          (to == fsm::State::kApproach || to == fsm::State::kTurn || to == fsm::State::kRetract)) {
+          (to == fsm::State::kApproach || to == fsm::State::kTurn || to == fsm::State::kRetract ||
+           mo.transition.reason == fsm::Reason::kUnreachable ||
+           mo.transition.reason == fsm::Reason::kNoArmCanReach)) {
         const int k = jobs.front();
         options.on_diagnostic(t, m.diagnose(valve_of[k], m.world.commands()[k].start_angle));
       }
@@ -320,6 +323,19 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
 
     m.world.step(dt);
     t += dt;
+    if (options.on_diagnostic) {
+      // Every contact as it happens, with what the machine was doing.
+      const auto& cs = m.world.collisions();
+      for (; m.collisions_seen < cs.size(); ++m.collisions_seen) {
+        const sim::Collision& c = cs[m.collisions_seen];
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "collision: %s arm %s on %s (panel %d valve %d) depth %.1f mm in %s",
+                      c.side == kinematics::Side::kLeft ? "left" : "right", sim::to_string(c.part),
+                      sim::to_string(c.obstacle), c.panel, c.valve, 1000.0 * c.depth,
+                      fsm::to_string(m.core.machine().state()));
+        options.on_diagnostic(t, buf);
+      }
+    }
     if (options.stop_when_done && judged_count == static_cast<int>(outcomes.size())) break;
   }
   for (std::size_t k = 0; k < outcomes.size(); ++k) {

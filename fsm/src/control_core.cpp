@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fsm/posture_plan.hpp"
 #include "kinematics/forward_kinematics.hpp"
 
 namespace fsm {
@@ -99,18 +100,44 @@ HandView ControlCore::hand_view(int side, const CameraObservation& o, double now
   return v;
 }
 
+bool ControlCore::joint_step(const CoreInputs& in, const JointVector& q, const JointVector& goal,
+                             JointVector& qdot, bool& unreachable) noexcept {
+  // Straight in joint space, every joint arriving together (the path a planned move took, so
+  // the way back is the same path); the speed falls off within the last half radian.
+  const JointVector dq = goal - q;
+  const double worst = dq.cwiseAbs().maxCoeff();
+  if (worst < 0.01) return true;
+  qdot = dq * (std::min(params_.plan_joint_speed, 2.0 * worst) / worst);
+  if (worst < best_error_ - 1e-3) {
+    best_error_ = worst;
+    best_error_t_ = in.t;
+  }
+  unreachable = in.t - best_error_t_ > params_.stall_timeout_s;
+  return false;
+}
+
 void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutputs& out) noexcept {
   const int side = static_cast<int>(req.side);
   const kinematics::Arm& arm = *arms_[side];
   const JointVector& q = machine_in_.arms[side].q;
   const auto& cp = params_.control;
 
+  bool no_posture = false;
   if (req.id != active_id_) {
     active_id_ = req.id;
     converged_ticks_ = 0;
     best_error_ = 1e9;
     best_error_t_ = in.t;
     feedback_ = {req.id, false, false};
+    joint_move_ = false;
+    if (req.mode == ArmMode::kPose && req.plan) {
+      const PosturePlan plan =
+          plan_posture(arm, data_, cp, req.target, req.has_line_end ? &req.line_end : nullptr, req.frame, q,
+                       params_.plan_min_margin);
+      no_posture = !plan.found;
+      joint_move_ = plan.found && plan.joint_move;
+      plan_q_ = plan.q;
+    }
     if (req.mode == ArmMode::kLine) {
       const Pose start = kinematics::forward(arm, data_, q, req.frame);
       const Eigen::Vector3d d = req.target.translation() - start.translation();
@@ -132,6 +159,17 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       reached = true;
       break;
     case ArmMode::kPose:
+      if (no_posture) {
+        unreachable = true;
+        break;
+      }
+      if (joint_move_) {
+        if (!joint_step(in, q, plan_q_, desired, unreachable)) break;
+        joint_move_ = false;
+        best_error_ = 1e9;
+        best_error_t_ = in.t;
+      }
+      [[fallthrough]];
     case ArmMode::kLine: {
       kinematics::ControlStep s;
       double late = 0.0;
@@ -164,6 +202,9 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       unreachable = !reached && in.t - best_error_t_ > params_.stall_timeout_s;
       break;
     }
+    case ArmMode::kJoint:
+      reached = joint_step(in, q, req.joint_target, desired, unreachable);
+      break;
     case ArmMode::kTurn:
       desired = kinematics::turn_step(arm, cp, q, turn_, req.speed);
       reached = kinematics::turn_done(q, turn_, 2e-3);

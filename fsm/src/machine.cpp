@@ -57,10 +57,39 @@ void Machine::request(ArmMode mode, ToolFrame frame, const Pose& target, double 
   arm_.target = target;
   arm_.speed = speed;
   arm_.turn_rad = turn_rad;
+  // Only the alignment is planned (request_alignment): a joint-space move from afar can swing
+  // the hand through a panel, one from the zoom pose stays short.
+  arm_.plan = false;
+  arm_.has_line_end = false;
   const bool fine = frame == ToolFrame::kGripper;  // alignment, lines: the gripper frame
   arm_.position_tolerance_m = fine ? params_.fine_position_tolerance_m : params_.coarse_position_tolerance_m;
   arm_.orientation_tolerance_rad =
       fine ? params_.fine_orientation_tolerance_rad : params_.coarse_orientation_tolerance_rad;
+}
+
+void Machine::request_alignment(bool new_motion) noexcept {
+  request(ArmMode::kPose, ToolFrame::kGripper, pre_approach_, 0.0, 0.0, new_motion);
+  // The posture must also leave the straight line into the wheel inside the limits (step 6a).
+  arm_.plan = true;
+  arm_.has_line_end = true;
+  arm_.line_end = inserted_;
+}
+
+bool Machine::request_return(const Inputs& in, bool start) noexcept {
+  // Back to the posture step 5 started from, in joint space (the way a planned alignment came:
+  // from the standoff a servo on another wrist branch might not find its way), then the pose.
+  if (start) joint_back_ = has_q_back_;
+  if (joint_back_) {
+    request(ArmMode::kJoint, ToolFrame::kGripper, looking_, 0.0, 0.0, start);
+    arm_.joint_target = q_back_;
+    if (!motion_reached(in) && !motion_unreachable(in)) return false;
+    joint_back_ = false;
+    has_q_back_ = false;
+    request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
+    return false;
+  }
+  request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, start);
+  return !start;
 }
 
 void Machine::hold() noexcept {
@@ -92,6 +121,8 @@ void Machine::start_next_job(const Inputs& in, Outputs& out, State first) noexce
   search_attempts_ = 0;
   tried_other_arm_ = false;
   inside_wheel_ = false;
+  has_q_back_ = false;
+  joint_back_ = false;
   estimate_ = {};
   go(first, first == State::kHeadSearch ? Reason::kNewJob : Reason::kValveOnSamePanel, in, out);
 }
@@ -100,6 +131,7 @@ void Machine::try_other_arm(const Inputs& in, Outputs& out) noexcept {
   if (!tried_other_arm_) {
     tried_other_arm_ = true;
     side_ = other(side_);
+    has_q_back_ = false;  // that posture was the other arm's
     looking_ =
         looking_pose(theta_, params_.looking_radius_m, params_.looking_height_m, params_.looking_pitch_rad);
     go(State::kArmSearch, Reason::kUnreachable, in, out);
@@ -336,6 +368,15 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
                         in.arms[idx(side_)].camera.linear(), params_.zoom_frontal_weight),
               0.0, 0.0, false);
       if (motion_unreachable(in)) {
+        // Short of d, but near enough to estimate from (alignment works from any view): the
+        // other arm would cost a whole new search for little more accuracy.
+        if (new_hand && valve_in_view(hand) &&
+            hand.p_cam.norm() <= params_.zoom_limit_factor * params_.zoom_distance_m) {
+          filter_.clear();
+          go(State::kPoseEstimation, Reason::kZoomLimited, in, out);
+          hold();
+          return;
+        }
         try_other_arm(in, out);
         return;
       }
@@ -383,6 +424,8 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         // d_t of sec. 6 less the security value.
         inserted_ = insertion_pose(estimate_, params_.insertion_depth_m - params_.approach_margin_m, r);
         go(State::kAlignment, Reason::kEstimateReady, in, out);
+        q_back_ = in.arms[idx(side_)].q;
+        has_q_back_ = true;
         refine_left_ = params_.refine_samples;
         refine_count_ = 0;
         refine_sum_.setZero();
@@ -394,14 +437,17 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
           request(ArmMode::kTurn, ToolFrame::kGripper, pre_approach_, params_.turn_speed_rad_s, wrist_roll_,
                   true);
         } else {
-          request(ArmMode::kPose, ToolFrame::kGripper, pre_approach_, 0.0, 0.0, true);
+          request_alignment(true);
         }
       }
       return;
     }
 
     case State::kAlignment:
-      if (hand.fresh && hand.lit_sets == 0 && in.t - last_leds_t_ > params_.switched_off_s) {
+      // Judged at the standoff, where the camera faces the wheel (a planned joint-space move on
+      // the way may turn it away).
+      if (motion_reached(in) && hand.fresh && hand.lit_sets == 0 &&
+          in.t - last_leds_t_ > params_.switched_off_s) {
         abort_reason_ = Reason::kValveSwitchedOff;
         abort_phase_ = 1;
         go(State::kAborting, Reason::kValveSwitchedOff, in, out);
@@ -412,10 +458,10 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
                 false);
         if (!motion_reached(in)) return;
         wrist_first_ = false;
-        request(ArmMode::kPose, ToolFrame::kGripper, pre_approach_, 0.0, 0.0, true);
+        request_alignment(true);
         return;
       }
-      request(ArmMode::kPose, ToolFrame::kGripper, pre_approach_, 0.0, 0.0, false);
+      request_alignment(false);
       if (motion_unreachable(in)) {
         try_other_arm(in, out);
         return;
@@ -435,7 +481,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
             const Eigen::Matrix3d r = pre_approach_.linear();
             pre_approach_ = alignment_pose(estimate_, params_.approach_standoff_m, r);
             inserted_ = insertion_pose(estimate_, params_.insertion_depth_m - params_.approach_margin_m, r);
-            request(ArmMode::kPose, ToolFrame::kGripper, pre_approach_, 0.0, 0.0, true);
+            request_alignment(true);
           }
           return;
         }
@@ -528,12 +574,12 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       if (motion_reached(in) || motion_unreachable(in)) {
         inside_wheel_ = false;
         go(State::kReturn, Reason::kRetracted, in, out);
-        request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
+        request_return(in, true);
       }
       return;
 
     case State::kReturn:
-      request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, false);
+      if (!request_return(in, false)) return;
       if (motion_reached(in)) {
         finish_job(true, Reason::kJobDone, out);
         go(State::kWait, Reason::kReturned, in, out);
@@ -570,11 +616,11 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         if (motion_reached(in) || motion_unreachable(in)) {
           inside_wheel_ = false;
           abort_phase_ = 1;
-          request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
+          request_return(in, true);
         }
         return;
       }
-      request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, false);
+      if (!request_return(in, false)) return;
       if (motion_reached(in) || motion_unreachable(in)) {
         finish_job(false, abort_reason_, out);
         if (!queue_.empty()) {

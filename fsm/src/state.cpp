@@ -100,6 +100,8 @@ const char* to_string(Reason r) noexcept {
       return "fault_cleared";
     case Reason::kJobDone:
       return "job_done";
+    case Reason::kZoomLimited:
+      return "zoom_limited";
     case Reason::kNoMoreJobs:
       return "no_more_jobs";
   }

@@ -309,6 +309,11 @@ TEST(Machine, FullJobTurnsInTheCommandedDirectionAndReturns) {
     ASSERT_TRUE(d.until(State::kArmSearch));
     EXPECT_EQ(d.m.active_arm(), Side::kRight);
     d.hand_sees(Side::kRight);
+    const kinematics::JointVector aligned_from =
+        (kinematics::JointVector() << 0.1, -0.2, 0.3, 1.0, 0.2, 0.5, 0.4).finished();
+    d.in.arms[1].q = aligned_from;  // the posture the robot reports when step 5 begins
+    ASSERT_TRUE(d.until(State::kAlignment));
+    d.in.arms[1].q.setZero();
     ASSERT_TRUE(d.until(State::kApproach));
     EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
     ASSERT_TRUE(d.until(State::kTurn));
@@ -318,7 +323,13 @@ TEST(Machine, FullJobTurnsInTheCommandedDirectionAndReturns) {
     ASSERT_TRUE(d.until(State::kRetract));
     EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
     ASSERT_TRUE(d.until(State::kReturn));
+    // Back the way step 5 came (in joint space, to its starting posture), then the looking pose.
+    EXPECT_EQ(d.out.arm.mode, ArmMode::kJoint);
+    EXPECT_EQ(d.out.arm.joint_target, aligned_from);
+    for (int i = 0; i < 50 && d.out.arm.mode == ArmMode::kJoint; ++i) d.tick();
+    EXPECT_EQ(d.out.arm.mode, ArmMode::kPose);
     EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
+    EXPECT_EQ(d.m.state(), State::kReturn);
     ASSERT_TRUE(d.until(State::kWait));
     EXPECT_TRUE(d.last_result.happened);
     EXPECT_TRUE(d.last_result.success);
@@ -328,6 +339,24 @@ TEST(Machine, FullJobTurnsInTheCommandedDirectionAndReturns) {
     ASSERT_TRUE(d.until(State::kIdle));
     EXPECT_NEAR(d.in.t - t0, d.m.params().t_wait_s, 0.05);
     EXPECT_EQ(d.last_transition.reason, Reason::kNoMoreJobs);
+  }
+}
+
+TEST(Machine, ZoomShortOfItsDistanceEstimatesWhenCloseEnoughElseTriesTheOtherArm) {
+  for (double distance : {0.3, 0.9}) {
+    Driver d;
+    d.run_to(State::kZoom);
+    d.in.hands[0].p_cam = Eigen::Vector3d(0.02, 0.01, distance);  // where the arm stopped
+    d.unreachable = true;
+    d.tick(10);
+    if (distance < d.m.params().zoom_limit_factor * d.m.params().zoom_distance_m) {
+      EXPECT_EQ(d.m.state(), State::kPoseEstimation) << distance;
+      EXPECT_EQ(d.last_transition.reason, Reason::kZoomLimited);
+    } else {
+      EXPECT_EQ(d.m.state(), State::kArmSearch) << distance;
+      EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+      EXPECT_EQ(d.m.active_arm(), Side::kRight);
+    }
   }
 }
 
@@ -384,14 +413,18 @@ TEST(Machine, AfterTWaitAPendingJobStartsAHeadSearch) {
 
 TEST(Machine, ValveSwitchedOffOnTheWayInAbortsAndReturns) {
   Driver d;
-  d.reach_after = 200;  // a slow alignment
+  d.reach_after = 100;  // a slow alignment
   d.run_to(State::kAlignment);
   d.tick(5);
   d.hand_sees_nothing(Side::kLeft);
   const double t0 = d.in.t;
+  // On the way (a joint-space move may turn the camera away) the dark view is not judged ...
+  d.tick(80);
+  EXPECT_EQ(d.m.state(), State::kAlignment);
+  // ... at the standoff, facing the wheel, it is.
   ASSERT_TRUE(d.until(State::kAborting, 100));
   EXPECT_EQ(d.last_transition.reason, Reason::kValveSwitchedOff);
-  EXPECT_GE(d.in.t - t0, d.m.params().switched_off_s - 1e-9);
+  EXPECT_GE(d.in.t - t0, 95 * 0.02);
   d.tick();
   EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);  // back to the looking pose
   d.reach_after = 3;

@@ -98,6 +98,7 @@ struct ProcedureConfig {
   std::string default_direction = "cw";  ///< "cw" or "ccw"
   double step_timeout_s = 60.0;          ///< any single step taking longer is a failure
   double centring_tolerance_m = 0.004;   ///< step 3: lateral offset in the camera frame that is "centred"
+  double zoom_limit_factor = 1.5;        ///< step 3 short of d by reach: estimate within this times d
   int refine_samples = 5;                ///< step 5: centre re-measured this many frames at the standoff
   double approach_standoff_m = 0.15;     ///< step 5: gripper endpoint to the wheel plane before the line
   double insertion_depth_m = 0.035;      ///< step 6: fingertips past the wheel plane (less the margin)

@@ -37,6 +37,10 @@ struct CoreParams {
   double head_fy_px = 402.3;
   double head_cy_px = 404.3;
   int reached_ticks = 5;  ///< converged this many ticks in a row = reached
+  /// Planned poses (ArmRequest::plan): a posture whose joints all keep this normalized margin
+  /// (0 at a limit, 1 at mid-range) at the target and at the line's end is good enough.
+  double plan_min_margin = 0.05;
+  double plan_joint_speed = 0.6;  ///< fastest joint of a planned joint-space move [rad/s]
 };
 
 /// The robot's joint reading as the backend gives it.
@@ -102,6 +106,9 @@ class ControlCore {
   double head_pan_at(double t) const noexcept;
   HandView hand_view(int side, const CameraObservation& o, double now) const noexcept;
   void run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutputs& out) noexcept;
+  /// One tick of a joint-space move to `goal`; true once there.
+  bool joint_step(const CoreInputs& in, const kinematics::JointVector& q, const kinematics::JointVector& goal,
+                  kinematics::JointVector& qdot, bool& unreachable) noexcept;
   void finish(const CoreInputs& in, CoreOutputs& out) noexcept;
 
   const kinematics::Arm* arms_[2];
@@ -129,6 +136,8 @@ class ControlCore {
   double line_t0_ = 0.0;
   Eigen::Vector3d line_end_ = Eigen::Vector3d::Zero();  ///< the line's end as planned
   kinematics::ControllerParams line_control_;           ///< control with line_damping_max
+  bool joint_move_ = false;                             ///< a planned pose: in joint space first
+  kinematics::JointVector plan_q_ = kinematics::JointVector::Zero();
   kinematics::TurnPlan turn_{};
   int converged_ticks_ = 0;
   double best_error_ = 1e9;

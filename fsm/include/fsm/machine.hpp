@@ -47,6 +47,10 @@ class Machine {
   void request(ArmMode mode, kinematics::ToolFrame frame, const kinematics::Pose& target, double speed,
                double turn_rad, bool new_motion) noexcept;
   void hold() noexcept;
+  void request_alignment(bool new_motion) noexcept;
+  /// Return and abort: joint-space back to q_back_ when step 5 began, then the looking pose.
+  /// Returns whether the pose part is under way (false while the joint part runs or starts).
+  bool request_return(const Inputs& in, bool start) noexcept;
   bool motion_reached(const Inputs& in) const noexcept;
   bool motion_unreachable(const Inputs& in) const noexcept;
   void head_search(const Inputs& in, Outputs& out) noexcept;
@@ -104,6 +108,9 @@ class Machine {
   Eigen::Vector3d refine_sum_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d approach_shift_ = Eigen::Vector3d::Zero();  ///< step 6a: lateral servo correction
   bool wrist_first_ = false;  ///< step 5 begins with a last-joint turn of wrist_roll_
+  kinematics::JointVector q_back_ = kinematics::JointVector::Zero();  ///< posture when step 5 began
+  bool has_q_back_ = false;
+  bool joint_back_ = false;  ///< the return is in its joint-space part
   double wrist_roll_ = 0.0;
 };
 

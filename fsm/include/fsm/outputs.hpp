@@ -15,6 +15,7 @@ enum class ArmMode : std::uint8_t {
   kPose,      ///< drive `frame` to `target` with the DLS law, eq. (15)
   kLine,      ///< move `frame` along the straight line from where it is to `target` at `speed`
   kTurn,      ///< rotate the last joint by `turn_rad` at `speed` [rad/s]
+  kJoint,     ///< straight in joint space to `joint_target` (back the way a planned move came)
 };
 
 struct ArmRequest {
@@ -27,6 +28,14 @@ struct ArmRequest {
   double turn_rad = 0.0;
   double position_tolerance_m = 0.001;  ///< "reached" within this (kPose, kLine)
   double orientation_tolerance_rad = 0.0035;
+  /// kPose: find a posture for `target` by inverse kinematics first (several seeds: the wrist
+  /// flipped, the elbow swung) and go there in joint space when the servo's own way would run
+  /// into a limit. No posture at all: unreachable at once, without the stall wait.
+  bool plan = false;
+  /// With plan: the straight line that follows must end at `line_end` inside the limits too.
+  bool has_line_end = false;
+  kinematics::Pose line_end = kinematics::Pose::Identity();
+  kinematics::JointVector joint_target = kinematics::JointVector::Zero();  ///< kJoint
 };
 
 struct HeadRequest {

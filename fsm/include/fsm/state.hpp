@@ -57,6 +57,7 @@ enum class Reason : std::uint8_t {
   kFaultCleared,
   kJobDone,
   kNoMoreJobs,
+  kZoomLimited,  ///< step 3 stopped short of d by the arm's reach; the view is close enough
 };
 
 const char* to_string(State s) noexcept;

@@ -1,0 +1,30 @@
+#pragma once
+/// fsm::plan_posture: a joint posture for a pose the arm must hold before a straight line (step 5
+/// before step 6a). The DLS servo of eqs. (11)-(15) is local: from some postures it runs w0 or s0
+/// into a limit although the pose is reachable on the other wrist branch or with the elbow
+/// swung. Inverse kinematics from several seeds (kinematics::ik_seeds) finds the posture; the
+/// servo's own way (the first seed, the current posture) is kept whenever it has room.
+/// RT-safe: no allocation, bounded work (at most 2 * kIkMaxSeeds IK runs).
+
+#include "kinematics/arm.hpp"
+#include "kinematics/arm_data.hpp"
+#include "kinematics/controller_params.hpp"
+
+namespace fsm {
+
+struct PosturePlan {
+  bool found = false;       ///< some posture reaches the target (and the line's end)
+  bool joint_move = false;  ///< it is not the servo's own: go there in joint space first
+  kinematics::JointVector q = kinematics::JointVector::Zero();
+  double margin = -1.0;  ///< its normalized joint-limit margin, the worse of both ends
+};
+
+/// `line_end` (may be null): the pose the straight line from `target` ends at; the posture must
+/// reach it too, inside the limits. A posture whose margin is at least `good_margin` (0 at a
+/// limit, 1 at mid-range) ends the search; otherwise the roomiest is returned.
+PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
+                         const kinematics::ControllerParams& params, const kinematics::Pose& target,
+                         const kinematics::Pose* line_end, kinematics::ToolFrame frame,
+                         const kinematics::JointVector& q, double good_margin) noexcept;
+
+}  // namespace fsm

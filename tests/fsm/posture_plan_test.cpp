@@ -1,0 +1,95 @@
+// Step 5's posture: found on another branch when the servo's own way runs into a limit, kept when
+// it has room, refused when nothing reaches the pose or the line after it.
+#include "fsm/posture_plan.hpp"
+
+#include <gtest/gtest.h>
+
+#include "daemon/config.hpp"
+#include "daemon/core_params.hpp"
+#include "daemon/robot_loader.hpp"
+#include "kinematics/control_law.hpp"
+#include "kinematics/forward_kinematics.hpp"
+
+namespace {
+
+using kinematics::JointVector;
+using kinematics::Pose;
+using kinematics::ToolFrame;
+
+struct Fixture : ::testing::Test {
+  Fixture()
+      : config(valved::load_config(std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml")),
+        robot(valved::load_robot_description(config.robot.model)),
+        arm(robot.arm(kinematics::Side::kRight)),
+        params(valved::to_core_params(config).control) {}
+
+  /// Whether the plain servo gets from q to target within `seconds` (a perfect robot).
+  bool servo_reaches(JointVector q, const Pose& target, double seconds) {
+    for (double t = 0.0; t < seconds; t += params.period_s) {
+      const auto s = kinematics::control_step(arm, data, params, q, target, ToolFrame::kGripper);
+      if (s.position_error_m < 1e-3 && s.orientation_error_rad < 0.01) return true;
+      q += kinematics::limit_joint_velocity(arm, params, q, s.qdot) * params.period_s;
+    }
+    return false;
+  }
+
+  valved::Config config;
+  kinematics::RobotDescription robot;
+  kinematics::Arm arm;
+  kinematics::ControllerParams params;
+  kinematics::ArmData data;
+};
+
+}  // namespace
+
+TEST_F(Fixture, WristAtItsLimitGetsThePostureOnTheOtherBranch) {
+  // The right arm where the servo stalled in a trial (w0 at 3.04 of 3.059), and a target a
+  // little further round for w0: the same pose is reachable with the wrist flipped.
+  JointVector stalled;
+  stalled << -0.801, 0.183, -1.329, 1.894, 3.042, 0.827, -1.984;
+  JointVector beyond = stalled;
+  beyond[4] = 3.0;
+  beyond[3] = 1.75;
+  Pose target = kinematics::forward(arm, data, beyond, ToolFrame::kGripper);
+  target.translation() += target.linear().col(0) * 0.03;
+  const bool servo = servo_reaches(stalled, target, 10.0);
+  const fsm::PosturePlan plan =
+      fsm::plan_posture(arm, data, params, target, nullptr, ToolFrame::kGripper, stalled, 0.05);
+  ASSERT_TRUE(plan.found);
+  const Pose at = kinematics::forward(arm, data, plan.q, ToolFrame::kGripper);
+  EXPECT_LT((at.translation() - target.translation()).norm(), 2e-4);
+  EXPECT_GE(plan.margin, 0.05);
+  EXPECT_LT(std::abs(plan.q[4]), 3.059 - 0.1);
+  EXPECT_FALSE(servo) << "the servo alone should stall here";
+  EXPECT_TRUE(plan.joint_move);  // the servo's own way would not do
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_GE(plan.q[j], arm.lower()[j]);
+    EXPECT_LE(plan.q[j], arm.upper()[j]);
+  }
+}
+
+TEST_F(Fixture, RoomyCurrentPostureIsKept) {
+  JointVector q;
+  q << -0.3, -0.4, 0.2, 1.2, -0.3, 0.8, 0.4;  // mid-range everywhere
+  Pose target = kinematics::forward(arm, data, q, ToolFrame::kGripper);
+  target.translation() += Eigen::Vector3d(0.02, -0.01, 0.01);
+  const fsm::PosturePlan plan =
+      fsm::plan_posture(arm, data, params, target, nullptr, ToolFrame::kGripper, q, 0.05);
+  ASSERT_TRUE(plan.found);
+  EXPECT_FALSE(plan.joint_move);
+  EXPECT_LT((plan.q - q).cwiseAbs().maxCoeff(), 0.2);
+}
+
+TEST_F(Fixture, NothingReachesAPoseTwoMetresAwayOrALineBeyondReach) {
+  JointVector q;
+  q << -0.3, -0.4, 0.2, 1.2, -0.3, 0.8, 0.4;
+  Pose far = kinematics::forward(arm, data, q, ToolFrame::kGripper);
+  far.translation() += Eigen::Vector3d(2.0, 0.0, 0.0);
+  EXPECT_FALSE(fsm::plan_posture(arm, data, params, far, nullptr, ToolFrame::kGripper, q, 0.05).found);
+  // A reachable start whose straight line would end 2 m further on.
+  const Pose start = kinematics::forward(arm, data, q, ToolFrame::kGripper);
+  Pose end = start;
+  end.translation() += start.linear().col(2) * 2.0;
+  EXPECT_TRUE(fsm::plan_posture(arm, data, params, start, nullptr, ToolFrame::kGripper, q, 0.05).found);
+  EXPECT_FALSE(fsm::plan_posture(arm, data, params, start, &end, ToolFrame::kGripper, q, 0.05).found);
+}

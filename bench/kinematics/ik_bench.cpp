@@ -1,7 +1,8 @@
 // Inverse kinematics against KDL's ChainIkSolverPos_LMA on the same targets (FK of random
 // in-limit postures, both arms) from the same random seeds. Success means 1e-6 m / 1e-5 rad
 // (checked with our FK for both; KDL's LMA does not know the joint limits, so its answers are
-// also counted inside the limits separately). Figures:
+// also counted inside the limits separately; its eps is the tolerance, 1e-6 on the weighted
+// error, with the same orientation weight as ours). Figures:
 //   kinematics.ik_us, .kdl_lma_us            median time of one single-seed solve [us]
 //   kinematics.ik_speedup_vs_kdl             kdl_lma_us / ik_us
 //   kinematics.ik_multi_us, _p99_us, _max_us solve_ik_multi (15 seeds) [us]
@@ -84,7 +85,7 @@ int main(int argc, char** argv) {
     const KDL::Chain chain = kinematics_test::kdl_chain(robot.arm(side), ToolFrame::kGripper);
     Eigen::Matrix<double, 6, 1> weights;
     weights << 1, 1, 1, ik.orientation_weight_m, ik.orientation_weight_m, ik.orientation_weight_m;
-    KDL::ChainIkSolverPos_LMA lma(chain, weights, 1e-12, 500);
+    KDL::ChainIkSolverPos_LMA lma(chain, weights, 1e-6, 500);
     kinematics::ArmData d;
     std::mt19937_64 rng(side == kinematics::Side::kLeft ? 17 : 18);
     KDL::JntArray q_init(7), q_out(7);

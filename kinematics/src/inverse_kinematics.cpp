@@ -246,8 +246,8 @@ int ik_seeds(const Arm& arm, const ControllerParams& params, const JointVector& 
   JointVector current = q;
   for (int i = 0; i < kArmJoints; ++i) current[i] = std::isfinite(q[i]) ? q[i] : arm.middle()[i];
   current = current.cwiseMax(lo).cwiseMin(hi);
-  // e0 +- 1 rad swings the elbow about the shoulder-wrist line by roughly that much: another
-  // arm angle of the 7-DoF self-motion, which the local iteration rarely crosses on its own.
+  // e0 +- 1 rad rolls the upper arm: a start elsewhere on the 7-DoF self-motion (another elbow
+  // position), which the local iteration, held by the limits, rarely reaches on its own.
   constexpr double kElbowSwing = 1.0;
   JointVector elbow_up = current;
   elbow_up[2] = std::clamp(current[2] + kElbowSwing, lo[2], hi[2]);

@@ -16,7 +16,7 @@
 /// and mu adapted as in Levenberg-Marquardt: a step that lowers E is taken and mu shrinks, one
 /// that does not is refused and mu grows. Why E in the damping: far from the target (or for an
 /// unreachable one) E is large and the step is short and safe; near the solution E -> 0 and the
-/// step becomes Gauss-Newton, converging quadratically to 1e-9 m in a few more iterations.
+/// step becomes Gauss-Newton and converges quadratically (the last iterations square the error).
 ///
 /// Joint limits: q stays in [lower + margin, upper - margin] (margin = the controller's
 /// joint_limit_margin). A joint whose step would cross its bound is moved to the bound and held,
@@ -92,7 +92,7 @@ double limit_margin(const Arm& arm, const JointVector& q) noexcept;
 
 /// The seeds solve_ik_multi tries, in order, from the current joints q (each inside the bounds):
 ///   0 q;  1 the wrist flip of q (w0 -+ pi, -w1, w2 -+ pi, wrapped into the limits);
-///   2, 3 q with e0 +- 1 rad (the elbow swung about the shoulder-wrist line, then re-solved);
+///   2, 3 q with e0 (upper-arm roll) +- 1 rad: the elbow elsewhere on its circle;
 ///   4, 5 the wrist flip of 2 and 3;  6 mid-range;  then options.random_seeds uniform draws.
 /// Returns how many were written (kIkStructuredSeeds + clamped random_seeds). RT-safe.
 int ik_seeds(const Arm& arm, const ControllerParams& params, const JointVector& q, const IkOptions& options,

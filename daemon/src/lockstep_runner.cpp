@@ -9,6 +9,7 @@
 #include "daemon/core_params.hpp"
 #include "daemon/sim_mapping.hpp"
 #include "fsm/alignment.hpp"
+#include "fsm/normal_vote.hpp"
 #include "kinematics/arm.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/head.hpp"
@@ -116,7 +117,7 @@ struct LockstepRunner::Impl {
 
   // Vision error statistics of the current state, for on_diagnostic.
   Eigen::Vector3d meas_sum = Eigen::Vector3d::Zero(), meas_last = Eigen::Vector3d::Zero();
-  double meas_sq = 0.0, meas_dist = 0.0;
+  double meas_sq = 0.0, meas_dist = 0.0, meas_normal_sum = 0.0, meas_mirror_sum = 0.0;
   int meas_n = 0;
   std::size_t collisions_seen = 0;
 
@@ -227,6 +228,12 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
         m.meas_n += 1;
         m.meas_last = e;
         m.meas_dist = tr.T_cam_wheel.translation().norm();
+        const Eigen::Vector3d n_true = tr.T_cam_wheel.linear().col(2);
+        const double n_err = std::acos(std::clamp(in.cameras[c].n_cam.normalized().dot(n_true), -1.0, 1.0));
+        const Eigen::Vector3d n_mirror =
+            fsm::NormalVote::mirror_about(in.cameras[c].n_cam.normalized(), in.cameras[c].p_cam);
+        m.meas_normal_sum += n_err;
+        m.meas_mirror_sum += std::acos(std::clamp(n_mirror.dot(n_true), -1.0, 1.0));
       }
       if (options.on_frame) options.on_frame(t, c, frame, in.cameras[c]);
     }
@@ -277,6 +284,11 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
                       1000 * mean.z(), 1000 * std::sqrt(m.meas_sq / m.meas_n), 1000 * m.meas_last.x(),
                       1000 * m.meas_last.y(), 1000 * m.meas_last.z(), 1000 * m.meas_dist);
         options.on_diagnostic(t, buf);
+        char nb[120];
+        std::snprintf(nb, sizeof nb, "; normal error %.1f deg (its mirror %.1f)",
+                      kRad2Deg * m.meas_normal_sum / m.meas_n, kRad2Deg * m.meas_mirror_sum / m.meas_n);
+        options.on_diagnostic(t, std::string("  ") + nb);
+        m.meas_normal_sum = m.meas_mirror_sum = 0.0;
         m.meas_sum.setZero();
         m.meas_sq = 0.0;
         m.meas_n = 0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fsm/normal_vote.hpp"
 #include "fsm/posture_plan.hpp"
 #include "kinematics/forward_kinematics.hpp"
 
@@ -92,6 +93,7 @@ HandView ControlCore::hand_view(int side, const CameraObservation& o, double now
   const Pose& t_base_cam = camera_pose_at(side, o.capture_t);
   v.p_base = t_base_cam * o.p_cam;
   v.n_base = t_base_cam.linear() * o.n_cam.normalized();
+  v.n_mirror_base = t_base_cam.linear() * NormalVote::mirror_about(o.n_cam.normalized(), o.p_cam);
   v.led_base = t_base_cam.linear() * o.led_cam;
   v.p_cam = o.p_cam;
   v.alpha = o.alpha;

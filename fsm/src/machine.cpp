@@ -123,6 +123,7 @@ void Machine::start_next_job(const Inputs& in, Outputs& out, State first) noexce
   inside_wheel_ = false;
   has_q_back_ = false;
   joint_back_ = false;
+  normal_vote_.reset();
   estimate_ = {};
   go(first, first == State::kHeadSearch ? Reason::kNewJob : Reason::kValveOnSamePanel, in, out);
 }
@@ -276,8 +277,14 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
   }
   handle_command(in, out);
 
-  const HandView& hand = in.hands[idx(side_)];
+  HandView hand = in.hands[idx(side_)];
   const bool new_hand = hand.fresh && hand.seq != last_hand_seq_;
+  if (new_hand && valve_in_view(hand) &&
+      (state_ == State::kArmSearch || state_ == State::kZoom || state_ == State::kPoseEstimation)) {
+    // Steps 2-4 see the wheel from changing viewpoints: they settle the planar ambiguity.
+    normal_vote_.add(hand.n_base, hand.n_mirror_base);
+  }
+  if (valve_in_view(hand)) hand.n_base = normal_vote_.choose(hand.n_base, hand.n_mirror_base);
   if (hand.fresh) last_hand_seq_ = hand.seq;
   if (valve_in_view(hand)) last_leds_t_ = in.t;
 

@@ -7,6 +7,7 @@
 #include "fsm/alignment.hpp"
 #include "fsm/inputs.hpp"
 #include "fsm/outputs.hpp"
+#include "fsm/normal_vote.hpp"
 #include "fsm/params.hpp"
 #include "fsm/sample_filter.hpp"
 #include "fsm/state.hpp"
@@ -111,6 +112,7 @@ class Machine {
   kinematics::JointVector q_back_ = kinematics::JointVector::Zero();  ///< posture when step 5 began
   bool has_q_back_ = false;
   bool joint_back_ = false;  ///< the return is in its joint-space part
+  NormalVote normal_vote_;   ///< steps 2-4: which of the mirror normals is the wheel's
   double wrist_roll_ = 0.0;
 };
 

@@ -16,6 +16,7 @@ constexpr std::size_t kMaxCandidates = 24;
 constexpr int kRingSamples = 16;
 constexpr std::size_t kMaxValidQuads = 64;
 constexpr std::size_t kMaxEdgePoints = 2048;
+constexpr int kMinHeadroom = 25;  ///< a core's edge: this many levels below saturation, a drop as large
 
 inline int min3(const std::uint8_t* p) {
   return std::min(p[0], std::min(p[1], p[2]));
@@ -30,9 +31,9 @@ inline int chroma(const std::uint8_t* p, int colour) {
 /// (b between the other two) are seen at normalized points: depths by Newton's method on
 /// |AB| = |CB| = s and AB . CB = 0 from several starts around the weak-perspective depth, since
 /// three points of a plane have more than one such solution (the P3P ambiguity). Returns how
-/// many distinct ones were written to d_cam.
+/// many distinct ones were written to d_cam (z3: the mean depth of a, b, c in each).
 int fourth_corners(const Eigen::Vector2d& na, const Eigen::Vector2d& nb, const Eigen::Vector2d& nc, double s,
-                   std::array<Eigen::Vector3d, 4>& d_cam) {
+                   std::array<Eigen::Vector3d, 4>& d_cam, std::array<double, 4>& z3) {
   const Eigen::Vector3d ra(na.x(), na.y(), 1.0), rb(nb.x(), nb.y(), 1.0), rc(nc.x(), nc.y(), 1.0);
   const double side_n = 0.5 * ((na - nb).norm() + (nc - nb).norm());
   if (!(side_n > 1e-9)) return 0;
@@ -63,7 +64,10 @@ int fourth_corners(const Eigen::Vector2d& na, const Eigen::Vector2d& nb, const E
     if (!(d.z() > 0.0)) continue;
     bool seen = false;
     for (int k = 0; k < count; ++k) seen = seen || (d / d.z() - d_cam[k] / d_cam[k].z()).norm() < 1e-3;
-    if (!seen && count < 4) d_cam[static_cast<std::size_t>(count++)] = d;
+    if (!seen && count < 4) {
+      z3[static_cast<std::size_t>(count)] = (A.z() + B.z() + C.z()) / 3.0;
+      d_cam[static_cast<std::size_t>(count++)] = d;
+    }
   }
   return count;
 }
@@ -164,7 +168,48 @@ LedDetection LedDetector::detect_fast(const cv::Mat& bgr, const cv::Rect& window
             [](const LedCandidate& a, const LedCandidate& b) { return a.halo > b.halo; });
   if (cands_.size() > kMaxCandidates) cands_.resize(kMaxCandidates);
   LedDetection r = choose_square();
-  if (!r.found && params_.recover_fourth &&
+  if (r.found) {
+    // A core merged with glare on one side passes as a blob but its centroid is pulled toward
+    // the glare: drop such a candidate and recover its LED from the other three.
+    // A glare merged all round makes the core too large for its depth instead.
+    std::array<Eigen::Vector2d, 4> q;
+    for (int i = 0; i < 4; ++i)
+      q[static_cast<std::size_t>(i)] = camera_.normalize(r.points[static_cast<std::size_t>(i)]);
+    const detail::SquareFit f =
+        detail::fit_square(q, params_.led_square_side_m);  // q keeps the points' order
+    std::array<int, 4> idx{-1, -1, -1, -1};
+    std::array<double, 4> rad{}, size{};
+    for (std::size_t k = 0; k < 4; ++k) {
+      for (std::size_t i = 0; i < cands_.size(); ++i) {
+        if (cands_[i].px == r.points[k]) idx[k] = static_cast<int>(i);
+      }
+      const LedCandidate& cd = cands_[static_cast<std::size_t>(idx[k])];
+      // At the blob level: blur and noise leave small cores' peaks below the edge level.
+      rad[k] = core_radius_at(bgr, cd.px, level, cd.radius_px);
+      size[k] = rad[k] * f.depth[k];
+    }
+    std::array<double, 4> sorted = size;
+    std::sort(sorted.begin(), sorted.end());
+    const double ref = 0.5 * (sorted[1] + sorted[2]);
+    int dirty = -1, n_dirty = 0;
+    for (std::size_t k = 0; k < 4; ++k) {
+      const bool sized = std::abs(size[k] - ref) <= 0.25 * ref + 0.75 * f.depth[k];
+      const LedCandidate& cd = cands_[static_cast<std::size_t>(idx[k])];
+      if (sized && core_evidence(bgr, cd.px, rad[k], level, false).contra <= 1) continue;
+      dirty = idx[k];
+      ++n_dirty;
+    }
+    if (n_dirty == 0) return r;
+    r = LedDetection{};
+    r.candidates = static_cast<int>(cands_.size());
+    r.reason = DetectReason::kNotASquare;
+    if (n_dirty > 1 || !params_.recover_fourth) return r;
+    cands_.erase(cands_.begin() + dirty);  // no allocation
+    LedDetection c = complete_square(bgr, window, level);
+    c.candidates = r.candidates;
+    return c.found ? c : r;
+  }
+  if (params_.recover_fourth &&
       (r.reason == DetectReason::kFewerThanFour || r.reason == DetectReason::kNotASquare)) {
     LedDetection c = complete_square(bgr, window, level);
     if (c.found) return c;
@@ -181,171 +226,317 @@ LedDetection LedDetector::complete_square(const cv::Mat& bgr, const cv::Rect& wi
   norm_.clear();
   for (const auto& c : cands_) norm_.push_back(camera_.normalize(c.px));
   const double s = params_.led_square_side_m;
-  double best = 1e9;
+  int accepted = 0;
   std::array<Eigen::Vector2d, 4> best_px{};
+  double best_err = 1e9;
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
       if (cands_[j].colour != cands_[i].colour) continue;
       for (int k = j + 1; k < n; ++k) {
         if (cands_[k].colour != cands_[i].colour) continue;
         const std::array<int, 3> id{i, j, k};
-        double rmin = 1e9, rmax = 0, rsum = 0;
+        double rmin = 1e9, rmax = 0;
         for (int t : id) {
           rmin = std::min(rmin, cands_[t].radius_px);
           rmax = std::max(rmax, cands_[t].radius_px);
-          rsum += cands_[t].radius_px;
         }
         if (rmax > params_.max_size_ratio * rmin + 1.0) continue;
-        const double rmean = rsum / 3.0;
+        // The three must be clean LED cores themselves (no glare bias), and their core radius
+        // predicts the fourth's.
+        std::array<double, 3> rc{};
+        bool clean = true;
+        for (int t = 0; t < 3 && clean; ++t) {
+          const LedCandidate& cd = cands_[static_cast<std::size_t>(id[static_cast<std::size_t>(t)])];
+          rc[static_cast<std::size_t>(t)] = core_radius(bgr, cd.px, level, cd.radius_px);
+          clean = core_evidence(bgr, cd.px, rc[static_cast<std::size_t>(t)], level, false).contra <= 1;
+        }
+        if (!clean) continue;
+        const double rmean = (rc[0] + rc[1] + rc[2]) / 3.0;
+        // Every place the three put the fourth LED (three choices of the middle corner, up to four
+        // P3P solutions each) is either refuted (no saturated pixel there), confirmed (a core's
+        // edge) or open (inside glare: an LED may hide there). One confirmed and none open, or
+        // the three give no answer: a glare's boundary can mimic a core's arc where the true LED
+        // is hidden elsewhere.
+        int confirmed = 0, open = 0;
+        std::array<Eigen::Vector2d, 12> open_px{};  // 3 corners x at most 4 solutions
+        double open_r = 0.0;
+        std::array<Eigen::Vector2d, 4> tri_px{};
+        double tri_err = 1e9;
         for (int corner = 0; corner < 3; ++corner) {
-          // The corner between the other two: the fourth is the parallelogram's opposite vertex
-          // (affine prediction; perspective moves it a few pixels, hence the search radius).
+          // b: the corner between the other two; the fourth is opposite it.
           const int b = id[static_cast<std::size_t>(corner)];
           const int a = id[static_cast<std::size_t>((corner + 1) % 3)];
           const int c = id[static_cast<std::size_t>((corner + 2) % 3)];
           std::array<Eigen::Vector3d, 4> d_cam;
-          const int nd = fourth_corners(norm_[a], norm_[b], norm_[c], s, d_cam);
+          std::array<double, 4> z3{};
+          const int nd = fourth_corners(norm_[a], norm_[b], norm_[c], s, d_cam, z3);
           for (int h = 0; h < nd; ++h) {
             Eigen::Vector2d guess;
             if (!camera_.project(d_cam[static_cast<std::size_t>(h)], guess)) continue;
             if (guess.x() < window.x || guess.y() < window.y || guess.x() >= window.x + window.width ||
                 guess.y() >= window.y + window.height) {
+              open_px[static_cast<std::size_t>(open++)] = guess;  // out of view: cannot be refuted
               continue;
             }
-            bool near_candidate = false;
-            for (const auto& cd : cands_)
-              near_candidate = near_candidate || (cd.px - guess).norm() < 2.0 * rmean + 2.0;
-            if (near_candidate) continue;  // the ordinary square search judged that quadruple
             const double side_px =
                 0.5 * ((cands_[a].px - cands_[b].px).norm() + (cands_[c].px - cands_[b].px).norm());
-            LedCandidate fourth;
-            if (!peel_led(bgr, window, level, guess, std::max(4.0, 0.08 * side_px), rmean, cands_[i].colour,
-                          fourth)) {
+            // Nearer LEDs look larger: the fourth's radius from the three's by depth.
+            const double r4 =
+                rmean * z3[static_cast<std::size_t>(h)] / d_cam[static_cast<std::size_t>(h)].z();
+            // Three clean cores predict the fourth's centre to about a pixel; a fit that wanders
+            // farther follows a glare's boundary, not the core's edge.
+            const double search = std::max(1.0, 0.2 * r4) + 0.01 * side_px;
+            if (!saturated_near(bgr, guess, search + r4, level)) continue;  // refuted
+            Eigen::Vector2d fourth;
+            bool ok = confirm_core(bgr, level, guess, search, r4, cands_[i].colour, fourth);
+            detail::SquareFit f;
+            if (ok) {
+              std::array<Eigen::Vector2d, 4> q{norm_[a], norm_[b], norm_[c], camera_.normalize(fourth)};
+              ok = detail::order_square(q);
+              if (ok) f = detail::fit_square(q, s);
+              ok = ok && f.error <= params_.recover_square_tolerance &&
+                   f.distance >= params_.min_distance_m && f.distance <= params_.max_distance_m &&
+                   f.tilt <= params_.max_tilt_rad;
+            }
+            if (!ok) {
+              open_px[static_cast<std::size_t>(open++)] = guess;
+              open_r = std::max(open_r, r4 + search);
               continue;
             }
-            std::array<Eigen::Vector2d, 4> q{norm_[a], norm_[b], norm_[c], camera_.normalize(fourth.px)};
-            if (!detail::order_square(q)) continue;
-            const detail::SquareFit f = detail::fit_square(q, s);
-            if (f.error > params_.recover_square_tolerance || f.distance < params_.min_distance_m ||
-                f.distance > params_.max_distance_m || f.tilt > params_.max_tilt_rad || f.error >= best) {
-              continue;
+            if (confirmed > 0 && (fourth - tri_px[3]).norm() > 2.0)
+              open_px[static_cast<std::size_t>(open++)] = fourth;
+            ++confirmed;
+            if (f.error < tri_err) {
+              tri_err = f.error;
+              tri_px = {cands_[a].px, cands_[b].px, cands_[c].px, fourth};
             }
-            best = f.error;
-            best_px = {cands_[a].px, cands_[b].px, cands_[c].px, fourth.px};
           }
+        }
+        if (confirmed == 0) continue;
+        // An open place over the confirmed core is the same LED (near-identical P3P solutions).
+        bool conflict = false;
+        for (int o = 0; o < open; ++o)
+          conflict = conflict || (open_px[static_cast<std::size_t>(o)] - tri_px[3]).norm() > open_r + 2.0;
+        if (conflict) continue;
+        // Two triples confirming different places: which one is the LED is not known, so neither.
+        if (accepted > 0 && (tri_px[3] - best_px[3]).norm() > 2.0) {
+          res.reason = DetectReason::kAmbiguous;
+          return res;
+        }
+        ++accepted;
+        if (tri_err < best_err) {
+          best_err = tri_err;
+          best_px = tri_px;
         }
       }
     }
   }
-  if (best > params_.recover_square_tolerance) return res;
+  if (accepted == 0) return res;
   detail::order_square(best_px);
   res.points = best_px;
   res.found = true;
   res.recovered = true;
   res.reason = DetectReason::kFound;
-  res.square_error = best;
+  res.square_error = best_err;
   return res;
 }
 
-bool LedDetector::peel_led(const cv::Mat& bgr, const cv::Rect& window, int level,
-                           const Eigen::Vector2d& guess, double search_px, double radius_px, int colour,
-                           LedCandidate& out) {
-  // The core's edge where it borders its own coloured halo (not the glare): saturated pixel,
-  // unsaturated neighbour, and the halo's chroma a little farther out. Those edge points lie on
-  // the core's circle; the glare's own boundary has no chroma (white) and is left out.
-  const int half = static_cast<int>(std::ceil(search_px + 1.6 * radius_px + 3.0));
-  const int pad = 7;  // the halo samples reach 6 px past the box
-  const int gu = static_cast<int>(std::lround(guess.x())), gv = static_cast<int>(std::lround(guess.y()));
-  const int u0 = std::max({pad, window.x, gu - half});
-  const int u1 = std::min({bgr.cols - 1 - pad, window.x + window.width - 1, gu + half});
-  const int v0 = std::max({pad, window.y, gv - half});
-  const int v1 = std::min({bgr.rows - 1 - pad, window.y + window.height - 1, gv + half});
-  if (u0 > u1 || v0 > v1) return false;
-  const double thr = params_.halo_min_excess;
-  static constexpr int kDu[4] = {1, -1, 0, 0}, kDv[4] = {0, 0, 1, -1};
-  edge_.clear();
-  double chroma_sum = 0.0;
-  for (int v = v0; v <= v1; ++v) {
+namespace {
+
+constexpr int kEvidenceRays = 32;
+
+const std::array<Eigen::Vector2d, kEvidenceRays>& evidence_rays() {
+  static const auto kRays = [] {
+    std::array<Eigen::Vector2d, kEvidenceRays> t{};
+    for (int i = 0; i < kEvidenceRays; ++i)
+      t[static_cast<std::size_t>(i)] = {std::cos(2 * M_PI * i / kEvidenceRays),
+                                        std::sin(2 * M_PI * i / kEvidenceRays)};
+    return t;
+  }();
+  return kRays;
+}
+
+/// Where a saturated core's edge is measured: just below saturation, so that the edge shows
+/// against a glare brighter than the blob level too (the haze pass keeps its lower level).
+inline int edge_level(int level) {
+  return level >= 200 ? std::max(level, 255 - kMinHeadroom) : level;
+}
+
+/// The darkest channel at p, bilinear between the four nearest pixels (the edge crossings of
+/// small cores need better than a pixel), or -1 outside the image.
+inline int sample_min3(const cv::Mat& bgr, const Eigen::Vector2d& p) {
+  const double fu = std::floor(p.x()), fv = std::floor(p.y());
+  const int u = static_cast<int>(fu), v = static_cast<int>(fv);
+  if (u < 0 || v < 0 || u + 1 >= bgr.cols || v + 1 >= bgr.rows) return -1;
+  const double au = p.x() - fu, av = p.y() - fv;
+  const std::uint8_t* r0 = bgr.ptr<std::uint8_t>(v) + 3 * u;
+  const std::uint8_t* r1 = bgr.ptr<std::uint8_t>(v + 1) + 3 * u;
+  const double m =
+      (1 - av) * ((1 - au) * min3(r0) + au * min3(r0 + 3)) + av * ((1 - au) * min3(r1) + au * min3(r1 + 3));
+  return static_cast<int>(std::lround(m));
+}
+
+/// First distance in [t0, t1] (0.5 px steps) along c + t d where the darkest channel falls below
+/// level, interpolated between samples; -1 when it does not (or the ray leaves the image).
+double ray_crossing(const cv::Mat& bgr, const Eigen::Vector2d& c, const Eigen::Vector2d& d, double t0,
+                    double t1, int level) {
+  int prev = sample_min3(bgr, c + t0 * d);
+  if (prev < level) return -1.0;
+  for (double t = t0 + 0.5; t <= t1; t += 0.5) {
+    const int m = sample_min3(bgr, c + t * d);
+    if (m < 0) return -1.0;
+    // Two samples in a row below the level: one noisy pixel inside a saturated core is not its edge.
+    if (m < level && sample_min3(bgr, c + (t + 0.5) * d) < level)
+      return t - 0.5 + 0.5 * static_cast<double>(std::max(0, prev - level)) / std::max(1, prev - m);
+    prev = m;
+  }
+  return -1.0;
+}
+
+}  // namespace
+
+double LedDetector::core_radius(const cv::Mat& bgr, const Eigen::Vector2d& c, int level,
+                                double blob_radius) const {
+  return core_radius_at(bgr, c, edge_level(level), blob_radius);
+}
+
+double LedDetector::core_radius_at(const cv::Mat& bgr, const Eigen::Vector2d& c, int crossing,
+                                   double blob_radius) const {
+  // The median distance at which the core's level is crossed: a glare merged on one side
+  // lengthens only some rays.
+  std::array<double, kEvidenceRays / 2> t{};
+  int n = 0;
+  const auto& rays = evidence_rays();
+  for (int i = 0; i < kEvidenceRays; i += 2) {
+    const double x = ray_crossing(bgr, c, rays[static_cast<std::size_t>(i)], 0.0,
+                                  params_.led_radius_max_px + 2.0, crossing);
+    if (x > 0.0) t[static_cast<std::size_t>(n++)] = x;
+  }
+  if (n < kEvidenceRays / 4) return blob_radius;
+  std::nth_element(t.begin(), t.begin() + n / 2, t.begin() + n);
+  return t[static_cast<std::size_t>(n / 2)];
+}
+
+LedDetector::CoreEvidence LedDetector::core_evidence(const cv::Mat& bgr, const Eigen::Vector2d& c, double r,
+                                                     int level, bool collect) {
+  // Along each ray: the core must be saturated well inside its radius (else "contra": the
+  // centre is off or there is no core), and where the core's edge shows it is a sharp drop
+  // near the radius ("support"); a ray still saturated past the radius is in glare (neutral).
+  CoreEvidence e;
+  if (collect) edge_.clear();
+  const double inner = std::max(0.6 * r, r - 1.5);
+  const auto& rays = evidence_rays();
+  for (int i = 0; i < kEvidenceRays; ++i) {
+    const Eigen::Vector2d& d = rays[static_cast<std::size_t>(i)];
+    const int in = sample_min3(bgr, c + inner * d);
+    if (in < level) {
+      ++e.contra;
+      continue;
+    }
+    const double t = ray_crossing(bgr, c, d, inner, r + 3.0, edge_level(level));
+    if (t < 0.0) {
+      ++e.covered;
+      continue;
+    }
+    const int before = sample_min3(bgr, c + std::max(0.0, t - 1.0) * d);
+    const int after = sample_min3(bgr, c + (t + 2.0) * d);
+    if (after < 0 || after > 255 - kMinHeadroom || before - after < kMinHeadroom) {
+      ++e.covered;  // a gradual fall: the glare's own boundary, not the core's edge
+      continue;
+    }
+    ++e.support;
+    e.rss += (t - r) * (t - r);
+    if (collect) edge_.push_back(c + t * d);
+  }
+  return e;
+}
+
+bool LedDetector::saturated_near(const cv::Mat& bgr, const Eigen::Vector2d& p, double reach,
+                                 int level) const {
+  const int gu = static_cast<int>(std::lround(p.x())), gv = static_cast<int>(std::lround(p.y()));
+  const int k = static_cast<int>(std::ceil(reach));
+  for (int v = std::max(0, gv - k); v <= std::min(bgr.rows - 1, gv + k); ++v) {
     const std::uint8_t* row = bgr.ptr<std::uint8_t>(v);
-    for (int u = u0; u <= u1; ++u) {
-      const int m = min3(row + 3 * u);
-      if (m < level) continue;
-      for (int d = 0; d < 4; ++d) {
-        const std::uint8_t* q = bgr.ptr<std::uint8_t>(v + kDv[d]) + 3 * (u + kDu[d]);
-        const int mq = min3(q);
-        if (mq >= level) continue;
-        // Glare near the core whitens the halo's inner part: look 2 to 6 px out for its colour.
-        int ch = -255;
-        for (int k = 2; k <= 6; ++k) {
-          ch = std::max(ch, chroma(bgr.ptr<std::uint8_t>(v + k * kDv[d]) + 3 * (u + k * kDu[d]), colour));
-        }
-        if (ch < 0.67 * thr) continue;
-        if (edge_.size() >= kMaxEdgePoints) return false;
-        const double t = static_cast<double>(m - level) / std::max(1, m - mq);  // level crossing
-        edge_.emplace_back(u + t * kDu[d], v + t * kDv[d]);
-        chroma_sum += ch;
-      }
+    for (int u = std::max(0, gu - k); u <= std::min(bgr.cols - 1, gu + k); ++u) {
+      if ((u - p.x()) * (u - p.x()) + (v - p.y()) * (v - p.y()) <= reach * reach &&
+          min3(row + 3 * u) >= level)
+        return true;
     }
   }
-  if (edge_.size() < 6) return false;
-  const std::size_t n_edge = edge_.size();
-  // Hough vote for the centre of a circle of the other LEDs' radius through the edge points
-  // (the glare's boundary, where the halo overlaps it, votes elsewhere), then a free fit to the
-  // points near the winning circle.
-  constexpr int kAcc = 48;
-  std::array<float, kAcc * kAcc> acc{};
-  const int ah = std::min(kAcc / 2 - 1, static_cast<int>(std::ceil(search_px)) + 1);
-  const int ag0u = gu - ah, ag0v = gv - ah, an = 2 * ah + 1;
-  for (const auto& p : edge_) {
-    for (int k = 0; k < 32; ++k) {
-      const double a = 2.0 * M_PI * k / 32.0;
-      const int au = static_cast<int>(std::lround(p.x() + radius_px * std::cos(a))) - ag0u;
-      const int av = static_cast<int>(std::lround(p.y() + radius_px * std::sin(a))) - ag0v;
-      if (au < 0 || av < 0 || au >= an || av >= an) continue;
-      acc[static_cast<std::size_t>(av * kAcc + au)] += 1.0f;
-    }
-  }
-  int best_i = -1;
-  float best_v = 0.0f;
-  for (int av = 0; av < an; ++av) {
-    for (int au = 0; au < an; ++au) {
-      // 3x3 box sum: the vote of a slightly wrong radius spreads over neighbours.
-      float v = 0.0f;
-      for (int dv = -1; dv <= 1; ++dv) {
-        for (int du = -1; du <= 1; ++du) {
-          const int qu = au + du, qv = av + dv;
-          if (qu >= 0 && qv >= 0 && qu < an && qv < an) v += acc[static_cast<std::size_t>(qv * kAcc + qu)];
+  return false;
+}
+
+bool LedDetector::confirm_core(const cv::Mat& bgr, int level, const Eigen::Vector2d& guess, double search_px,
+                               double radius_px, int colour, Eigen::Vector2d& out) {
+  // 1) Sharp core-edge crossings seen from the guess, over a reach that covers its error.
+  edge_.clear();
+  const auto& rays = evidence_rays();
+  // The guess may lie just off the core: cast the rays from the nearest core pixel.
+  Eigen::Vector2d o = guess;
+  if (sample_min3(bgr, guess) < level) {
+    double best = 1e9;
+    const int reach = static_cast<int>(std::ceil(search_px));
+    const int gu = static_cast<int>(std::lround(guess.x())), gv = static_cast<int>(std::lround(guess.y()));
+    for (int v = std::max(0, gv - reach); v <= std::min(bgr.rows - 1, gv + reach); ++v) {
+      const std::uint8_t* row = bgr.ptr<std::uint8_t>(v);
+      for (int u = std::max(0, gu - reach); u <= std::min(bgr.cols - 1, gu + reach); ++u) {
+        const double d2 = (u - guess.x()) * (u - guess.x()) + (v - guess.y()) * (v - guess.y());
+        if (d2 < best && min3(row + 3 * u) >= level) {
+          best = d2;
+          o = Eigen::Vector2d(u, v);
         }
       }
-      if (v > best_v) {
-        best_v = v;
-        best_i = av * kAcc + au;
+    }
+    if (best > search_px * search_px) return false;
+  }
+  for (int i = 0; i < kEvidenceRays; ++i) {
+    const Eigen::Vector2d& d = rays[static_cast<std::size_t>(i)];
+    const double t = ray_crossing(bgr, o, d, 0.0, 2.0 * radius_px + search_px + 3.0, edge_level(level));
+    if (t < 0.0) continue;
+    const int before = sample_min3(bgr, o + std::max(0.0, t - 1.0) * d);
+    const int after = sample_min3(bgr, o + (t + 2.0) * d);
+    if (after < 0 || after > 255 - kMinHeadroom || before - after < kMinHeadroom) continue;
+    edge_.push_back(o + t * d);
+  }
+  if (static_cast<int>(edge_.size()) < kEvidenceRays / 3) return false;
+  // 2) The centre of a circle of the predicted radius through most of them: a vote over centres
+  //    within the search radius (crossings on a merged glare's far boundary vote elsewhere),
+  //    then Gauss-Newton on the inliers.
+  const double tol = std::max(1.0, 0.25 * radius_px);
+  Eigen::Vector2d c = guess;
+  {
+    int best = -1;
+    const int steps = static_cast<int>(std::ceil(search_px / 0.5));
+    for (int dv = -steps; dv <= steps; ++dv) {
+      for (int du = -steps; du <= steps; ++du) {
+        const Eigen::Vector2d cc = guess + 0.5 * Eigen::Vector2d(du, dv);
+        if ((cc - guess).norm() > search_px) continue;
+        int votes = 0;
+        for (const auto& p : edge_) votes += std::abs((p - cc).norm() - radius_px) <= tol ? 1 : 0;
+        if (votes > best || (votes == best && (cc - guess).norm() < (c - guess).norm())) {
+          best = votes;
+          c = cc;
+        }
       }
     }
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < edge_.size(); ++i) {
+      if (std::abs((edge_[i] - c).norm() - radius_px) <= tol) edge_[w++] = edge_[i];
+    }
+    edge_.resize(w);  // shrinks: no allocation
+    if (static_cast<int>(edge_.size()) < kEvidenceRays / 3) return false;
   }
-  if (best_i < 0) return false;
-  Eigen::Vector2d c(ag0u + best_i % kAcc, ag0v + best_i / kAcc);
-  double r = radius_px;
-  const double keep = std::max(1.5, 0.2 * r);
-  std::size_t w = 0;
-  for (std::size_t i = 0; i < edge_.size(); ++i) {
-    if (std::abs((edge_[i] - c).norm() - r) <= keep) edge_[w++] = edge_[i];
-  }
-  edge_.resize(w);  // shrinks: no allocation
-  // The visible arc is often short: fit the centre with the radius held at the other LEDs'
-  // (Gauss-Newton on the geometric distance), trim once more and refit.
   for (int pass = 0; pass < 2; ++pass) {
-    if (edge_.size() < 6) return false;
     for (int it = 0; it < 10; ++it) {
       Eigen::Matrix2d JtJ = Eigen::Matrix2d::Zero();
       Eigen::Vector2d Jte = Eigen::Vector2d::Zero();
       for (const auto& p : edge_) {
-        const Eigen::Vector2d d = c - p;
-        const double len = d.norm();
+        const Eigen::Vector2d dd = c - p;
+        const double len = dd.norm();
         if (len < 1e-9) continue;
-        const Eigen::Vector2d j = d / len;
+        const Eigen::Vector2d j = dd / len;
         JtJ += j * j.transpose();
-        Jte += j * (len - r);
+        Jte += j * (len - radius_px);
       }
       const Eigen::Vector2d step = JtJ.ldlt().solve(Jte);
       if (!step.allFinite()) return false;
@@ -353,39 +544,44 @@ bool LedDetector::peel_led(const cv::Mat& bgr, const cv::Rect& window, int level
       if (step.norm() < 1e-4) break;
     }
     if (pass == 0) {
-      const double tight = std::max(1.0, 0.15 * r);
-      w = 0;
+      std::size_t w = 0;
       for (std::size_t i = 0; i < edge_.size(); ++i) {
-        if (std::abs((edge_[i] - c).norm() - r) <= tight) edge_[w++] = edge_[i];
+        if (std::abs((edge_[i] - c).norm() - radius_px) <= tol) edge_[w++] = edge_[i];
       }
-      edge_.resize(w);
+      edge_.resize(w);  // shrinks: no allocation
+      if (static_cast<int>(edge_.size()) < kEvidenceRays / 3) return false;
     }
   }
-  if ((c - guess).norm() > search_px + 1.0) return false;
-  double ss = 0.0;
-  std::array<bool, 12> sector{};
+  if (!c.allFinite() || (c - guess).norm() > search_px) return false;
+  // 3) From that centre: no ray may miss the core, a third of them must see its edge at the
+  //    radius, and its own halo colour must show beyond the visible edge.
+  const CoreEvidence e = core_evidence(bgr, c, radius_px, level, true);
+  if (e.contra > 1 || e.support < kEvidenceRays / 3) return false;
+  // The visible edge is a circle about that centre: the crossings' spread about their mean
+  // distance is small, and the mean is the predicted radius.
+  double sum = 0.0, sum2 = 0.0;
   for (const auto& p : edge_) {
-    const Eigen::Vector2d d = p - c;
-    const double e = d.norm() - r;
-    ss += e * e;
-    const double a = std::atan2(d.y(), d.x()) + M_PI;
-    sector[static_cast<std::size_t>(std::min(11, static_cast<int>(a / (2.0 * M_PI) * 12.0)))] = true;
+    const double t = (p - c).norm();
+    sum += t;
+    sum2 += t * t;
   }
-  if (std::sqrt(ss / static_cast<double>(edge_.size())) > 0.35 + 0.03 * r) return false;
-  if (chroma_sum / static_cast<double>(n_edge) < thr) return false;  // a faint tint is not a halo
-  // At least a third of the circle seen (four 30-degree sectors), so the centre is fixed.
-  int seen = 0;
-  for (bool b : sector) seen += b ? 1 : 0;
-  if (seen < 4) return false;
-  const int cu = static_cast<int>(std::lround(c.x())), cv = static_cast<int>(std::lround(c.y()));
-  if (cu < 0 || cv < 0 || cu >= bgr.cols || cv >= bgr.rows ||
-      min3(bgr.ptr<std::uint8_t>(cv) + 3 * cu) < level) {
-    return false;
+  const double mean = sum / static_cast<double>(edge_.size());
+  const double spread = std::sqrt(std::max(0.0, sum2 / static_cast<double>(edge_.size()) - mean * mean));
+  if (spread > 0.35 + 0.05 * radius_px || std::abs(mean - radius_px) > 0.5 + 0.2 * radius_px) return false;
+  double ch_sum = 0.0;
+  for (const auto& p : edge_) {
+    const Eigen::Vector2d d = (p - c).normalized();
+    int ch = -255;
+    for (double k = 1.0; k <= 5.0; k += 1.0) {
+      const Eigen::Vector2d q = p + k * d;
+      const int u = static_cast<int>(std::lround(q.x())), v = static_cast<int>(std::lround(q.y()));
+      if (u < 0 || v < 0 || u >= bgr.cols || v >= bgr.rows) continue;
+      ch = std::max(ch, chroma(bgr.ptr<std::uint8_t>(v) + 3 * u, colour));
+    }
+    ch_sum += ch;
   }
-  out.px = c;
-  out.radius_px = r;
-  out.colour = colour;
-  out.halo = chroma_sum / static_cast<double>(edge_.size());
+  if (ch_sum / static_cast<double>(edge_.size()) < 0.5 * params_.halo_min_excess) return false;
+  out = c;
   return true;
 }
 

@@ -43,9 +43,10 @@ inline bool order_square(std::array<Eigen::Vector2d, 4>& p) {
 }
 
 struct SquareFit {
-  double error = 1e9;     ///< hypot(cos of the corner angle, log of the side ratio) in 3D
-  double distance = 0.0;  ///< camera to the square's centre [m]
-  double tilt = 0.0;      ///< square normal vs line of sight [rad]
+  double error = 1e9;             ///< hypot(cos of the corner angle, log of the side ratio) in 3D
+  double distance = 0.0;          ///< camera to the square's centre [m]
+  double tilt = 0.0;              ///< square normal vs line of sight [rad]
+  std::array<double, 4> depth{};  ///< each corner's z in the camera frame [m]
 };
 
 /// Metric fit of four convex, clockwise-ordered points in normalized coordinates: the plane
@@ -72,6 +73,8 @@ inline SquareFit fit_square(const std::array<Eigen::Vector2d, 4>& q, double side
   const Eigen::Vector3d corner = h3 * (side_m / k);
   const Eigen::Vector3d centre = corner + 0.5 * (h1 + h2) * (side_m / k);
   f.distance = centre.norm();
+  f.depth = {corner.z(), corner.z() + h1.z() * (side_m / k), corner.z() + (h1.z() + h2.z()) * (side_m / k),
+             corner.z() + h2.z() * (side_m / k)};
   const Eigen::Vector3d n = (h1 / n1).cross(h2 / n2).normalized();
   f.tilt = std::acos(std::min(1.0, std::abs(n.dot(centre.normalized()))));
   if (!(centre.z() > 0.0)) f.error = 1e9;

@@ -100,8 +100,18 @@ class LedDetector {
   bool make_candidate(const cv::Mat& bgr, const Blob& b, LedCandidate& out) const;
   LedDetection choose_square();
   LedDetection complete_square(const cv::Mat& bgr, const cv::Rect& window, int level);
-  bool peel_led(const cv::Mat& bgr, const cv::Rect& window, int level, const Eigen::Vector2d& guess,
-                double search_px, double radius_px, int colour, LedCandidate& out);
+  /// Rays from a core's centre: how many cross its edge sharply near radius r (support), miss
+  /// the core inside r (contra), or stay saturated or fall gradually (covered, by glare).
+  struct CoreEvidence {
+    int support = 0, contra = 0, covered = 0;
+    double rss = 0.0;  ///< sum of squared (crossing - r) over the support rays
+  };
+  double core_radius(const cv::Mat& bgr, const Eigen::Vector2d& c, int level, double blob_radius) const;
+  double core_radius_at(const cv::Mat& bgr, const Eigen::Vector2d& c, int crossing, double blob_radius) const;
+  CoreEvidence core_evidence(const cv::Mat& bgr, const Eigen::Vector2d& c, double r, int level, bool collect);
+  bool saturated_near(const cv::Mat& bgr, const Eigen::Vector2d& p, double reach, int level) const;
+  bool confirm_core(const cv::Mat& bgr, int level, const Eigen::Vector2d& guess, double search_px,
+                    double radius_px, int colour, Eigen::Vector2d& out);
 
   CameraModel camera_;
   LedDetectorParams params_;
@@ -113,7 +123,7 @@ class LedDetector {
   std::vector<Blob> blobs_;
   std::vector<LedCandidate> cands_;
   std::vector<Eigen::Vector2d> norm_;  ///< candidates in normalized coordinates
-  std::vector<Eigen::Vector2d> edge_;  ///< peel_led's core edge points
+  std::vector<Eigen::Vector2d> edge_;  ///< confirm_core's core edge points
 
   // Paper mode buffers.
   cv::Mat luv_, v_, edges_;

@@ -135,10 +135,11 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
     if (req.mode == ArmMode::kPose && req.plan) {
       const PosturePlan plan =
           plan_posture(arm, data_, cp, req.target, req.has_line_end ? &req.line_end : nullptr, req.frame, q,
-                       params_.plan_min_margin);
+                       params_.plan_min_margin, req.turn_after_rad, params_.plan_backoff_m);
       no_posture = !plan.found;
       joint_move_ = plan.found && plan.joint_move;
-      plan_q_ = plan.q;
+      // In joint space only to the posture behind the target; the servo comes in from there.
+      plan_q_ = plan.has_backoff ? plan.q_backoff : plan.q;
     }
     if (req.mode == ArmMode::kLine) {
       const Pose start = kinematics::forward(arm, data_, q, req.frame);

@@ -73,17 +73,31 @@ void Machine::request_alignment(bool new_motion) noexcept {
   arm_.plan = true;
   arm_.has_line_end = true;
   arm_.line_end = inserted_;
+  arm_.turn_after_rad = (job_.direction == Direction::kClockwise ? 1.0 : -1.0) *
+                        (job_.angle_rad + params_.turn_play_rad + params_.max_turn_extra_rad);
 }
 
 bool Machine::request_return(const Inputs& in, bool start) noexcept {
   // Back to the posture step 5 started from, in joint space (the way a planned alignment came:
   // from the standoff a servo on another wrist branch might not find its way), then the pose.
-  if (start) joint_back_ = has_q_back_;
-  if (joint_back_) {
-    request(ArmMode::kJoint, ToolFrame::kGripper, looking_, 0.0, 0.0, start);
-    arm_.joint_target = q_back_;
+  // The joint-space part starts a little further back along the wheel's axis, clear of it and
+  // of its neighbours.
+  if (start) return_phase_ = has_q_back_ ? 0 : 2;
+  if (return_phase_ == 0) {
+    kinematics::Pose back = pre_approach_;
+    back.translation() -= params_.return_backoff_m * pre_approach_.linear().col(2);
+    request(ArmMode::kLine, ToolFrame::kGripper, back, params_.approach_speed_m_s * 2.0, 0.0, start);
+    if (!start && (motion_reached(in) || motion_unreachable(in))) {
+      return_phase_ = 1;
+      arm_.joint_target = q_back_;
+      request(ArmMode::kJoint, ToolFrame::kGripper, looking_, 0.0, 0.0, true);
+    }
+    return false;
+  }
+  if (return_phase_ == 1) {
+    request(ArmMode::kJoint, ToolFrame::kGripper, looking_, 0.0, 0.0, false);
     if (!motion_reached(in) && !motion_unreachable(in)) return false;
-    joint_back_ = false;
+    return_phase_ = 2;
     has_q_back_ = false;
     request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
     return false;
@@ -122,7 +136,6 @@ void Machine::start_next_job(const Inputs& in, Outputs& out, State first) noexce
   tried_other_arm_ = false;
   inside_wheel_ = false;
   has_q_back_ = false;
-  joint_back_ = false;
   normal_vote_.reset();
   estimate_ = {};
   go(first, first == State::kHeadSearch ? Reason::kNewJob : Reason::kValveOnSamePanel, in, out);
@@ -433,6 +446,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         go(State::kAlignment, Reason::kEstimateReady, in, out);
         q_back_ = in.arms[idx(side_)].q;
         has_q_back_ = true;
+        grips_tried_ = 0;
         refine_left_ = params_.refine_samples;
         refine_count_ = 0;
         refine_sum_.setZero();
@@ -470,6 +484,18 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       }
       request_alignment(false);
       if (motion_unreachable(in)) {
+        // The wheel's symmetry offers other grips (the fingers a spoke gap further round): each
+        // asks another posture, and another room for the turn, of the arm.
+        if (++grips_tried_ < 2 * params_.spoke_count / 2) {
+          const double step = 2.0 * M_PI / params_.spoke_count;
+          const Eigen::Matrix3d r =
+              Eigen::AngleAxisd(step, pre_approach_.linear().col(2)).toRotationMatrix() *
+              pre_approach_.linear();
+          pre_approach_.linear() = r;
+          inserted_.linear() = r;
+          request_alignment(true);
+          return;
+        }
         try_other_arm(in, out);
         return;
       }

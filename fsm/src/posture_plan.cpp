@@ -10,8 +10,15 @@ namespace fsm {
 PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
                          const kinematics::ControllerParams& params, const kinematics::Pose& target,
                          const kinematics::Pose* line_end, kinematics::ToolFrame frame,
-                         const kinematics::JointVector& q, double good_margin) noexcept {
+                         const kinematics::JointVector& q, double good_margin, double turn_after_rad,
+                         double backoff_m) noexcept {
   PosturePlan plan;
+  // The last joint's sense about the tool's z, as kinematics::plan_turn has it.
+  constexpr int kLast = kinematics::kArmJoints - 1;
+  const Eigen::Vector3d axis = arm.wrist_to_tool(frame).linear().transpose() * arm.joint_axis(kLast);
+  const double axis_sign = axis.z() < 0.0 ? -1.0 : 1.0;
+  const double lo = arm.lower()[kLast] + params.joint_limit_margin;
+  const double hi = arm.upper()[kLast] - params.joint_limit_margin;
   std::array<kinematics::JointVector, kinematics::kIkMaxSeeds> seeds;
   kinematics::IkOptions opt;
   // The servo finishes the pose: the posture only has to be the right one, to a tenth of a mm.
@@ -28,6 +35,8 @@ PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
       const kinematics::IkResult b = kinematics::solve_ik(arm, data, params, *line_end, frame, a.q, opt);
       if (!b.converged) continue;
       margin = std::min(margin, b.min_limit_margin);
+      const double q_end = b.q[kLast] + axis_sign * turn_after_rad;
+      if (q_end < lo || q_end > hi) continue;  // the turn would end at the joint's stop
     }
     if (margin > plan.margin) {
       plan.margin = margin;
@@ -38,6 +47,13 @@ PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
   }
   plan.found = best_seed >= 0;
   plan.joint_move = best_seed > 0;
+  if (plan.joint_move && backoff_m > 0.0) {
+    kinematics::Pose back = target;
+    back.translation() -= backoff_m * target.linear().col(2);
+    const kinematics::IkResult c = kinematics::solve_ik(arm, data, params, back, frame, plan.q, opt);
+    plan.has_backoff = c.converged;
+    plan.q_backoff = c.q;
+  }
   return plan;
 }
 

@@ -323,7 +323,10 @@ TEST(Machine, FullJobTurnsInTheCommandedDirectionAndReturns) {
     ASSERT_TRUE(d.until(State::kRetract));
     EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
     ASSERT_TRUE(d.until(State::kReturn));
-    // Back the way step 5 came (in joint space, to its starting posture), then the looking pose.
+    // Back off along the wheel's axis, then the way step 5 came (in joint space, to its starting
+    // posture), then the looking pose.
+    EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
+    for (int i = 0; i < 50 && d.out.arm.mode == ArmMode::kLine; ++i) d.tick();
     EXPECT_EQ(d.out.arm.mode, ArmMode::kJoint);
     EXPECT_EQ(d.out.arm.joint_target, aligned_from);
     for (int i = 0; i < 50 && d.out.arm.mode == ArmMode::kJoint; ++i) d.tick();

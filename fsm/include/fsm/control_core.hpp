@@ -41,6 +41,7 @@ struct CoreParams {
   /// (0 at a limit, 1 at mid-range) at the target and at the line's end is good enough.
   double plan_min_margin = 0.05;
   double plan_joint_speed = 0.6;  ///< fastest joint of a planned joint-space move [rad/s]
+  double plan_backoff_m = 0.1;    ///< a planned joint-space move ends this far behind its target
 };
 
 /// The robot's joint reading as the backend gives it.

@@ -27,14 +27,14 @@ struct HandView {
   std::uint64_t seq = 0;
   int lit_sets = 0;  ///< 0: none, 1: the valve, >1: ambiguous
   bool has_pose = false;
-  Eigen::Vector3d p_base = Eigen::Vector3d::Zero();     ///< wheel centre [m]
-  Eigen::Vector3d n_base = -Eigen::Vector3d::UnitX();   ///< wheel normal, pointing toward the camera
+  Eigen::Vector3d p_base = Eigen::Vector3d::Zero();           ///< wheel centre [m]
+  Eigen::Vector3d n_base = -Eigen::Vector3d::UnitX();         ///< wheel normal, pointing toward the camera
   Eigen::Vector3d n_mirror_base = -Eigen::Vector3d::UnitX();  ///< its mirror about the line of sight
-  Eigen::Vector3d led_base = Eigen::Vector3d::UnitZ();  ///< unit vector from the centre to one LED
-  Eigen::Vector3d p_cam = Eigen::Vector3d::Zero();      ///< wheel centre in the camera frame [m]
-  double alpha = 0.0;                                   ///< pitch, eq. (1) [rad]
-  double beta = 0.0;                                    ///< yaw, eq. (2) [rad]
-  double phi = 0.0;                                     ///< roll, eq. (3) [rad]
+  Eigen::Vector3d led_base = Eigen::Vector3d::UnitZ();        ///< unit vector from the centre to one LED
+  Eigen::Vector3d p_cam = Eigen::Vector3d::Zero();            ///< wheel centre in the camera frame [m]
+  double alpha = 0.0;                                         ///< pitch, eq. (1) [rad]
+  double beta = 0.0;                                          ///< yaw, eq. (2) [rad]
+  double phi = 0.0;                                           ///< roll, eq. (3) [rad]
 };
 
 struct ArmState {

@@ -6,8 +6,8 @@
 
 #include "fsm/alignment.hpp"
 #include "fsm/inputs.hpp"
-#include "fsm/outputs.hpp"
 #include "fsm/normal_vote.hpp"
+#include "fsm/outputs.hpp"
 #include "fsm/params.hpp"
 #include "fsm/sample_filter.hpp"
 #include "fsm/state.hpp"
@@ -111,8 +111,9 @@ class Machine {
   bool wrist_first_ = false;  ///< step 5 begins with a last-joint turn of wrist_roll_
   kinematics::JointVector q_back_ = kinematics::JointVector::Zero();  ///< posture when step 5 began
   bool has_q_back_ = false;
-  bool joint_back_ = false;  ///< the return is in its joint-space part
-  NormalVote normal_vote_;   ///< steps 2-4: which of the mirror normals is the wheel's
+  int grips_tried_ = 0;     ///< step 5: symmetric grips tried after the first was out of reach
+  int return_phase_ = 2;    ///< return: 0 backing off, 1 joint space to q_back_, 2 the looking pose
+  NormalVote normal_vote_;  ///< steps 2-4: which of the mirror normals is the wheel's
   double wrist_roll_ = 0.0;
 };
 

@@ -35,6 +35,8 @@ struct ArmRequest {
   /// With plan: the straight line that follows must end at `line_end` inside the limits too.
   bool has_line_end = false;
   kinematics::Pose line_end = kinematics::Pose::Identity();
+  /// With has_line_end: the last joint must then still turn the tool by this much (step 6b).
+  double turn_after_rad = 0.0;
   kinematics::JointVector joint_target = kinematics::JointVector::Zero();  ///< kJoint
 };
 

@@ -17,14 +17,20 @@ struct PosturePlan {
   bool joint_move = false;  ///< it is not the servo's own: go there in joint space first
   kinematics::JointVector q = kinematics::JointVector::Zero();
   double margin = -1.0;  ///< its normalized joint-limit margin, the worse of both ends
+  kinematics::JointVector q_backoff = kinematics::JointVector::Zero();  ///< with backoff_m
+  bool has_backoff = false;
 };
 
 /// `line_end` (may be null): the pose the straight line from `target` ends at; the posture must
-/// reach it too, inside the limits. A posture whose margin is at least `good_margin` (0 at a
-/// limit, 1 at mid-range) ends the search; otherwise the roomiest is returned.
+/// reach it too, inside the limits, and from there the last joint must still turn the tool by
+/// `turn_after_rad` about its z (cw > 0). A posture whose margin is at least `good_margin` (0 at a
+/// limit, 1 at mid-range) ends the search; otherwise the roomiest is returned. `backoff_m` > 0:
+/// also the posture `backoff_m` behind the target along its z (same branch), where a joint-space
+/// move should end, so that it swings the hand far from what the target is close to.
 PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
                          const kinematics::ControllerParams& params, const kinematics::Pose& target,
                          const kinematics::Pose* line_end, kinematics::ToolFrame frame,
-                         const kinematics::JointVector& q, double good_margin) noexcept;
+                         const kinematics::JointVector& q, double good_margin, double turn_after_rad = 0.0,
+                         double backoff_m = 0.0) noexcept;
 
 }  // namespace fsm

@@ -16,6 +16,8 @@ constexpr std::size_t kMaxCandidates = 24;
 constexpr int kRingSamples = 16;
 constexpr std::size_t kMaxValidQuads = 64;
 constexpr std::size_t kMaxEdgePoints = 2048;
+constexpr int kEvidenceRays = 32;                     ///< rays cast from a core's centre to find its edge
+constexpr int kMinSupport = (kEvidenceRays + 2) / 3;  ///< a third of the rays, rounded up
 constexpr int kMinHeadroom = 25;  ///< a core's edge: this many levels below saturation, a drop as large
 
 inline int min3(const std::uint8_t* p) {
@@ -168,6 +170,8 @@ LedDetection LedDetector::detect_fast(const cv::Mat& bgr, const cv::Rect& window
             [](const LedCandidate& a, const LedCandidate& b) { return a.halo > b.halo; });
   if (cands_.size() > kMaxCandidates) cands_.resize(kMaxCandidates);
   LedDetection r = choose_square();
+  // The haze pass's lower level blurs a core's edge into a glare's: no recovery there.
+  const bool recover = params_.recover_fourth && level == params_.core_level;
   if (r.found) {
     // A core merged with glare on one side passes as a blob but its centroid is pulled toward
     // the glare: drop such a candidate and recover its LED from the other three.
@@ -203,14 +207,13 @@ LedDetection LedDetector::detect_fast(const cv::Mat& bgr, const cv::Rect& window
     r = LedDetection{};
     r.candidates = static_cast<int>(cands_.size());
     r.reason = DetectReason::kNotASquare;
-    if (n_dirty > 1 || !params_.recover_fourth) return r;
+    if (n_dirty > 1 || !recover) return r;
     cands_.erase(cands_.begin() + dirty);  // no allocation
     LedDetection c = complete_square(bgr, window, level);
     c.candidates = r.candidates;
     return c.found ? c : r;
   }
-  if (params_.recover_fourth &&
-      (r.reason == DetectReason::kFewerThanFour || r.reason == DetectReason::kNotASquare)) {
+  if (recover && (r.reason == DetectReason::kFewerThanFour || r.reason == DetectReason::kNotASquare)) {
     LedDetection c = complete_square(bgr, window, level);
     if (c.found) return c;
   }
@@ -257,7 +260,7 @@ LedDetection LedDetector::complete_square(const cv::Mat& bgr, const cv::Rect& wi
         // edge) or open (inside glare: an LED may hide there). One confirmed and none open, or
         // the three give no answer: a glare's boundary can mimic a core's arc where the true LED
         // is hidden elsewhere.
-        int confirmed = 0, open = 0;
+        int confirmed = 0, open = 0, support = 0;
         std::array<Eigen::Vector2d, 12> open_px{};  // 3 corners x at most 4 solutions
         double open_r = 0.0;
         std::array<Eigen::Vector2d, 4> tri_px{};
@@ -300,12 +303,13 @@ LedDetection LedDetector::complete_square(const cv::Mat& bgr, const cv::Rect& wi
             }
             if (!ok) {
               open_px[static_cast<std::size_t>(open++)] = guess;
-              open_r = std::max(open_r, r4 + search);
+              open_r = std::max(open_r, search);
               continue;
             }
             if (confirmed > 0 && (fourth - tri_px[3]).norm() > 2.0)
               open_px[static_cast<std::size_t>(open++)] = fourth;
             ++confirmed;
+            support = std::max(support, last_support_);
             if (f.error < tri_err) {
               tri_err = f.error;
               tri_px = {cands_[a].px, cands_[b].px, cands_[c].px, fourth};
@@ -316,8 +320,9 @@ LedDetection LedDetector::complete_square(const cv::Mat& bgr, const cv::Rect& wi
         // An open place over the confirmed core is the same LED (near-identical P3P solutions).
         bool conflict = false;
         for (int o = 0; o < open; ++o)
-          conflict = conflict || (open_px[static_cast<std::size_t>(o)] - tri_px[3]).norm() > open_r + 2.0;
-        if (conflict) continue;
+          conflict = conflict || (open_px[static_cast<std::size_t>(o)] - tri_px[3]).norm() > open_r + 1.0;
+        // Three quarters of a sharp circle of the predicted radius is a core, not a glare boundary.
+        if (conflict && support < 3 * kEvidenceRays / 4) continue;
         // Two triples confirming different places: which one is the LED is not known, so neither.
         if (accepted > 0 && (tri_px[3] - best_px[3]).norm() > 2.0) {
           res.reason = DetectReason::kAmbiguous;
@@ -342,8 +347,6 @@ LedDetection LedDetector::complete_square(const cv::Mat& bgr, const cv::Rect& wi
 }
 
 namespace {
-
-constexpr int kEvidenceRays = 32;
 
 const std::array<Eigen::Vector2d, kEvidenceRays>& evidence_rays() {
   static const auto kRays = [] {
@@ -498,7 +501,7 @@ bool LedDetector::confirm_core(const cv::Mat& bgr, int level, const Eigen::Vecto
     if (after < 0 || after > 255 - kMinHeadroom || before - after < kMinHeadroom) continue;
     edge_.push_back(o + t * d);
   }
-  if (static_cast<int>(edge_.size()) < kEvidenceRays / 3) return false;
+  if (static_cast<int>(edge_.size()) < kMinSupport) return false;
   // 2) The centre of a circle of the predicted radius through most of them: a vote over centres
   //    within the search radius (crossings on a merged glare's far boundary vote elsewhere),
   //    then Gauss-Newton on the inliers.
@@ -524,7 +527,7 @@ bool LedDetector::confirm_core(const cv::Mat& bgr, int level, const Eigen::Vecto
       if (std::abs((edge_[i] - c).norm() - radius_px) <= tol) edge_[w++] = edge_[i];
     }
     edge_.resize(w);  // shrinks: no allocation
-    if (static_cast<int>(edge_.size()) < kEvidenceRays / 3) return false;
+    if (static_cast<int>(edge_.size()) < kMinSupport) return false;
   }
   for (int pass = 0; pass < 2; ++pass) {
     for (int it = 0; it < 10; ++it) {
@@ -549,14 +552,14 @@ bool LedDetector::confirm_core(const cv::Mat& bgr, int level, const Eigen::Vecto
         if (std::abs((edge_[i] - c).norm() - radius_px) <= tol) edge_[w++] = edge_[i];
       }
       edge_.resize(w);  // shrinks: no allocation
-      if (static_cast<int>(edge_.size()) < kEvidenceRays / 3) return false;
+      if (static_cast<int>(edge_.size()) < kMinSupport) return false;
     }
   }
   if (!c.allFinite() || (c - guess).norm() > search_px) return false;
   // 3) From that centre: no ray may miss the core, a third of them must see its edge at the
   //    radius, and its own halo colour must show beyond the visible edge.
   const CoreEvidence e = core_evidence(bgr, c, radius_px, level, true);
-  if (e.contra > 1 || e.support < kEvidenceRays / 3) return false;
+  if (e.contra > 1 || e.support < kMinSupport) return false;
   // The visible edge is a circle about that centre: the crossings' spread about their mean
   // distance is small, and the mean is the predicted radius.
   double sum = 0.0, sum2 = 0.0;
@@ -567,7 +570,7 @@ bool LedDetector::confirm_core(const cv::Mat& bgr, int level, const Eigen::Vecto
   }
   const double mean = sum / static_cast<double>(edge_.size());
   const double spread = std::sqrt(std::max(0.0, sum2 / static_cast<double>(edge_.size()) - mean * mean));
-  if (spread > 0.35 + 0.05 * radius_px || std::abs(mean - radius_px) > 0.5 + 0.2 * radius_px) return false;
+  if (spread > 0.45 + 0.06 * radius_px || std::abs(mean - radius_px) > 0.5 + 0.2 * radius_px) return false;
   double ch_sum = 0.0;
   for (const auto& p : edge_) {
     const Eigen::Vector2d d = (p - c).normalized();
@@ -582,6 +585,7 @@ bool LedDetector::confirm_core(const cv::Mat& bgr, int level, const Eigen::Vecto
   }
   if (ch_sum / static_cast<double>(edge_.size()) < 0.5 * params_.halo_min_excess) return false;
   out = c;
+  last_support_ = e.support;
   return true;
 }
 

@@ -124,6 +124,7 @@ class LedDetector {
   std::vector<LedCandidate> cands_;
   std::vector<Eigen::Vector2d> norm_;  ///< candidates in normalized coordinates
   std::vector<Eigen::Vector2d> edge_;  ///< confirm_core's core edge points
+  int last_support_ = 0;               ///< confirm_core's rays that saw the edge
 
   // Paper mode buffers.
   cv::Mat luv_, v_, edges_;

@@ -15,9 +15,13 @@
 ///   are rejected; sub-pixel brightness-weighted centroids; of all same-coloured quadruples, the
 ///   one that best fits a square seen by this calibrated camera (the plane homography's first
 ///   two columns orthogonal and of equal length, a plausible distance and tilt); two disjoint
-///   such squares = ambiguous. When no four are found but three LEDs fit three corners of a
-///   square, the predicted fourth corner is searched for an LED core merged with a specular
-///   streak (recover_fourth). After a success the next frame is searched first in a window
+///   such squares = ambiguous. Each chosen core is checked for glare: its size must suit its
+///   depth and rays from its centroid must all start inside it (a core merged with glare on one
+///   side is pulled off centre). When a core is missing or dropped, three clean LEDs predict the
+///   fourth (P3P) and it is taken only where a sharp edge arc of the predicted radius shows
+///   (a third of it at least) and no other place the three allow could hide an LED in glare
+///   (recover_fourth); an LED wholly inside saturated glare is not found. After a success the
+///   next frame is searched first in a window
 ///   around the previous LEDs (falling back to the full frame). Allocation-free after
 ///   construction for frames of the configured size.
 
@@ -53,8 +57,8 @@ struct LedDetectorParams {
   double max_tilt_rad = 1.3;       ///< valve normal vs line of sight
   double square_tolerance = 0.25;  ///< metric misfit accepted as a square
   double max_size_ratio = 2.6;     ///< largest / smallest core radius of one valve's LEDs
-  /// Three LEDs of a square and a fourth merged with glare: the fourth's core is peeled out of
-  /// the saturated blob by its coloured halo (the arc of its edge that borders the halo).
+  /// Three LEDs of a square and a fourth merged with glare: the fourth is confirmed by the
+  /// visible arc of its core's sharp edge at the place the three predict.
   bool recover_fourth = true;
   double recover_square_tolerance = 0.2;  ///< a recovered quadruple must fit this well
   bool tracking = true;

@@ -278,6 +278,24 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
   machine_in_.command = in.command;
 
   machine_.step(machine_in_, out.machine);
+  machine_in_.reach = {};
+  if (out.machine.reach.ask) {
+    // Asked rarely (once or twice a job): a few IK runs in this tick, well inside the period.
+    const ReachQuery& rq = out.machine.reach;
+    const int s = static_cast<int>(rq.side);
+    machine_in_.reach.answered = true;
+    machine_in_.reach.side = rq.side;
+    for (int k = 0; k < std::max(1, rq.rolls) && !machine_in_.reach.reachable; ++k) {
+      const Eigen::AngleAxisd roll(k * rq.roll_step_rad, rq.target.linear().col(2));
+      Pose target = rq.target, end = rq.line_end;
+      target.linear() = roll.toRotationMatrix() * rq.target.linear();
+      end.linear() = target.linear();
+      machine_in_.reach.reachable =
+          plan_posture(*arms_[s], data_, params_.control, target, &end, kinematics::ToolFrame::kGripper,
+                       machine_in_.arms[s].q, params_.plan_min_margin, rq.turn_after_rad)
+              .found;
+    }
+  }
 
   // The requested motion; the other arm holds.
   const ArmRequest& req = out.machine.arm;

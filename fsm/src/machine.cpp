@@ -106,6 +106,34 @@ bool Machine::request_return(const Inputs& in, bool start) noexcept {
   return !start;
 }
 
+void Machine::ask_reach(const Inputs& in, Side side, Outputs& out) const noexcept {
+  // Step 5's poses as they would be from the estimate so far, for `side`'s arm.
+  ValveEstimate e;
+  e.valid = true;
+  e.p_base = zoom_valve_;
+  e.n_base = zoom_normal_;
+  e.led_base = zoom_led_;
+  const ArmState& a = in.arms[idx(side)];
+  WristRoom room;
+  room.q_now = a.q[6];
+  room.lower = params_.wrist_lower_rad[idx(side)];
+  room.upper = params_.wrist_upper_rad[idx(side)];
+  room.axis_sign = params_.wrist_axis_sign[idx(side)];
+  const double turn = (job_.direction == Direction::kClockwise ? 1.0 : -1.0) *
+                      (job_.angle_rad + params_.turn_play_rad + params_.max_turn_extra_rad);
+  room.turn_rad = turn;
+  const Grip g =
+      gripper_rotation(e, params_.spoke_count, params_.led_spoke_offset_rad, a.gripper.linear(), room);
+  ReachQuery& q = out.reach;
+  q.ask = true;
+  q.side = side;
+  q.target = alignment_pose(e, params_.approach_standoff_m, g.rotation);
+  q.line_end = insertion_pose(e, params_.insertion_depth_m - params_.approach_margin_m, g.rotation);
+  q.turn_after_rad = turn;
+  q.rolls = params_.spoke_count;
+  q.roll_step_rad = 2.0 * M_PI / params_.spoke_count;
+}
+
 void Machine::hold() noexcept {
   if (arm_.mode != ArmMode::kHold) {
     arm_.id = next_request_id_++;
@@ -354,8 +382,10 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         multiple_lit_ = false;
         zoom_valve_ = hand.p_base;
         zoom_normal_ = hand.n_base;
+        zoom_led_ = hand.led_base;
         zoom_seen_from_ = in.arms[idx(side_)].camera.translation();
         zoom_valve_valid_ = true;
+        reach_check_ = tried_other_arm_ ? 3 : 0;  // an arm already swapped is not swapped back
         go(State::kZoom, Reason::kLedsFound, in, out);
         request(ArmMode::kPose, ToolFrame::kCamera,
                 zoom_pose(zoom_valve_, zoom_normal_, params_.zoom_distance_m, zoom_seen_from_,
@@ -376,11 +406,28 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
     }
 
     case State::kZoom: {
+      // Once the estimate has settled a little: can this arm align and turn at all, and if not,
+      // can the other? Swapping now saves the zoom, the estimate and the alignment of an arm
+      // that would fail at step 5.
+      if (reach_check_ == 0 && in_state(in) > params_.reach_check_after_s) {
+        ask_reach(in, side_, out);
+        reach_check_ = 1;
+      } else if (reach_check_ == 1 && in.reach.answered) {
+        reach_check_ = in.reach.reachable ? 3 : 2;
+        if (!in.reach.reachable) ask_reach(in, other(side_), out);
+      } else if (reach_check_ == 2 && in.reach.answered) {
+        reach_check_ = 3;
+        if (in.reach.reachable) {
+          try_other_arm(in, out);
+          return;
+        }
+      }
       if (new_hand && valve_in_view(hand)) {
         // Closed loop: every new estimate refines the target; low-pass it against jitter.
         zoom_valve_ = zoom_valve_valid_ ? (0.7 * zoom_valve_ + 0.3 * hand.p_base).eval() : hand.p_base;
         zoom_normal_ =
             zoom_valve_valid_ ? (0.7 * zoom_normal_ + 0.3 * hand.n_base).normalized().eval() : hand.n_base;
+        zoom_led_ = hand.led_base;
         zoom_valve_valid_ = true;
       }
       request(ArmMode::kPose, ToolFrame::kCamera,

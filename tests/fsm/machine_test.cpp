@@ -363,6 +363,57 @@ TEST(Machine, ZoomShortOfItsDistanceEstimatesWhenCloseEnoughElseTriesTheOtherArm
   }
 }
 
+TEST(Machine, ZoomAsksWhetherTheArmCanAlignAndSwapsToTheOtherWhenOnlyItCan) {
+  Driver d;
+  d.run_to(State::kZoom);
+  d.reach_after = 1000000;  // the zoom keeps going while the core answers
+  ASSERT_EQ(d.m.active_arm(), Side::kLeft);
+  // No question before the estimate has settled, then one about this arm's step 5.
+  bool asked = false;
+  for (int i = 0; i < 100 && !asked; ++i) {
+    d.tick();
+    asked = d.out.reach.ask;
+  }
+  ASSERT_TRUE(asked);
+  EXPECT_GT(d.m.params().reach_check_after_s, 0.0);
+  EXPECT_EQ(d.out.reach.side, Side::kLeft);
+  EXPECT_EQ(d.out.reach.rolls, d.m.params().spoke_count);
+  // Step 5's pose: on the valve's normal at the standoff, pointing into it; the line ends inside.
+  const Eigen::Vector3d p0(0.8, 0.3, 0.1);
+  EXPECT_LT(
+      (d.out.reach.target.translation() - (p0 - d.m.params().approach_standoff_m * Eigen::Vector3d::UnitX()))
+          .norm(),
+      1e-9);
+  EXPECT_GT(d.out.reach.line_end.translation().x(), p0.x());
+  // "No" for this arm: the other is asked; "yes" for it: the machine swaps before zooming on.
+  d.in.reach = {true, Side::kLeft, false};
+  d.tick();
+  d.in.reach = {};
+  EXPECT_TRUE(d.out.reach.ask);
+  EXPECT_EQ(d.out.reach.side, Side::kRight);
+  d.in.reach = {true, Side::kRight, true};
+  d.tick();
+  d.in.reach = {};
+  EXPECT_EQ(d.m.state(), State::kArmSearch);
+  EXPECT_EQ(d.m.active_arm(), Side::kRight);
+  EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+}
+
+TEST(Machine, ZoomKeepsItsArmWhenItCanAlign) {
+  Driver d;
+  d.run_to(State::kZoom);
+  d.reach_after = 1000000;
+  for (int i = 0; i < 100 && !d.out.reach.ask; ++i) d.tick();
+  ASSERT_TRUE(d.out.reach.ask);
+  d.in.reach = {true, Side::kLeft, true};
+  d.tick();
+  d.in.reach = {};
+  EXPECT_FALSE(d.out.reach.ask);
+  d.tick(100);
+  EXPECT_EQ(d.m.state(), State::kZoom);
+  EXPECT_EQ(d.m.active_arm(), Side::kLeft);
+}
+
 TEST(Machine, ApproachServoMovesTheLinesEndSidewaysOnlyAndWithinItsBound) {
   Driver d;
   d.run_to(State::kApproach);

@@ -61,6 +61,13 @@ struct Command {
   int job_count = 0;
 };
 
+/// The core's answer to the previous tick's ReachQuery.
+struct ReachAnswer {
+  bool answered = false;
+  kinematics::Side side = kinematics::Side::kLeft;
+  bool reachable = false;
+};
+
 struct Inputs {
   double t = 0.0;                ///< monotonic time [s]
   double head_angle = 0.0;       ///< head pan [rad]
@@ -68,6 +75,7 @@ struct Inputs {
   HeadView head;
   std::array<HandView, 2> hands;  ///< by kinematics::Side
   MotionFeedback motion;
+  ReachAnswer reach;
   std::uint32_t faults = 0;  ///< Faults flags raised by the core; non-zero: fault
   Command command;
 };

@@ -49,6 +49,8 @@ class Machine {
                double turn_rad, bool new_motion) noexcept;
   void hold() noexcept;
   void request_alignment(bool new_motion) noexcept;
+  /// Asks the core whether `side`'s arm could make step 5 and 6 on the estimate so far.
+  void ask_reach(const Inputs& in, kinematics::Side side, Outputs& out) const noexcept;
   /// Return and abort: joint-space back to q_back_ when step 5 began, then the looking pose.
   /// Returns whether the pose part is under way (false while the joint part runs or starts).
   bool request_return(const Inputs& in, bool start) noexcept;
@@ -111,9 +113,12 @@ class Machine {
   bool wrist_first_ = false;  ///< step 5 begins with a last-joint turn of wrist_roll_
   kinematics::JointVector q_back_ = kinematics::JointVector::Zero();  ///< posture when step 5 began
   bool has_q_back_ = false;
-  int grips_tried_ = 0;     ///< step 5: symmetric grips tried after the first was out of reach
-  int return_phase_ = 2;    ///< return: 0 backing off, 1 joint space to q_back_, 2 the looking pose
-  NormalVote normal_vote_;  ///< steps 2-4: which of the mirror normals is the wheel's
+  int grips_tried_ = 0;
+  int reach_check_ = 3;  ///< step 3: 0 to ask, 1 this arm asked, 2 the other asked, 3 settled
+  Eigen::Vector3d zoom_led_ =
+      Eigen::Vector3d::UnitZ();  ///< step 5: symmetric grips tried after the first was out of reach
+  int return_phase_ = 2;         ///< return: 0 backing off, 1 joint space to q_back_, 2 the looking pose
+  NormalVote normal_vote_;       ///< steps 2-4: which of the mirror normals is the wheel's
   double wrist_roll_ = 0.0;
 };
 

@@ -40,6 +40,19 @@ struct ArmRequest {
   kinematics::JointVector joint_target = kinematics::JointVector::Zero();  ///< kJoint
 };
 
+/// A question for the core, answered next tick in Inputs::reach: can arm `side` hold `target` and
+/// then run the straight line to `line_end` and turn by `turn_after_rad`, with any of `rolls`
+/// grips `roll_step_rad` apart about the target's z? Asked before committing an arm to a valve.
+struct ReachQuery {
+  bool ask = false;
+  kinematics::Side side = kinematics::Side::kLeft;
+  kinematics::Pose target = kinematics::Pose::Identity();
+  kinematics::Pose line_end = kinematics::Pose::Identity();
+  double turn_after_rad = 0.0;
+  int rolls = 1;
+  double roll_step_rad = 0.0;
+};
+
 struct HeadRequest {
   bool move = false;
   double target_rad = 0.0;
@@ -85,6 +98,7 @@ struct Outputs {
   JobResult job_result;
   CommandAck ack;
   Reason notice = Reason::kNone;  ///< worth an event but not a transition (A1 broken, stale data)
+  ReachQuery reach;
 };
 
 }  // namespace fsm

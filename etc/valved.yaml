@@ -96,6 +96,10 @@ procedure:                  # sec. 4
   step_timeout_s: 60
   centring_tolerance_m: 0.004   # step 3: the valve this close to the optical axis is centred
   zoom_limit_factor: 1.5        # step 3 stopped short by the arm's reach: estimate from within 1.5 d
+  search_shift_s: 1.5           # step 2: nothing seen this long: look again from beside the looking pose
+  search_shift_m: 0.08          # ... this far across the bearing (three quarters of it up or down)
+  reach_check_after_s: 1.0      # step 3: can this arm (or else the other) make steps 5-6? asked this late
+  return_backoff_m: 0.1         # step 6d: back off along the axis before retracing a joint-space move
   refine_samples: 5             # step 5: re-measure the centre at the standoff (cancels arm model error)
   approach_standoff_m: 0.15     # step 5: gripper endpoint to the wheel before the straight line
   insertion_depth_m: 0.035      # step 6: fingertips past the wheel plane, less approach_margin_m

@@ -163,6 +163,10 @@ ProcedureConfig read_procedure(ConfigReader r) {
   c.centring_tolerance_m =
       r.number("centring_tolerance_m", c.centring_tolerance_m, Range::open_closed(0.0, 0.1));
   c.zoom_limit_factor = r.number("zoom_limit_factor", c.zoom_limit_factor, Range::closed(1.0, 5.0));
+  c.search_shift_s = r.number("search_shift_s", c.search_shift_s, Range::positive());
+  c.search_shift_m = r.number("search_shift_m", c.search_shift_m, Range::closed(0.0, 0.3));
+  c.reach_check_after_s = r.number("reach_check_after_s", c.reach_check_after_s, Range::non_negative());
+  c.return_backoff_m = r.number("return_backoff_m", c.return_backoff_m, Range::closed(0.0, 0.3));
   c.refine_samples = static_cast<int>(r.integer("refine_samples", c.refine_samples, 0, 100));
   c.approach_standoff_m =
       r.number("approach_standoff_m", c.approach_standoff_m, Range::open_closed(0.0, 1.0));
@@ -362,7 +366,9 @@ std::string to_yaml(const Config& c) {
     << "\n  approach_margin_m: " << p.approach_margin_m << "\n  default_turn_deg: " << p.default_turn_deg
     << "\n  default_direction: " << p.default_direction << "\n  step_timeout_s: " << p.step_timeout_s
     << "\n  centring_tolerance_m: " << p.centring_tolerance_m
-    << "\n  zoom_limit_factor: " << p.zoom_limit_factor << "\n  refine_samples: " << p.refine_samples
+    << "\n  zoom_limit_factor: " << p.zoom_limit_factor << "\n  search_shift_s: " << p.search_shift_s
+    << "\n  search_shift_m: " << p.search_shift_m << "\n  reach_check_after_s: " << p.reach_check_after_s
+    << "\n  return_backoff_m: " << p.return_backoff_m << "\n  refine_samples: " << p.refine_samples
     << "\n  approach_standoff_m: " << p.approach_standoff_m
     << "\n  insertion_depth_m: " << p.insertion_depth_m << "\n  approach_speed_m_s: " << p.approach_speed_m_s
     << "\n  approach_servo_gain: " << p.approach_servo_gain

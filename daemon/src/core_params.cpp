@@ -32,6 +32,10 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   m.zoom_frontal_weight = s.zoom_frontal_weight;
   m.centring_tolerance_m = s.centring_tolerance_m;
   m.zoom_limit_factor = s.zoom_limit_factor;
+  m.search_shift_s = s.search_shift_s;
+  m.search_shift_m = s.search_shift_m;
+  m.reach_check_after_s = s.reach_check_after_s;
+  m.return_backoff_m = s.return_backoff_m;
   m.samples_per_estimate = s.samples_per_estimate;
   m.filter_gate_rad = s.filter_gate_rad;
   m.filter_sigmas = s.filter_sigmas;

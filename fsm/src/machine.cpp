@@ -39,6 +39,7 @@ void Machine::go(State to, Reason why, const Inputs& in, Outputs& out) noexcept 
   out.transition = {true, state_, to, why, in.t};
   state_ = to;
   last_reason_ = why;
+  if (to == State::kArmSearch) search_shift_ = 0;
   entered_t_ = in.t;
   reached_t_ = -1.0;
   last_leds_t_ = in.t;
@@ -132,6 +133,18 @@ void Machine::ask_reach(const Inputs& in, Side side, Outputs& out) const noexcep
   q.turn_after_rad = turn;
   q.rolls = params_.spoke_count;
   q.roll_step_rad = 2.0 * M_PI / params_.spoke_count;
+}
+
+kinematics::Pose Machine::shifted_looking_pose() const noexcept {
+  if (search_shift_ == 0) return looking_;
+  // Beside (horizontally, across the bearing) and above or below the looking position.
+  const Eigen::Vector3d across(-std::sin(theta_), std::cos(theta_), 0.0);
+  const double s = params_.search_shift_m;
+  const Eigen::Vector3d offsets[kSearchShifts] = {
+      s * across, -s * across, 0.75 * s * Eigen::Vector3d::UnitZ(), -0.75 * s * Eigen::Vector3d::UnitZ()};
+  kinematics::Pose p = looking_;
+  p.translation() += offsets[search_shift_ - 1];
+  return p;
 }
 
 void Machine::hold() noexcept {
@@ -367,7 +380,15 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       return;
 
     case State::kArmSearch: {
-      request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, false);
+      // Nothing seen from the looking pose for a while: look again from beside it (glare on the
+      // panel or a spoke in front of an LED shifts against the wheel, which stands off the panel).
+      if (reached_t_ >= 0.0 && search_shift_ < kSearchShifts && in.t - reached_t_ > params_.search_shift_s &&
+          !(new_hand && valve_in_view(hand))) {
+        ++search_shift_;
+        request(ArmMode::kPose, ToolFrame::kCamera, shifted_looking_pose(), 0.0, 0.0, true);
+        return;
+      }
+      request(ArmMode::kPose, ToolFrame::kCamera, shifted_looking_pose(), 0.0, 0.0, false);
       // Short of the looking pose but the valve in view is as good: the camera only has to see.
       if (motion_unreachable(in) && !(new_hand && valve_in_view(hand))) {
         try_other_arm(in, out);

@@ -3,6 +3,8 @@
 // stale data, unreachable valves).
 #include "fsm/machine.hpp"
 
+#include <vector>
+
 #include <gtest/gtest.h>
 
 using fsm::ArmMode;
@@ -259,6 +261,35 @@ TEST(Machine, OcclusionInArmSearchBeyondTheTimeoutReturnsToHeadSearch) {
   EXPECT_GE(d.in.t - t0, d.m.params().occlusion_timeout_s);
   EXPECT_LT(d.in.t - t0, d.m.params().occlusion_timeout_s + 0.5);
   EXPECT_TRUE(d.m.has_job());  // the job is still wanted
+}
+
+TEST(Machine, NothingSeenFromTheLookingPoseLooksAgainFromBesideItThenGivesUp) {
+  fsm::MachineParams p = Driver::params();
+  p.search_shift_s = 0.3;  // shorter than the occlusion timeout: the shifts come first
+  Driver d(p);
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(1, true, 0.3);
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  d.head_sees(0, false, 0.0);
+  d.hand_sees_nothing(Side::kLeft);
+  d.tick(5);
+  const Eigen::Vector3d looking = d.out.arm.target.translation();
+  std::vector<Eigen::Vector3d> seen_from{looking};
+  for (int i = 0; i < 400 && d.m.state() == State::kArmSearch; ++i) {
+    d.tick();
+    const Eigen::Vector3d at = d.out.arm.target.translation();
+    if ((at - seen_from.back()).norm() > 1e-9 && d.m.state() == State::kArmSearch) seen_from.push_back(at);
+  }
+  // Four other viewpoints, each search_shift_m or three quarters of it from the looking pose.
+  ASSERT_EQ(seen_from.size(), 5u);
+  for (std::size_t k = 1; k < seen_from.size(); ++k) {
+    const double off = (seen_from[k] - looking).norm();
+    EXPECT_GE(off, 0.75 * p.search_shift_m - 1e-9);
+    EXPECT_LE(off, p.search_shift_m + 1e-9);
+  }
+  EXPECT_EQ(d.m.state(), State::kHeadSearch);
+  EXPECT_EQ(d.last_transition.reason, Reason::kLedsLost);
 }
 
 TEST(Machine, RepeatedSearchFailuresFailTheJob) {

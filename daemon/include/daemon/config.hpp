@@ -99,6 +99,10 @@ struct ProcedureConfig {
   double step_timeout_s = 60.0;          ///< any single step taking longer is a failure
   double centring_tolerance_m = 0.004;   ///< step 3: lateral offset in the camera frame that is "centred"
   double zoom_limit_factor = 1.5;        ///< step 3 short of d by reach: estimate within this times d
+  double search_shift_s = 1.5;           ///< step 2: nothing seen this long: look from beside the pose
+  double search_shift_m = 0.08;          ///< step 2: that far across the bearing (3/4 of it up, down)
+  double reach_check_after_s = 1.0;      ///< step 3: both arms' reach for steps 5-6 checked this late
+  double return_backoff_m = 0.1;         ///< step 6d: back off this far before the joint-space return
   int refine_samples = 5;                ///< step 5: centre re-measured this many frames at the standoff
   double approach_standoff_m = 0.15;     ///< step 5: gripper endpoint to the wheel plane before the line
   double insertion_depth_m = 0.035;      ///< step 6: fingertips past the wheel plane (less the margin)

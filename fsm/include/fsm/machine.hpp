@@ -49,6 +49,9 @@ class Machine {
                double turn_rad, bool new_motion) noexcept;
   void hold() noexcept;
   void request_alignment(bool new_motion) noexcept;
+  /// Step 2's looking pose, moved aside by the current search shift.
+  kinematics::Pose shifted_looking_pose() const noexcept;
+  static constexpr int kSearchShifts = 4;
   /// Asks the core whether `side`'s arm could make step 5 and 6 on the estimate so far.
   void ask_reach(const Inputs& in, kinematics::Side side, Outputs& out) const noexcept;
   /// Return and abort: joint-space back to q_back_ when step 5 began, then the looking pose.
@@ -114,7 +117,8 @@ class Machine {
   kinematics::JointVector q_back_ = kinematics::JointVector::Zero();  ///< posture when step 5 began
   bool has_q_back_ = false;
   int grips_tried_ = 0;
-  int reach_check_ = 3;  ///< step 3: 0 to ask, 1 this arm asked, 2 the other asked, 3 settled
+  int search_shift_ = 0;  ///< step 2: 0 the looking pose itself, k the k-th pose beside it
+  int reach_check_ = 3;   ///< step 3: 0 to ask, 1 this arm asked, 2 the other asked, 3 settled
   Eigen::Vector3d zoom_led_ =
       Eigen::Vector3d::UnitZ();  ///< step 5: symmetric grips tried after the first was out of reach
   int return_phase_ = 2;         ///< return: 0 backing off, 1 joint space to q_back_, 2 the looking pose

@@ -18,8 +18,10 @@ struct MachineParams {
   double zoom_distance_m = 0.40;        ///< d: camera to valve
   double zoom_frontal_weight = 0.5;     ///< step 3 view: 0 along the line of sight, 1 along the normal
   double centring_tolerance_m = 0.004;  ///< lateral valve offset in the camera frame to call it centred
-  double reach_check_after_s = 1.0;     ///< step 3: the arms' reach is checked this long into it
-  double zoom_limit_factor = 1.5;       ///< zoom stopped short by reach: estimate if within this times d
+  double search_shift_s = 1.5;   ///< step 2: nothing seen this long at a looking pose: look from beside it
+  double search_shift_m = 0.08;  ///< ... this far across the bearing (three quarters of it up or down)
+  double reach_check_after_s = 1.0;  ///< step 3: the arms' reach is checked this long into it
+  double zoom_limit_factor = 1.5;    ///< zoom stopped short by reach: estimate if within this times d
   // Step 4, Pose Estimation.
   int samples_per_estimate = 20;
   double filter_gate_rad = 1.3;  ///< drop |alpha| or |beta| above this (paper)

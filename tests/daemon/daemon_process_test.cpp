@@ -14,6 +14,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "run_command.hpp"
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -117,20 +119,9 @@ std::string test_config(const std::string& robot_id) {
   return path;
 }
 
-struct ProcResult {
-  int exit_code = -1;
-  std::string output;
-};
+using ProcResult = testing_support::ProcessResult;
 ProcResult run_shell(const std::string& command) {
-  ProcResult r;
-  std::FILE* p = ::popen((command + " 2>&1").c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf;
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return testing_support::run_command(command);
 }
 
 TEST(ValvedProcess, SigtermWhileTheArmMovesZeroVelocityAndExit0WithinASecond) {
@@ -232,6 +223,65 @@ TEST(ValvedProcess, ValvectlStatusJsonParsesAndARejectedCommandExits3WithStateUn
   ::kill(c.pid(), SIGTERM);
   EXPECT_EQ(c.wait_exit(10.0), 0) << c.output();
   std::filesystem::remove(config);
+}
+
+TEST(ValvedProcess, ValvectlLightTargetAndWatchShowTheSixStepsOfTheRealDaemon) {
+  // The real daemon with its simulator, in real time, and a scene whose operator lights nothing
+  // for 1000 s: the valve is lit and targeted by valvectl, in other processes, over DDS.
+  const std::string robot = "daemon-watch-test";
+  const std::string config = test_config(robot);
+  std::ifstream scene_in(VALVED_SOURCE_DIR "/etc/scenes/paper.yaml");
+  std::stringstream scene_ss;
+  scene_ss << scene_in.rdbuf();
+  std::string scene = scene_ss.str();
+  for (const char* at : {"at_s: 0,", "at_s: 60,", "at_s: 120,"}) {
+    for (std::size_t pos = scene.find(at); pos != std::string::npos; pos = scene.find(at)) {
+      scene.replace(pos, std::string(at).size(), "at_s: 1000,");
+    }
+  }
+  const std::string scene_path =
+      (std::filesystem::temp_directory_path() / (robot + "-" + std::to_string(::getpid()) + "-scene.yaml"))
+          .string();
+  std::ofstream(scene_path) << scene;
+  {
+    std::ifstream in(config);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string t = ss.str();
+    const std::string from = VALVED_SOURCE_DIR "/etc/scenes/paper.yaml";
+    t.replace(t.find(from), from.size(), scene_path);
+    std::ofstream(config) << t;
+  }
+  Child c({kValved, "--config", config});
+  ASSERT_GT(c.pid(), 0);
+  ASSERT_TRUE(c.wait_for_output("valved: running", 30.0)) << c.output();
+  const std::string ctl = std::string(VALVED_BINARY_DIR) + "/bin/valvectl --config " + config + " --robot " +
+                          robot + " --timeout 10 ";
+  ProcResult watch;
+  std::thread watcher([&] { watch = run_shell(ctl + "watch --until wait --duration 200"); });
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // the watcher has joined the domain
+  const ProcResult light = run_shell(ctl + "light left/b");
+  EXPECT_EQ(light.exit_code, 0) << light.output;
+  const ProcResult target = run_shell(ctl + "target left/b:cw:90");
+  EXPECT_EQ(target.exit_code, 0) << target.output;
+  watcher.join();
+  EXPECT_EQ(watch.exit_code, 0) << watch.output;
+  // The six steps in their order, each as a transition valvectl printed.
+  std::size_t at = 0;
+  for (const char* step :
+       {"-> head_search", "-> arm_search", "-> zoom_centralization", "-> pose_estimation",
+        "-> alignment_corrections", "-> approach", "-> turn", "-> retract", "-> return", "-> wait"}) {
+    const std::size_t found = watch.output.find(step, at);
+    ASSERT_NE(found, std::string::npos) << step << " missing after offset " << at << " in\n" << watch.output;
+    at = found;
+  }
+  const ProcResult status =
+      run_shell(ctl + "status --json | python3 -c 'import json,sys; print(json.load(sys.stdin)[\"state\"])'");
+  EXPECT_EQ(status.exit_code, 0) << status.output;
+  ::kill(c.pid(), SIGTERM);
+  EXPECT_EQ(c.wait_exit(10.0), 0) << c.output();
+  std::filesystem::remove(config);
+  std::filesystem::remove(scene_path);
 }
 
 }  // namespace

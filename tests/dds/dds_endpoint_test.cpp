@@ -11,6 +11,8 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+
+#include "run_command.hpp"
 #include <sys/wait.h>
 
 #include "daemon/dds_client.hpp"
@@ -20,23 +22,8 @@ namespace {
 
 using namespace std::chrono_literals;
 
-struct ProcessResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-// Runs a shell command line, returning its exit status and everything it printed.
-ProcessResult run(const std::string& command) {
-  ProcessResult r;
-  std::FILE* p = ::popen((command + " 2>&1").c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf;
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using testing_support::ProcessResult;
+ProcessResult run(const std::string& command) { return testing_support::run_command(command); }
 
 const std::string kValvectl = std::string(VALVED_BINARY_DIR) + "/bin/valvectl --config " VALVED_SOURCE_DIR
                                                                "/etc/valved.yaml --timeout 10 ";

@@ -29,6 +29,7 @@
 #include "daemon/config_error.hpp"
 #include "daemon/dds_endpoint.hpp"
 #include "daemon/dds_participant.hpp"
+#include "run_command.hpp"
 #include "stand_in_core.hpp"
 
 namespace {
@@ -41,21 +42,9 @@ using namespace std::chrono_literals;
 constexpr int kDomain = 17;
 constexpr const char* kRobot = "secure-baxter";
 
-struct ProcessResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
+using testing_support::ProcessResult;
 ProcessResult run(const std::string& command) {
-  ProcessResult r;
-  std::FILE* p = ::popen((command + " 2>&1").c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf;
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return testing_support::run_command(command);
 }
 
 using Keys = std::vector<std::pair<std::string, std::string>>;

@@ -6,6 +6,7 @@
 #include "fsm/normal_vote.hpp"
 #include "fsm/posture_plan.hpp"
 #include "kinematics/forward_kinematics.hpp"
+#include "kinematics/joint_turn.hpp"
 
 namespace fsm {
 
@@ -30,11 +31,7 @@ MachineParams with_wrists(MachineParams m, const kinematics::Arm& left, const ki
     const int last = kinematics::kArmJoints - 1;
     m.wrist_lower_rad[s] = arms[s]->lower()[last] + c.joint_limit_margin;
     m.wrist_upper_rad[s] = arms[s]->upper()[last] - c.joint_limit_margin;
-    // As kinematics::plan_turn: the joint's axis seen from the tool.
-    const Eigen::Vector3d axis =
-        arms[s]->wrist_to_tool(kinematics::ToolFrame::kGripper).linear().transpose() *
-        arms[s]->joint_axis(last);
-    m.wrist_axis_sign[s] = axis.z() < 0.0 ? -1.0 : 1.0;
+    m.wrist_axis_sign[s] = kinematics::last_joint_sense(*arms[s], kinematics::ToolFrame::kGripper);
   }
   return m;
 }

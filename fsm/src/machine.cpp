@@ -74,8 +74,23 @@ void Machine::request_alignment(bool new_motion) noexcept {
   arm_.plan = true;
   arm_.has_line_end = true;
   arm_.line_end = inserted_;
-  arm_.turn_after_rad = (job_.direction == Direction::kClockwise ? 1.0 : -1.0) *
-                        (job_.angle_rad + params_.turn_play_rad + params_.max_turn_extra_rad);
+  arm_.turn_after_rad = whole_turn_rad();
+}
+
+double Machine::whole_turn_rad() const noexcept {
+  // The asked angle, the play, and what a slip may add (step 6b); cw is positive about the tool.
+  return (job_.direction == Direction::kClockwise ? 1.0 : -1.0) *
+         (job_.angle_rad + params_.turn_play_rad + params_.max_turn_extra_rad);
+}
+
+WristRoom Machine::wrist_room(const ArmState& arm, Side side) const noexcept {
+  WristRoom room;
+  room.q_now = arm.q[6];
+  room.lower = params_.wrist_lower_rad[idx(side)];
+  room.upper = params_.wrist_upper_rad[idx(side)];
+  room.axis_sign = params_.wrist_axis_sign[idx(side)];
+  room.turn_rad = whole_turn_rad();
+  return room;
 }
 
 bool Machine::request_return(const Inputs& in, bool start) noexcept {
@@ -115,14 +130,7 @@ void Machine::ask_reach(const Inputs& in, Side side, Outputs& out) const noexcep
   e.n_base = zoom_normal_;
   e.led_base = zoom_led_;
   const ArmState& a = in.arms[idx(side)];
-  WristRoom room;
-  room.q_now = a.q[6];
-  room.lower = params_.wrist_lower_rad[idx(side)];
-  room.upper = params_.wrist_upper_rad[idx(side)];
-  room.axis_sign = params_.wrist_axis_sign[idx(side)];
-  const double turn = (job_.direction == Direction::kClockwise ? 1.0 : -1.0) *
-                      (job_.angle_rad + params_.turn_play_rad + params_.max_turn_extra_rad);
-  room.turn_rad = turn;
+  const WristRoom room = wrist_room(a, side);
   const Grip g =
       gripper_rotation(e, params_.spoke_count, params_.led_spoke_offset_rad, a.gripper.linear(), room);
   ReachQuery& q = out.reach;
@@ -130,7 +138,7 @@ void Machine::ask_reach(const Inputs& in, Side side, Outputs& out) const noexcep
   q.side = side;
   q.target = alignment_pose(e, params_.approach_standoff_m, g.rotation);
   q.line_end = insertion_pose(e, params_.insertion_depth_m - params_.approach_margin_m, g.rotation);
-  q.turn_after_rad = turn;
+  q.turn_after_rad = room.turn_rad;
   q.rolls = params_.spoke_count;
   q.roll_step_rad = 2.0 * M_PI / params_.spoke_count;
 }
@@ -497,16 +505,9 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
           return;
         }
         estimate_ = e;
-        WristRoom room;
-        room.q_now = in.arms[idx(side_)].q[6];
-        room.lower = params_.wrist_lower_rad[idx(side_)];
-        room.upper = params_.wrist_upper_rad[idx(side_)];
-        room.axis_sign = params_.wrist_axis_sign[idx(side_)];
-        // The whole turn: the asked angle, the play, and what a slip may add (step 6b).
-        room.turn_rad = (job_.direction == Direction::kClockwise ? 1.0 : -1.0) *
-                        (job_.angle_rad + params_.turn_play_rad + params_.max_turn_extra_rad);
-        const Grip grip = gripper_rotation(estimate_, params_.spoke_count, params_.led_spoke_offset_rad,
-                                           in.arms[idx(side_)].gripper.linear(), room);
+        const Grip grip =
+            gripper_rotation(estimate_, params_.spoke_count, params_.led_spoke_offset_rad,
+                             in.arms[idx(side_)].gripper.linear(), wrist_room(in.arms[idx(side_)], side_));
         const Eigen::Matrix3d& r = grip.rotation;
         pre_approach_ = alignment_pose(estimate_, params_.approach_standoff_m, r);
         // d_t of sec. 6 less the security value.

@@ -4,6 +4,7 @@
 #include <array>
 
 #include "kinematics/inverse_kinematics.hpp"
+#include "kinematics/joint_turn.hpp"
 
 namespace fsm {
 
@@ -13,10 +14,8 @@ PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
                          const kinematics::JointVector& q, double good_margin, double turn_after_rad,
                          double backoff_m) noexcept {
   PosturePlan plan;
-  // The last joint's sense about the tool's z, as kinematics::plan_turn has it.
   constexpr int kLast = kinematics::kArmJoints - 1;
-  const Eigen::Vector3d axis = arm.wrist_to_tool(frame).linear().transpose() * arm.joint_axis(kLast);
-  const double axis_sign = axis.z() < 0.0 ? -1.0 : 1.0;
+  const double axis_sign = kinematics::last_joint_sense(arm, frame);
   const double lo = arm.lower()[kLast] + params.joint_limit_margin;
   const double hi = arm.upper()[kLast] - params.joint_limit_margin;
   std::array<kinematics::JointVector, kinematics::kIkMaxSeeds> seeds;

@@ -11,6 +11,12 @@ namespace {
 constexpr int kLast = kArmJoints - 1;
 }
 
+double last_joint_sense(const Arm& arm, ToolFrame frame) noexcept {
+  // w2 turns about its axis, seen from the tool.
+  const Eigen::Vector3d axis_in_tool = arm.wrist_to_tool(frame).linear().transpose() * arm.joint_axis(kLast);
+  return axis_in_tool.z() < 0.0 ? -1.0 : 1.0;
+}
+
 TurnPlan plan_turn(const Arm& arm, const ControllerParams& p, const JointVector& q, double angle_rad,
                    TurnDirection direction) noexcept {
   TurnPlan plan;
@@ -22,10 +28,8 @@ TurnPlan plan_turn(const Arm& arm, const ControllerParams& p, const JointVector&
     return plan;
   }
   // Looking along the tool's +z, a clockwise turn is a positive rotation about +z (right-hand
-  // rule, thumb pointing away from the viewer). w2 turns about its axis, seen from the tool.
-  const Eigen::Vector3d axis_in_tool =
-      arm.wrist_to_tool(ToolFrame::kHand).linear().transpose() * arm.joint_axis(kLast);
-  const double axis_sign = axis_in_tool.z() < 0.0 ? -1.0 : 1.0;
+  // rule, thumb pointing away from the viewer).
+  const double axis_sign = last_joint_sense(arm, ToolFrame::kHand);
   const double sense = direction == TurnDirection::kClockwise ? 1.0 : -1.0;
   const double wanted = q[kLast] + sense * axis_sign * std::abs(angle_rad);
   const double lo = arm.lower()[kLast] + p.joint_limit_margin;

@@ -49,6 +49,10 @@ class Machine {
                double turn_rad, bool new_motion) noexcept;
   void hold() noexcept;
   void request_alignment(bool new_motion) noexcept;
+  /// The last joint's whole turn for the job: angle, play and slip allowance (signed, cw > 0).
+  double whole_turn_rad() const noexcept;
+  /// What `side`'s last joint has, and needs, for that turn.
+  WristRoom wrist_room(const ArmState& arm, kinematics::Side side) const noexcept;
   /// Step 2's looking pose, moved aside by the current search shift.
   kinematics::Pose shifted_looking_pose() const noexcept;
   static constexpr int kSearchShifts = 4;

@@ -27,8 +27,6 @@ class NormalVote {
   const Eigen::Vector3d& choose(const Eigen::Vector3d& n, const Eigen::Vector3d& mirror) const noexcept;
 
   int views() const noexcept { return views_; }
-  /// Cost of the hypothesis that began as the first view's own choice, and of its mirror [rad^2].
-  double cost(int hypothesis) const noexcept { return cost_[hypothesis]; }
 
   /// The mirror of unit normal n about the line of sight `ray` (camera centre to the wheel).
   static Eigen::Vector3d mirror_about(const Eigen::Vector3d& n, const Eigen::Vector3d& ray) noexcept;

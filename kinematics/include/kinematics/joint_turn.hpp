@@ -18,6 +18,9 @@ struct TurnPlan {
   bool complete = true;     ///< false when the limits cut the requested angle short
 };
 
+/// +1 when a positive turn of w2 is a positive rotation about `frame`'s z, else -1. RT-safe.
+double last_joint_sense(const Arm& arm, ToolFrame frame = ToolFrame::kHand) noexcept;
+
 /// Plans a turn of `angle_rad` >= 0 in `direction` from joints q. Clockwise about the tool's +z
 /// is a positive rotation about it; the sign of w2's axis in the tool frame maps it to w2. RT-safe.
 TurnPlan plan_turn(const Arm& arm, const ControllerParams& params, const JointVector& q, double angle_rad,

@@ -230,7 +230,8 @@ LedDetection LedDetector::complete_square(const cv::Mat& bgr, const cv::Rect& wi
   for (const auto& c : cands_) norm_.push_back(camera_.normalize(c.px));
   const double s = params_.led_square_side_m;
   int accepted = 0;
-  std::array<Eigen::Vector2d, 4> best_px{};
+  std::array<Eigen::Vector2d, 4> best_px;
+  best_px.fill(Eigen::Vector2d::Zero());
   double best_err = 1e9;
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
@@ -261,9 +262,11 @@ LedDetection LedDetector::complete_square(const cv::Mat& bgr, const cv::Rect& wi
         // the three give no answer: a glare's boundary can mimic a core's arc where the true LED
         // is hidden elsewhere.
         int confirmed = 0, open = 0, support = 0;
-        std::array<Eigen::Vector2d, 12> open_px{};  // 3 corners x at most 4 solutions
+        std::array<Eigen::Vector2d, 12> open_px;  // 3 corners x at most 4 solutions
+        open_px.fill(Eigen::Vector2d::Zero());
         double open_r = 0.0;
-        std::array<Eigen::Vector2d, 4> tri_px{};
+        std::array<Eigen::Vector2d, 4> tri_px;
+        tri_px.fill(Eigen::Vector2d::Zero());
         double tri_err = 1e9;
         for (int corner = 0; corner < 3; ++corner) {
           // b: the corner between the other two; the fourth is opposite it.

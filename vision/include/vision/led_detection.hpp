@@ -25,11 +25,14 @@ const char* to_string(DetectReason reason);
 struct LedDetection {
   bool found = false;
   DetectReason reason = DetectReason::kFewerThanFour;
-  std::array<Eigen::Vector2d, 4> points{};  ///< valid when found
-  int candidates = 0;                       ///< LED-like blobs considered
-  bool tracked = false;                     ///< found inside the tracking window (no full-frame search)
-  bool recovered = false;                   ///< fast mode: one LED was peeled out of a glare blob
-  double square_error = 0.0;                ///< fast mode: metric misfit of the chosen square (0 = perfect)
+  // Zeroed: Eigen leaves its fixed-size vectors uninitialized, and copies of a not-found detection are read.
+  std::array<Eigen::Vector2d, 4> points{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(),
+                                        Eigen::Vector2d::Zero(),
+                                        Eigen::Vector2d::Zero()};  ///< valid when found
+  int candidates = 0;                                              ///< LED-like blobs considered
+  bool tracked = false;       ///< found inside the tracking window (no full-frame search)
+  bool recovered = false;     ///< fast mode: one LED was peeled out of a glare blob
+  double square_error = 0.0;  ///< fast mode: metric misfit of the chosen square (0 = perfect)
 };
 
 }  // namespace vision

@@ -120,7 +120,8 @@ class LedDetector {
   CameraModel camera_;
   LedDetectorParams params_;
   bool have_track_ = false;
-  std::array<Eigen::Vector2d, 4> last_{};
+  std::array<Eigen::Vector2d, 4> last_{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(),
+                                       Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
 
   std::vector<std::uint8_t> visited_;
   std::vector<int> stack_;

@@ -111,7 +111,9 @@ TEST(Alignment, TheRollLeavesTheLastJointRoomForTheWholeTurn) {
       // Still midway between spokes, pointing into the wheel.
       EXPECT_LT((g.rotation.col(2) + v.n_base).norm(), 1e-12);
       // From the middle of the range the servo's own roll is enough.
-      if (std::abs(q_now) < 0.1) EXPECT_LE(std::abs(g.roll_rad), fsm::kLargestServoRoll);
+      if (std::abs(q_now) < 0.1) {
+        EXPECT_LE(std::abs(g.roll_rad), fsm::kLargestServoRoll);
+      }
     }
   }
   // With room to spare the nearest solution is kept (the joint turns least).

@@ -3,3 +3,8 @@
 # simulator recorded beforehand (valved::daemon: config, loaders, vision pipelines, sim mapping).
 valved_add_bench(NAME bench_rt_latency SOURCES rt_latency_bench.cpp trial_recording.cpp
                  LIBS valved::daemon valved::rt Eigen3::Eigen Threads::Threads)
+# bench_core_ticks: the same replay on the calling thread, for callgrind (bench/rt/core-tick-instructions);
+# not in the bench list: its figure needs valgrind.
+add_executable(bench_core_ticks core_tick_profile.cpp trial_recording.cpp)
+target_link_libraries(bench_core_ticks PRIVATE valved::daemon valved::rt Eigen3::Eigen Threads::Threads)
+target_compile_definitions(bench_core_ticks PRIVATE VALVED_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,6 +1,7 @@
 #include "trial_recording.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <deque>
 
 #include <opencv2/core.hpp>
@@ -115,6 +116,53 @@ TrialRecording record_trial(const valved::Config& config, const kinematics::Robo
   }
   rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return rec;
+}
+
+namespace {
+
+// The records hold fixed-size Eigen members only (no pointers), so their bytes are their value.
+template <class T>
+bool write_vector(std::FILE* f, const std::vector<T>& v) {
+  const std::uint64_t n = v.size();
+  return std::fwrite(&n, sizeof n, 1, f) == 1 &&
+         (n == 0 || std::fwrite(static_cast<const void*>(v.data()), sizeof(T), n, f) == n);
+}
+
+template <class T>
+bool read_vector(std::FILE* f, std::vector<T>& v) {
+  std::uint64_t n = 0;
+  if (std::fread(&n, sizeof n, 1, f) != 1 || n > (1u << 24)) return false;
+  v.resize(n);
+  return n == 0 || std::fread(static_cast<void*>(v.data()), sizeof(T), n, f) == n;
+}
+
+constexpr std::uint64_t kRecordingMagic = 0x76616c7665647231ULL;  // "valvedr1"
+
+}  // namespace
+
+bool save_recording(const TrialRecording& rec, const char* path) {
+  std::FILE* f = std::fopen(path, "wb");
+  if (f == nullptr) return false;
+  const std::uint64_t header[3] = {kRecordingMagic, sizeof(RecordedTick), sizeof(TimedObservation)};
+  bool ok = std::fwrite(header, sizeof header, 1, f) == 1 && write_vector(f, rec.ticks);
+  for (const auto& o : rec.observations) ok = ok && write_vector(f, o);
+  ok = ok && write_vector(f, rec.commands) && std::fwrite(&rec.frames, sizeof rec.frames, 1, f) == 1 &&
+       std::fwrite(&rec.wall_s, sizeof rec.wall_s, 1, f) == 1;
+  return std::fclose(f) == 0 && ok;
+}
+
+bool load_recording(const char* path, TrialRecording& rec) {
+  std::FILE* f = std::fopen(path, "rb");
+  if (f == nullptr) return false;
+  std::uint64_t header[3] = {};
+  bool ok = std::fread(header, sizeof header, 1, f) == 1 && header[0] == kRecordingMagic &&
+            header[1] == sizeof(RecordedTick) && header[2] == sizeof(TimedObservation) &&
+            read_vector(f, rec.ticks);
+  for (auto& o : rec.observations) ok = ok && read_vector(f, o);
+  ok = ok && read_vector(f, rec.commands) && std::fread(&rec.frames, sizeof rec.frames, 1, f) == 1 &&
+       std::fread(&rec.wall_s, sizeof rec.wall_s, 1, f) == 1;
+  std::fclose(f);
+  return ok;
 }
 
 CoreReplay::CoreReplay(const TrialRecording& recording, const kinematics::RobotDescription& robot,

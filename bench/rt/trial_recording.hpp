@@ -64,6 +64,13 @@ struct TrialRecording {
 TrialRecording record_trial(const valved::Config& config, const kinematics::RobotDescription& robot,
                             double max_sim_s, const std::function<bool(const TrialRecording&)>& until);
 
+/// Writes the recording to `path` as raw bytes of this build's structs (for the same binary to
+/// read back with load_recording, e.g. under valgrind, where rendering would take minutes); false
+/// on an I/O error.
+bool save_recording(const TrialRecording& recording, const char* path);
+/// Reads what save_recording wrote; false (and `recording` unspecified) on an I/O or size error.
+bool load_recording(const char* path, TrialRecording& recording);
+
 /// The rt callback: the real fsm::ControlCore fed from a TrialRecording, as the daemon's control
 /// thread feeds it from its backends (newest reading, newest result of each camera, at most one
 /// command per tick, the loop's missed periods). RT-safe: everything is preallocated.

@@ -46,35 +46,67 @@ ControlCore::ControlCore(const kinematics::Arm& left, const kinematics::Arm& rig
       machine_(with_wrists(params.machine, left, right, params.control)) {
   line_control_ = params.control;
   line_control_.damping_max = std::max(params.control.damping_min, params.line_damping_max);
-  head_history_t_.fill(-1.0);
+  history_t_.fill(-1.0);
+}
+
+int ControlCore::history_at(double t, bool or_oldest) const noexcept {
+  const double limit = t + 1e-9;
+  int found = -1;
+  int oldest = -1;
+  if (history_ordered_ >= history_filled_) {
+    // Stamps in time order (always, unless the reading's clock stepped back): walk back from the
+    // newest slot; the answer is usually one of the last few readings, capture being recent.
+    // Equal stamps are adjacent then, so the walk sees them all and keeps the lowest slot, as the
+    // full scan below does.
+    const int first = (history_next_ - history_filled_ + kHistory) % kHistory;
+    if (history_filled_ > 0 && history_t_[first] >= 0.0 && limit < history_t_[first]) {
+      // Older than every reading (a result from long ago): no walk through them all.
+      if (!or_oldest) return -1;
+      oldest = first;
+      for (int n = 1, k = first; n < history_filled_; ++n) {
+        k = (k + 1) % kHistory;
+        if (history_t_[k] != history_t_[first]) break;
+        oldest = std::min(oldest, k);
+      }
+      return oldest;
+    }
+    int i = history_next_;
+    for (int n = 0; n < history_filled_; ++n) {
+      i = (i == 0 ? kHistory : i) - 1;
+      const double st = history_t_[i];
+      if (st < 0.0) continue;
+      if (found >= 0) {
+        if (st != history_t_[found]) break;
+        found = std::min(found, i);
+      } else if (st <= limit) {
+        found = i;
+      } else if (oldest < 0 || st < history_t_[oldest] || (st == history_t_[oldest] && i < oldest)) {
+        oldest = i;
+      }
+    }
+    return found >= 0 ? found : or_oldest ? oldest : -1;
+  }
+  for (int i = 0; i < kHistory; ++i) {
+    const double st = history_t_[i];
+    if (st < 0.0) continue;
+    if (st <= limit) {
+      if (found < 0 || st > history_t_[found]) found = i;
+    } else if (oldest < 0 || st < history_t_[oldest]) {
+      oldest = i;
+    }
+  }
+  return found >= 0 ? found : or_oldest ? oldest : -1;
 }
 
 const Pose& ControlCore::camera_pose_at(int side, double t) const noexcept {
   // The newest record taken at or before t; the oldest if t is older than the history.
-  const PoseRecord* best = nullptr;
-  for (const PoseRecord& r : camera_history_[side]) {
-    if (r.t < 0.0) continue;
-    if (r.t <= t + 1e-9) {
-      if (best == nullptr || best->t > t + 1e-9 || r.t > best->t) best = &r;
-    } else if (best == nullptr || (best->t > t + 1e-9 && r.t < best->t)) {
-      best = &r;
-    }
-  }
-  return best != nullptr ? best->camera : machine_in_.arms[side].camera;
+  const int i = history_at(t, true);
+  return i >= 0 ? camera_history_[side][i] : machine_in_.arms[side].camera;
 }
 
 double ControlCore::head_pan_at(double t) const noexcept {
-  double best_t = -1e18;
-  double pan = machine_in_.head_angle;
-  for (int i = 0; i < kHistory; ++i) {
-    const double ht = head_history_t_[i];
-    if (ht < 0.0) continue;
-    if (ht <= t + 1e-9 && ht > best_t) {
-      best_t = ht;
-      pan = head_history_pan_[i];
-    }
-  }
-  return pan;
+  const int i = history_at(t, false);
+  return i >= 0 ? head_history_pan_[i] : machine_in_.head_angle;
 }
 
 HandView ControlCore::hand_view(int side, const CameraObservation& o, double now) const noexcept {
@@ -131,15 +163,15 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
     joint_move_ = false;
     if (req.mode == ArmMode::kPose && req.plan) {
       const PosturePlan plan =
-          plan_posture(arm, data_, cp, req.target, req.has_line_end ? &req.line_end : nullptr, req.frame, q,
-                       params_.plan_min_margin, req.turn_after_rad, params_.plan_backoff_m);
+          plan_posture(arm, data_[side], cp, req.target, req.has_line_end ? &req.line_end : nullptr,
+                       req.frame, q, params_.plan_min_margin, req.turn_after_rad, params_.plan_backoff_m);
       no_posture = !plan.found;
       joint_move_ = plan.found && plan.joint_move;
       // In joint space only to the posture behind the target; the servo comes in from there.
       plan_q_ = plan.has_backoff ? plan.q_backoff : plan.q;
     }
     if (req.mode == ArmMode::kLine) {
-      const Pose start = kinematics::forward(arm, data_, q, req.frame);
+      const Pose start = kinematics::forward(arm, data_[side], q, req.frame);
       const Eigen::Vector3d d = req.target.translation() - start.translation();
       line_ = kinematics::LineReference(start, d, d.norm(), req.speed, params_.line_accel_m_s2);
       line_t0_ = in.t;
@@ -174,13 +206,13 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       kinematics::ControlStep s;
       double late = 0.0;
       if (req.mode == ArmMode::kPose) {
-        s = kinematics::control_step(arm, data_, cp, q, req.target, req.frame);
+        s = kinematics::control_step(arm, data_[side], cp, q, req.target, req.frame);
       } else {
         const double tr = in.t - line_t0_;
         // A line whose end the machine moves (the servoed approach) shifts as a whole.
         Pose ref = line_.pose(tr);
         ref.translation() += req.target.translation() - line_end_;
-        s = kinematics::control_step(arm, data_, line_control_, q, ref, req.frame, line_.twist(tr));
+        s = kinematics::control_step(arm, data_[side], line_control_, q, ref, req.frame, line_.twist(tr));
         late = tr - line_.duration_s();  // < 0: the reference is still moving
       }
       desired = s.qdot;
@@ -237,11 +269,16 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
         ArmState& a = machine_in_.arms[s];
         a.valid = true;
         a.q = r.q[s];
-        a.gripper = kinematics::forward(*arms_[s], data_, a.q, kinematics::ToolFrame::kGripper);
-        a.camera = kinematics::forward(*arms_[s], data_, a.q, kinematics::ToolFrame::kCamera);
-        camera_history_[s][history_next_] = {r.stamp_t, a.camera};
+        // One chain per arm: the camera frame and run_arm's Jacobian reuse data_[s]'s joint frames.
+        a.gripper = kinematics::forward(*arms_[s], data_[s], a.q, kinematics::ToolFrame::kGripper);
+        a.camera = kinematics::forward(*arms_[s], data_[s], a.q, kinematics::ToolFrame::kCamera);
+        camera_history_[s][history_next_] = a.camera;
       }
-      head_history_t_[history_next_] = r.stamp_t;
+      const bool in_order =
+          history_filled_ > 0 && r.stamp_t >= history_t_[(history_next_ + kHistory - 1) % kHistory];
+      history_ordered_ = in_order ? std::min(history_ordered_ + 1, kHistory) : 1;
+      history_filled_ = std::min(history_filled_ + 1, kHistory);
+      history_t_[history_next_] = r.stamp_t;
       head_history_pan_[history_next_] = r.head_pan;
       history_next_ = (history_next_ + 1) % kHistory;
     } else {
@@ -288,7 +325,7 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
       target.linear() = roll.toRotationMatrix() * rq.target.linear();
       end.linear() = target.linear();
       machine_in_.reach.reachable =
-          plan_posture(*arms_[s], data_, params_.control, target, &end, kinematics::ToolFrame::kGripper,
+          plan_posture(*arms_[s], data_[s], params_.control, target, &end, kinematics::ToolFrame::kGripper,
                        machine_in_.arms[s].q, params_.plan_min_margin, rq.turn_after_rad)
               .found;
     }

@@ -1,5 +1,6 @@
 #include "kinematics/arm.hpp"
 
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -17,7 +18,16 @@ Pose to_pose(const Origin& origin) noexcept {
   return t;
 }
 
-Arm::Arm(const ArmDescription& d) : side_(d.side) {
+namespace {
+
+std::uint64_t next_arm_id() noexcept {
+  static std::atomic<std::uint64_t> last{0};
+  return last.fetch_add(1, std::memory_order_relaxed) + 1;
+}
+
+}  // namespace
+
+Arm::Arm(const ArmDescription& d) : side_(d.side), id_(next_arm_id()) {
   for (int i = 0; i < kArmJoints; ++i) {
     const JointDescription& j = d.joints[i];
     const double n = j.axis.norm();

@@ -102,12 +102,13 @@ ControlStep control_step(const Arm& arm, ArmData& data, const ControllerParams& 
   const JointVector mu = p.kj * joint_limit_gradient(arm, q);
 
   // eq. (12): J* = J^T (J J^T + lambda^2 I)^-1 with lambda from w(q) = sqrt(det(J J^T)).
-  Matrix6d a;
-  a.noalias() = j * j.transpose();
-  Eigen::LLT<Matrix6d> llt(a);
+  Matrix6d jjt;
+  jjt.noalias() = j * j.transpose();
+  Eigen::LLT<Matrix6d> llt(jjt);
   s.manipulability = manipulability_of(llt);
   const double error_norm = s.error.norm();
   s.damping = damping_factor(error_norm, s.manipulability, p);
+  Matrix6d a = jjt;
   a.diagonal().array() += s.damping * s.damping;
   llt.compute(a);
 
@@ -115,13 +116,18 @@ ControlStep control_step(const Arm& arm, ArmData& data, const ControllerParams& 
   s.u.noalias() = j.transpose() * llt.solve(v);
   // eq. (14): u_opt = (I - J# J) kj mu, with the projector's own damping damping_min (see the
   // header): I - J^T (J J^T + d^2 I)^-1 J = d^2 (J^T J + d^2 I)^-1 is bounded for any d > 0.
-  a.noalias() = j * j.transpose();
-  a.diagonal().array() += p.damping_min * p.damping_min;
-  const Eigen::LLT<Matrix6d> llt_null(a);
+  // Near the target lambda is clamped to damping_min: the same matrix, already factored.
   Twist j_mu;
   j_mu.noalias() = j * mu;
   s.u_opt = mu;
-  s.u_opt.noalias() -= j.transpose() * llt_null.solve(j_mu);
+  if (s.damping == p.damping_min) {
+    s.u_opt.noalias() -= j.transpose() * llt.solve(j_mu);
+  } else {
+    a = jjt;
+    a.diagonal().array() += p.damping_min * p.damping_min;
+    const Eigen::LLT<Matrix6d> llt_null(a);
+    s.u_opt.noalias() -= j.transpose() * llt_null.solve(j_mu);
+  }
   JointVector qdot = s.u + s.u_opt;
 
   // Position limits: hold each joint that would cross one at the velocity that reaches it and

@@ -1,6 +1,7 @@
 #include "kinematics/forward_kinematics.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include "kinematics/jacobian.hpp"
 
@@ -25,20 +26,29 @@ inline void rotate(const Arm& arm, int i, double angle, Eigen::Matrix3d& r) noex
 }  // namespace
 
 const Pose& forward(const Arm& arm, ArmData& data, const JointVector& q, ToolFrame frame) noexcept {
-  // URDF chain: T_i = T_{i-1} * origin_i * Rot(axis_i, q_i), with the mount folded into origin_0.
-  Eigen::Matrix3d r = arm.joint_origin(0).linear();
-  Eigen::Vector3d p = arm.joint_origin(0).translation();
-  rotate(arm, 0, q[0], r);
-  data.joint_rotation[0] = r;
-  data.joint_position[0] = p;
-  for (int i = 1; i < kArmJoints; ++i) {
-    const Pose& o = arm.joint_origin(i);
-    p.noalias() += r * o.translation();
-    r = r * o.linear();
-    rotate(arm, i, q[i], r);
-    data.joint_rotation[i] = r;
-    data.joint_position[i] = p;
+  // The joint frames depend on q only: a second call at the same q (another tool frame, the
+  // Jacobian) reuses them. Compared bit for bit, so the result is what recomputing would give.
+  if (data.chain_arm != arm.id() ||
+      std::memcmp(data.chain_q.data(), q.data(), sizeof(double) * kArmJoints) != 0) {
+    // URDF chain: T_i = T_{i-1} * origin_i * Rot(axis_i, q_i), with the mount folded into origin_0.
+    Eigen::Matrix3d r = arm.joint_origin(0).linear();
+    Eigen::Vector3d p = arm.joint_origin(0).translation();
+    rotate(arm, 0, q[0], r);
+    data.joint_rotation[0] = r;
+    data.joint_position[0] = p;
+    for (int i = 1; i < kArmJoints; ++i) {
+      const Pose& o = arm.joint_origin(i);
+      p.noalias() += r * o.translation();
+      r = r * o.linear();
+      rotate(arm, i, q[i], r);
+      data.joint_rotation[i] = r;
+      data.joint_position[i] = p;
+    }
+    data.chain_arm = arm.id();
+    data.chain_q = q;
   }
+  const Eigen::Matrix3d& r = data.joint_rotation[kArmJoints - 1];
+  const Eigen::Vector3d& p = data.joint_position[kArmJoints - 1];
   const Pose& tool = arm.wrist_to_tool(frame);
   data.tool.translation() = p + r * tool.translation();
   data.tool.linear() = r * tool.linear();

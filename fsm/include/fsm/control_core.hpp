@@ -97,12 +97,11 @@ class ControlCore {
   const CoreParams& params() const noexcept { return params_; }
 
  private:
-  struct PoseRecord {
-    double t = -1.0;
-    kinematics::Pose camera = kinematics::Pose::Identity();
-  };
   static constexpr int kHistory = 64;  ///< 1.28 s of camera poses at 20 ms
 
+  /// The history slot of the newest reading at or before t (ties: the lowest slot); with
+  /// or_oldest, the oldest reading when all are after t; -1 when there is none.
+  int history_at(double t, bool or_oldest) const noexcept;
   const kinematics::Pose& camera_pose_at(int side, double t) const noexcept;
   double head_pan_at(double t) const noexcept;
   HandView hand_view(int side, const CameraObservation& o, double now) const noexcept;
@@ -116,12 +115,16 @@ class ControlCore {
   const kinematics::Head* head_;
   CoreParams params_;
   Machine machine_;
-  kinematics::ArmData data_;
+  /// One workspace per arm: each keeps its arm's joint frames of this tick for the controller.
+  std::array<kinematics::ArmData, 2> data_;
 
-  std::array<std::array<PoseRecord, kHistory>, 2> camera_history_{};
-  std::array<double, kHistory> head_history_t_{};
+  // The camera poses and head pans of recent readings, a ring with one stamp per slot (-1: empty).
+  std::array<double, kHistory> history_t_{};
+  std::array<std::array<kinematics::Pose, kHistory>, 2> camera_history_{};
   std::array<double, kHistory> head_history_pan_{};
   int history_next_ = 0;
+  int history_filled_ = 0;   ///< slots written, at most kHistory
+  int history_ordered_ = 0;  ///< newest slots whose stamps never decrease, at most kHistory
 
   Inputs machine_in_;
   std::array<kinematics::JointVector, 2> last_qdot_{kinematics::JointVector::Zero(),

@@ -5,6 +5,7 @@
 /// forward_kinematics.hpp, jacobian.hpp and control_law.hpp.
 
 #include <array>
+#include <cstdint>
 
 #include "kinematics/robot_description.hpp"
 #include "kinematics/types.hpp"
@@ -18,6 +19,9 @@ class Arm {
   explicit Arm(const ArmDescription& description);
 
   Side side() const noexcept { return side_; }
+  /// Non-zero, unique to each constructed model (a copy shares it: it is the same model); keys
+  /// the joint frames an ArmData holds.
+  std::uint64_t id() const noexcept { return id_; }
   /// Position limits [rad] and velocity limits [rad/s] as the description gives them.
   const JointVector& lower() const noexcept { return lower_; }
   const JointVector& upper() const noexcept { return upper_; }
@@ -39,6 +43,7 @@ class Arm {
 
  private:
   Side side_;
+  std::uint64_t id_;
   std::array<Pose, kArmJoints> origin_;
   std::array<Eigen::Vector3d, kArmJoints> axis_;
   std::array<bool, kArmJoints> axis_is_z_{};

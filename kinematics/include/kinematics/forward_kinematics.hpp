@@ -6,8 +6,9 @@
 
 namespace kinematics {
 
-/// Base -> `frame` pose at joints `q` [rad]; also fills data.joint_rotation/joint_position and
-/// returns a reference to data.tool. RT-safe: noexcept, no allocation.
+/// Base -> `frame` pose at joints `q` [rad]; also fills data.joint_rotation/joint_position (or
+/// reuses them, when they are already for this arm and q) and returns a reference to data.tool.
+/// RT-safe: noexcept, no allocation.
 const Pose& forward(const Arm& arm, ArmData& data, const JointVector& q,
                     ToolFrame frame = ToolFrame::kGripper) noexcept;
 

@@ -258,17 +258,22 @@ TEST(LedDetector, BlackAndWhiteFramesGiveNotFound) {
 }
 
 TEST(LedDetector, RedLampsInANonSquareLayoutAreNotASquare) {
-  // Four red lamps like LEDs, but on a 2:1 rectangle (and a rhombus): the metric check
-  // refuses both; the paper's pipeline (no geometry) would take them.
+  // Four red lamps like LEDs, but on a 2:1 rectangle, a kite (and a rhombus): the square check
+  // refuses them; the paper's pipeline (no geometry) would take them. A rhombus is a square
+  // turned about its diagonal as weak perspective sees it: only the perspective, about a pixel
+  // here and less than hand-fitted LEDs' placement noise, tells them apart, so only the metric
+  // check alone refuses it.
   sim::CameraRenderer r{sim::CameraIntrinsics{}};
-  for (int layout = 0; layout < 2; ++layout) {
+  for (int layout = 0; layout < 3; ++layout) {
     sim::RenderScene scene;
     scene.conditions.noise_sigma = 2.0;
     const std::array<Eigen::Vector2d, 4> rect{Eigen::Vector2d(-0.07, -0.035), Eigen::Vector2d(0.07, -0.035),
                                               Eigen::Vector2d(0.07, 0.035), Eigen::Vector2d(-0.07, 0.035)};
     const std::array<Eigen::Vector2d, 4> rhombus{Eigen::Vector2d(0.0, -0.03), Eigen::Vector2d(0.06, 0.0),
                                                  Eigen::Vector2d(0.0, 0.03), Eigen::Vector2d(-0.06, 0.0)};
-    for (const auto& p : layout == 0 ? rect : rhombus) {
+    const std::array<Eigen::Vector2d, 4> kite{Eigen::Vector2d(0.0, -0.05), Eigen::Vector2d(0.035, 0.0),
+                                              Eigen::Vector2d(0.0, 0.02), Eigen::Vector2d(-0.035, 0.0)};
+    for (const auto& p : layout == 0 ? rect : layout == 1 ? kite : rhombus) {
       sim::RenderLed led;
       led.p_world = Eigen::Vector3d(p.x(), p.y(), 0.5);
       led.normal_world = -Eigen::Vector3d::UnitZ();
@@ -276,12 +281,60 @@ TEST(LedDetector, RedLampsInANonSquareLayoutAreNotASquare) {
     }
     cv::Mat img;
     r.render(scene, Eigen::Isometry3d::Identity(), 9, img);
-    auto d = make_detector(vision::DetectorMode::kFast);
+    vision::LedDetectorParams p;
+    p.tracking = false;
+    if (layout == 2) p.square_reprojection_sigmas = 0.0;  // the metric check alone
+    vision::LedDetector d(vision::CameraModel{}, p);
     const auto res = d.detect(img);
     EXPECT_FALSE(res.found) << layout;
     EXPECT_EQ(res.reason, vision::DetectReason::kNotASquare) << layout;
     EXPECT_EQ(res.candidates, 4);
   }
+}
+
+TEST(LedDetector, FindsSmallFarSquaresOfHandFittedLedsAtTheImageEdge) {
+  // The head camera's view of a lower valve at the top of its image (lock-step trials 51, 52,
+  // 57, 75 of the paper scene): a square ~35 px across, about 1 m away and 35-40 deg off-axis,
+  // its LEDs fitted by hand (1.5 mm per axis, as the scene's placement_error), the panel's edge
+  // running between them. The exact homography of such a small square is mostly pixel noise:
+  // the metric misfit refused about one valve in seven even at the head's tolerance.
+  const std::uint64_t seed = 4051;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  vision::LedDetectorParams p;
+  p.tracking = false;
+  p.square_tolerance = 0.6;  // etc/valved.yaml: vision.head_square_tolerance
+  vision::LedDetector d(vision::CameraModel{}, p);
+  const int frames = 80;
+  int found = 0;
+  cv::Mat img;
+  for (int i = 0; i < frames; ++i) {
+    ValveFrameSpec s;
+    s.T_cam_valve = valve_pose(0.9 + 0.15 * u(rng), 0.4 * (2 * u(rng) - 1), -(0.6 + 0.08 * u(rng)),
+                               0.3 + 0.5 * u(rng), 2 * M_PI * u(rng), 2 * M_PI * u(rng));
+    s.led_bgr = u(rng) < 0.5 ? kGreen : kRed;
+    s.conditions.noise_sigma = 2.0;
+    s.conditions.blur_sigma_px = 0.5;
+    s.panel = false;
+    add_placement_errors(s, rng, 0.0015);
+    sim::RenderScene scene = make_valve_scene(s);
+    sim::RenderPanel panel;  // its edge across the wheel, just below the centre
+    panel.T_world_panel =
+        s.T_cam_valve * Eigen::Translation3d(0.0, -0.25 + 0.03 * (2 * u(rng) - 1), -s.panel_behind);
+    panel.width_m = 0.5;
+    panel.height_m = 0.5;
+    panel.bgr = Eigen::Vector3d(150, 155, 160);
+    scene.panels.push_back(panel);
+    r.render(scene, Eigen::Isometry3d::Identity(), seed * 100 + static_cast<std::uint64_t>(i), img);
+    const auto truth = truth_px(r, s);
+    const auto res = d.detect(img);
+    if (!res.found) continue;
+    ++found;
+    EXPECT_LT(match_error(res.points, truth), 1.5) << "seed " << seed << " frame " << i;
+  }
+  std::printf("small far squares: found %d/%d\n", found, frames);
+  EXPECT_GE(found, frames - 1) << "seed " << seed;
 }
 
 TEST(LedDetector, WrongSizeOrTypeIsBadImage) {

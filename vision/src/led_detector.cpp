@@ -105,6 +105,12 @@ LedDetector::LedDetector(const CameraModel& camera, const LedDetectorParams& par
   if (!(params_.led_square_side_m > 0.0) || !(params_.track_window_scale >= 1.0)) {
     throw std::invalid_argument("LedDetector: need led_square_side_m > 0 and track_window_scale >= 1");
   }
+  if (!(params_.square_reprojection_sigmas >= 0.0) || !(params_.centroid_sigma_px > 0.0) ||
+      !(params_.led_placement_sigma_m >= 0.0)) {
+    throw std::invalid_argument(
+        "LedDetector: need square_reprojection_sigmas >= 0, centroid_sigma_px > 0, led_placement_sigma_m >= "
+        "0");
+  }
   const std::size_t pixels =
       static_cast<std::size_t>(camera_.width) * static_cast<std::size_t>(camera_.height);
   visited_.assign(pixels, 0);
@@ -179,8 +185,11 @@ LedDetection LedDetector::detect_fast(const cv::Mat& bgr, const cv::Rect& window
     std::array<Eigen::Vector2d, 4> q;
     for (int i = 0; i < 4; ++i)
       q[static_cast<std::size_t>(i)] = camera_.normalize(r.points[static_cast<std::size_t>(i)]);
-    const detail::SquareFit f =
-        detail::fit_square(q, params_.led_square_side_m);  // q keeps the points' order
+    // The corners' depths from the best square pose (q keeps the points' order): the exact
+    // homography's are off for a small square.
+    const detail::SquarePose pose = detail::pose_square(q, params_.led_square_side_m);
+    const std::array<double, 4> depth =
+        pose.rms < 1.0 ? pose.depth : detail::fit_square(q, params_.led_square_side_m).depth;
     std::array<int, 4> idx{-1, -1, -1, -1};
     std::array<double, 4> rad{}, size{};
     for (std::size_t k = 0; k < 4; ++k) {
@@ -190,14 +199,14 @@ LedDetection LedDetector::detect_fast(const cv::Mat& bgr, const cv::Rect& window
       const LedCandidate& cd = cands_[static_cast<std::size_t>(idx[k])];
       // At the blob level: blur and noise leave small cores' peaks below the edge level.
       rad[k] = core_radius_at(bgr, cd.px, level, cd.radius_px);
-      size[k] = rad[k] * f.depth[k];
+      size[k] = rad[k] * depth[k];
     }
     std::array<double, 4> sorted = size;
     std::sort(sorted.begin(), sorted.end());
     const double ref = 0.5 * (sorted[1] + sorted[2]);
     int dirty = -1, n_dirty = 0;
     for (std::size_t k = 0; k < 4; ++k) {
-      const bool sized = std::abs(size[k] - ref) <= 0.25 * ref + 0.75 * f.depth[k];
+      const bool sized = std::abs(size[k] - ref) <= 0.25 * ref + 0.75 * depth[k];
       const LedCandidate& cd = cands_[static_cast<std::size_t>(idx[k])];
       if (sized && core_evidence(bgr, cd.px, rad[k], level, false).contra <= 1) continue;
       dirty = idx[k];
@@ -761,6 +770,48 @@ bool LedDetector::make_candidate(const cv::Mat& bgr, const Blob& b, LedCandidate
   return out.colour != 0;
 }
 
+bool LedDetector::square_fits(const std::array<Eigen::Vector2d, 4>& q, double& misfit) const {
+  const double s = params_.led_square_side_m;
+  const detail::SquareFit f = detail::fit_square(q, s);
+  const auto plausible = [&](double distance, double tilt) {
+    return distance >= params_.min_distance_m && distance <= params_.max_distance_m &&
+           tilt <= params_.max_tilt_rad;
+  };
+  if (f.error <= params_.square_tolerance && plausible(f.distance, f.tilt)) {
+    misfit = f.error;
+    return true;
+  }
+  if (!(params_.square_reprojection_sigmas > 0.0)) return false;
+  // The exact homography's perspective terms are set by the pixel noise when the square is small
+  // (far away): its metric misfit then grows as 1 / size^2 and refuses true squares (a head
+  // camera's 35 px one). Judge such a quadruple in the image instead: the best square pose must
+  // reproject it within the noise of the centroids and of the LEDs' placement on the wheel.
+  // A perspective image of a square is a parallelogram but for the foreshortening of its far
+  // side (about side^2 / f): a quadruple far from one is not looked at further.
+  const double focal = 0.5 * (camera_.fx + camera_.fy);
+  const Eigen::Vector2d gap = (q[0] - q[1] + q[2] - q[3]) * focal;
+  const double side_px =
+      0.25 * focal *
+      ((q[1] - q[0]).norm() + (q[2] - q[1]).norm() + (q[3] - q[2]).norm() + (q[0] - q[3]).norm());
+  // The image noise of one LED: its centroid's, and its placement's seen at depth z (magnified
+  // by the obliquity off the optical axis, sqrt(1 + |x|^2) in normalized coordinates).
+  const Eigen::Vector2d centre = 0.25 * (q[0] + q[1] + q[2] + q[3]);
+  const double oblique = std::sqrt(1.0 + centre.squaredNorm());
+  const auto sigma_px = [&](double z) {
+    return std::hypot(params_.centroid_sigma_px, focal * oblique * params_.led_placement_sigma_m / z);
+  };
+  const double k = params_.square_reprojection_sigmas;
+  if (gap.norm() > 2.0 * side_px * side_px / focal + 4.0 * k * sigma_px(params_.min_distance_m)) return false;
+  const detail::SquarePose p = detail::pose_square(q, s);
+  if (!plausible(p.distance, p.tilt)) return false;
+  const double tol_px = k * sigma_px(0.25 * (p.depth[0] + p.depth[1] + p.depth[2] + p.depth[3]));
+  const double rms_px = p.rms * focal;
+  if (!(rms_px <= tol_px)) return false;
+  // On the metric scale, so that such a square competes fairly with those the metric accepts.
+  misfit = params_.square_tolerance * rms_px / tol_px;
+  return true;
+}
+
 LedDetection LedDetector::choose_square() {
   LedDetection res;
   const int n = static_cast<int>(cands_.size());
@@ -778,7 +829,6 @@ LedDetection LedDetector::choose_square() {
   std::array<Quad, kMaxValidQuads> valid;
   std::size_t nvalid = 0;
   int best = -1;
-  const double s = params_.led_square_side_m;
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
       if (cands_[j].colour != cands_[i].colour) continue;
@@ -796,12 +846,9 @@ LedDetection LedDetector::choose_square() {
           if (rmax > params_.max_size_ratio * rmin + 1.0) continue;
           std::array<Eigen::Vector2d, 4> q{norm_[i], norm_[j], norm_[k], norm_[l]};
           if (!detail::order_square(q)) continue;
-          const detail::SquareFit f = detail::fit_square(q, s);
-          if (f.error > params_.square_tolerance || f.distance < params_.min_distance_m ||
-              f.distance > params_.max_distance_m || f.tilt > params_.max_tilt_rad) {
-            continue;
-          }
-          const double score = f.error + 0.05 * std::log(rmax / rmin);
+          double misfit = 0.0;
+          if (!square_fits(q, misfit)) continue;
+          const double score = misfit + 0.05 * std::log(rmax / rmin);
           if (nvalid < kMaxValidQuads) {
             valid[nvalid] = Quad{id, score};
             if (best < 0 || score < valid[static_cast<std::size_t>(best)].score)

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -79,6 +80,118 @@ inline SquareFit fit_square(const std::array<Eigen::Vector2d, 4>& q, double side
   f.tilt = std::acos(std::min(1.0, std::abs(n.dot(centre.normalized()))));
   if (!(centre.z() > 0.0)) f.error = 1e9;
   return f;
+}
+
+struct SquarePose {
+  double rms = 1e9;               ///< per-point RMS reprojection residual, normalized units (x f = px)
+  double distance = 0.0;          ///< camera to the square's centre [m]
+  double tilt = 0.0;              ///< square normal vs line of sight [rad]
+  std::array<double, 4> depth{};  ///< each corner's z in the camera frame [m]
+};
+
+/// The square pose that best reprojects four convex, clockwise-ordered points in normalized
+/// coordinates (least squares over the eight image coordinates; the model's corners are those
+/// of PoseEstimator). Unlike fit_square's exact homography, whose perspective terms a small
+/// square leaves to the pixel noise, the residual here is in the image, where the noise is: a
+/// true square's is about the centroid and placement noise, at any size and distance. Both
+/// weak-perspective starts (the planar mirror pair) refined by Gauss-Newton; the better kept.
+inline SquarePose pose_square(const std::array<Eigen::Vector2d, 4>& q, double side_m) {
+  SquarePose best;
+  const double h = 0.5 * side_m;
+  const std::array<Eigen::Vector3d, 4> m{Eigen::Vector3d(-h, h, 0), Eigen::Vector3d(h, h, 0),
+                                         Eigen::Vector3d(h, -h, 0), Eigen::Vector3d(-h, -h, 0)};
+  // Weak perspective in a virtual camera turned to look at the points' centroid (accurate far
+  // off-axis too): the image of the model's x and y axes per metre, r1, r2 = z (a1, w1), z (a2, w2).
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.25 * (q[0].x() + q[1].x() + q[2].x() + q[3].x()),
+                                               0.25 * (q[0].y() + q[1].y() + q[2].y() + q[3].y()), 1.0)
+                                   .normalized();
+  const Eigen::Matrix3d R_virt_cam =
+      Eigen::Quaterniond::FromTwoVectors(axis, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  std::array<Eigen::Vector2d, 4> v;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const Eigen::Vector3d r = R_virt_cam * Eigen::Vector3d(q[i].x(), q[i].y(), 1.0);
+    if (!(r.z() > 1e-9)) return best;
+    v[i] = r.head<2>() / r.z();
+  }
+  const Eigen::Vector2d a1 = ((v[1] - v[0]) + (v[2] - v[3])) / (2.0 * side_m);
+  const Eigen::Vector2d a2 = ((v[0] - v[3]) + (v[1] - v[2])) / (2.0 * side_m);
+  const Eigen::Vector2d c = 0.25 * (v[0] + v[1] + v[2] + v[3]);
+  const double a = a1.squaredNorm(), b = a2.squaredNorm(), ab = a1.dot(a2);
+  const double det = a * b - ab * ab;
+  if (!(det > 1e-18)) return best;
+  // z^2 solves 1 - z^2 (a + b) + z^4 det = 0 (|r1| = |r2| = 1, r1 . r2 = 0); the smaller root
+  // keeps w1^2, w2^2 >= 0.
+  const double disc = std::max(0.0, (a + b) * (a + b) - 4.0 * det);
+  const double z2 = ((a + b) - std::sqrt(disc)) / (2.0 * det);
+  if (!(z2 > 0.0)) return best;
+  const double z = std::sqrt(z2);
+  const double w1 = std::sqrt(std::max(0.0, 1.0 - z2 * a));
+  const double w2 = w1 > 1e-6 ? -z2 * ab / w1 : std::sqrt(std::max(0.0, 1.0 - z2 * b));
+  for (int branch = 0; branch < 2; ++branch) {
+    const double sg = branch == 0 ? 1.0 : -1.0;
+    Eigen::Vector3d r1(z * a1.x(), z * a1.y(), sg * w1), r2(z * a2.x(), z * a2.y(), sg * w2);
+    r1.normalize();
+    r2 = (r2 - r1.dot(r2) * r1).normalized();
+    Eigen::Matrix3d R_virt;
+    R_virt.col(0) = r1;
+    R_virt.col(1) = r2;
+    R_virt.col(2) = r1.cross(r2);
+    Eigen::Matrix3d R = R_virt_cam.transpose() * R_virt;
+    Eigen::Vector3d t = R_virt_cam.transpose() * Eigen::Vector3d(z * c.x(), z * c.y(), z);
+    for (int it = 0; it < 12; ++it) {
+      Eigen::Matrix<double, 6, 6> JtJ = Eigen::Matrix<double, 6, 6>::Zero();
+      Eigen::Matrix<double, 6, 1> Jte = Eigen::Matrix<double, 6, 1>::Zero();
+      bool valid = true;
+      for (std::size_t i = 0; i < 4; ++i) {
+        const Eigen::Vector3d rm = R * m[i];
+        const Eigen::Vector3d p = rm + t;
+        if (!(p.z() > 1e-6)) {
+          valid = false;
+          break;
+        }
+        const double iz = 1.0 / p.z();
+        const Eigen::Vector2d e(p.x() * iz - q[i].x(), p.y() * iz - q[i].y());
+        Eigen::Matrix<double, 2, 3> dp;
+        dp << iz, 0.0, -p.x() * iz * iz, 0.0, iz, -p.y() * iz * iz;
+        Eigen::Matrix3d skew;
+        skew << 0.0, -rm.z(), rm.y(), rm.z(), 0.0, -rm.x(), -rm.y(), rm.x(), 0.0;
+        Eigen::Matrix<double, 2, 6> J;
+        J.leftCols<3>() = -dp * skew;  // d(exp(w) R m)/dw at w = 0 is -[R m]x
+        J.rightCols<3>() = dp;
+        JtJ += J.transpose() * J;
+        Jte += J.transpose() * e;
+      }
+      if (!valid) break;
+      JtJ.diagonal() *= 1.0 + 1e-9;
+      const Eigen::Matrix<double, 6, 1> step = JtJ.ldlt().solve(-Jte);
+      if (!step.allFinite()) break;
+      const Eigen::Vector3d w = step.head<3>();
+      const double wn = w.norm();
+      if (wn > 1e-15) R = Eigen::AngleAxisd(wn, w / wn).toRotationMatrix() * R;
+      t += step.tail<3>();
+      if (wn < 1e-10 && step.tail<3>().norm() < 1e-10 * t.norm()) break;
+    }
+    // The residual of the final pose.
+    double sum = 0.0;
+    std::array<double, 4> depth{};
+    bool valid = true;
+    for (std::size_t i = 0; i < 4 && valid; ++i) {
+      const Eigen::Vector3d p = R * m[i] + t;
+      valid = p.z() > 1e-6;
+      if (!valid) break;
+      sum += (p.head<2>() / p.z() - q[i]).squaredNorm();
+      depth[i] = p.z();
+    }
+    if (!valid || !std::isfinite(sum)) continue;
+    const double rms = std::sqrt(0.25 * sum);
+    if (rms < best.rms) {
+      best.rms = rms;
+      best.distance = t.norm();
+      best.tilt = std::acos(std::min(1.0, std::abs(R.col(2).dot(t.normalized()))));
+      best.depth = depth;
+    }
+  }
+  return best;
 }
 
 }  // namespace vision::detail

@@ -14,12 +14,13 @@
 ///   local background, so white lamps and specular reflections - even brighter than the LEDs -
 ///   are rejected; sub-pixel brightness-weighted centroids; of all same-coloured quadruples, the
 ///   one that best fits a square seen by this calibrated camera (the plane homography's first
-///   two columns orthogonal and of equal length, a plausible distance and tilt); two disjoint
-///   such squares = ambiguous. Each chosen core is checked for glare: its size must suit its
-///   depth and rays from its centroid must all start inside it (a core merged with glare on one
-///   side is pulled off centre). When a core is missing or dropped, three clean LEDs predict the
-///   fourth (P3P) and it is taken only where a sharp edge arc of the predicted radius shows
-///   (a third of it at least) and no other place the three allow could hide an LED in glare
+///   two columns orthogonal and of equal length, a plausible distance and tilt; a small, far
+///   square, whose homography the noise sets, by the best square pose's reprojection against
+///   the centroid and LED placement noise instead); two disjoint such squares = ambiguous. Each chosen core
+///   is checked for glare: its size must suit its depth and rays from its centroid must all start inside it
+///   (a core merged with glare on one side is pulled off centre). When a core is missing or dropped, three
+///   clean LEDs predict the fourth (P3P) and it is taken only where a sharp edge arc of the predicted radius
+///   shows (a third of it at least) and no other place the three allow could hide an LED in glare
 ///   (recover_fourth); an LED wholly inside saturated glare is not found. After a success the
 ///   next frame is searched first in a window
 ///   around the previous LEDs (falling back to the full frame). Allocation-free after
@@ -56,7 +57,15 @@ struct LedDetectorParams {
   double max_distance_m = 4.0;
   double max_tilt_rad = 1.3;       ///< valve normal vs line of sight
   double square_tolerance = 0.25;  ///< metric misfit accepted as a square
-  double max_size_ratio = 2.6;     ///< largest / smallest core radius of one valve's LEDs
+  /// A quadruple the metric misfit refuses is still a square when the best square pose
+  /// reprojects it (per-point RMS) within this many sigmas of one LED's image noise: its
+  /// centroid's and its placement's on the wheel at the square's depth. The metric misfit of a
+  /// small (far) square is mostly that noise, amplified. 2.5: chi^2(2) beyond 25, and a
+  /// hand-fitted LED 5 mm off (3.3 sigma) still passes. 0 = metric test only.
+  double square_reprojection_sigmas = 2.5;
+  double centroid_sigma_px = 0.5;         ///< an LED centroid's noise [px]
+  double led_placement_sigma_m = 0.0015;  ///< LEDs fitted by hand: per-axis placement error [m]
+  double max_size_ratio = 2.6;            ///< largest / smallest core radius of one valve's LEDs
   /// Three LEDs of a square and a fourth merged with glare: the fourth is confirmed by the
   /// visible arc of its core's sharp edge at the place the three predict.
   bool recover_fourth = true;
@@ -103,6 +112,8 @@ class LedDetector {
   void find_blobs(const cv::Mat& bgr, const cv::Rect& window, int level);
   bool make_candidate(const cv::Mat& bgr, const Blob& b, LedCandidate& out) const;
   LedDetection choose_square();
+  /// Whether four clockwise normalized points are the square (metric, else in the image); its misfit.
+  bool square_fits(const std::array<Eigen::Vector2d, 4>& q, double& misfit) const;
   LedDetection complete_square(const cv::Mat& bgr, const cv::Rect& window, int level);
   /// Rays from a core's centre: how many cross its edge sharply near radius r (support), miss
   /// the core inside r (contra), or stay saturated or fall gradually (covered, by glare).

@@ -7,7 +7,8 @@
 //         --toggle-collect='fsm::ControlCore::tick*' bench_core_ticks --load=/tmp/trial.bin
 //   - the tick's own time: --repeat=N replays N times and keeps each tick's fastest pass, so the
 //     p50/p99 printed by state are the core's cost rather than the machine's noise; --cold
-//     evicts the caches before each tick, as 20 ms of other work does on the rt thread.
+//     evicts the caches before each tick, as 20 ms of other work does on the rt thread; --paced
+//     sleeps a period before each tick, as the rt thread does (the CPU idles and goes cold).
 // --seconds=N (default 30) sets the phase; --config=FILE another valved.yaml. Exits 1 when a
 // replayed command differs from the recorded one (the core is not deterministic).
 #include <algorithm>
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
   int seconds = 30;
   int repeat = 1;
   bool cold = false;
+  bool paced = false;
   std::string config_path = std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml";
   const char* save_path = nullptr;
   const char* load_path = nullptr;
@@ -52,6 +54,7 @@ int main(int argc, char** argv) {
     if (std::strncmp(argv[i], "--seconds=", 10) == 0) seconds = std::max(1, std::atoi(argv[i] + 10));
     if (std::strncmp(argv[i], "--repeat=", 9) == 0) repeat = std::max(1, std::atoi(argv[i] + 9));
     if (std::strcmp(argv[i], "--cold") == 0) cold = true;
+    if (std::strcmp(argv[i], "--paced") == 0) paced = true;
     if (std::strncmp(argv[i], "--config=", 9) == 0) config_path = argv[i] + 9;
     if (std::strncmp(argv[i], "--save=", 7) == 0) save_path = argv[i] + 7;
     if (std::strncmp(argv[i], "--load=", 7) == 0) load_path = argv[i] + 7;
@@ -106,6 +109,7 @@ int main(int argc, char** argv) {
     for (std::int64_t k = 0; k < ticks; ++k) {
       state[static_cast<std::size_t>(k)] = replay->core().machine().state();
       for (std::size_t i = 0; i < evict.size(); i += 8) sink += ++evict[i];
+      if (paced) clock.sleep_until_ns(clock.now_ns() + std::lround(dt * 1e9));
       const std::int64_t t0 = clock.now_ns();
       (void)replay->on_cycle(info);
       auto& b = best[static_cast<std::size_t>(k)];

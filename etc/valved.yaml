@@ -85,6 +85,8 @@ procedure:                  # sec. 4
   looking_pitch_rad: 0.9    # the looking camera looks down at the panel (Baxter reaches that easily)
   zoom_distance_m: 0.25     # d
   zoom_frontal_weight: 0.5  # step 3: camera between the line of sight (0) and the wheel normal (1)
+  retreat_beyond_m: 0.1     # step 2 from beyond r plus this (an arm at rest): straight in to r first
+  zoom_via_m: 0.15          # step 3 first goes out to d + this on its view axis, then straight in
   filter_gate_rad: 1.3      # paper: drop |alpha|, |beta| > 1.3 rad
   filter_sigmas: 2          # paper: drop estimates beyond two standard deviations
   samples_per_estimate: 20

@@ -149,6 +149,8 @@ ProcedureConfig read_procedure(ConfigReader r) {
   c.looking_pitch_rad = r.number("looking_pitch_rad", c.looking_pitch_rad, Range::closed(-1.2, 1.5));
   c.zoom_distance_m = r.number("zoom_distance_m", c.zoom_distance_m, Range::open_closed(0.05, 2.0));
   c.zoom_frontal_weight = r.number("zoom_frontal_weight", c.zoom_frontal_weight, Range::closed(0.0, 1.0));
+  c.zoom_via_m = r.number("zoom_via_m", c.zoom_via_m, Range::closed(0.0, 1.0));
+  c.retreat_beyond_m = r.number("retreat_beyond_m", c.retreat_beyond_m, Range::closed(0.0, 2.0));
   c.filter_gate_rad =
       r.number("filter_gate_rad", c.filter_gate_rad, Range::open_closed(0.0, 1.5707963267948966));
   c.filter_sigmas = r.number("filter_sigmas", c.filter_sigmas, Range::positive());
@@ -360,7 +362,8 @@ std::string to_yaml(const Config& c) {
     << "\n  roi_band: [" << p.roi_band[0] << ", " << p.roi_band[1]
     << "]\n  looking_radius_m: " << p.looking_radius_m << "\n  looking_height_m: " << p.looking_height_m
     << "\n  looking_pitch_rad: " << p.looking_pitch_rad << "\n  zoom_distance_m: " << p.zoom_distance_m
-    << "\n  zoom_frontal_weight: " << p.zoom_frontal_weight << "\n  filter_gate_rad: " << p.filter_gate_rad
+    << "\n  zoom_frontal_weight: " << p.zoom_frontal_weight << "\n  zoom_via_m: " << p.zoom_via_m
+    << "\n  retreat_beyond_m: " << p.retreat_beyond_m << "\n  filter_gate_rad: " << p.filter_gate_rad
     << "\n  filter_sigmas: " << p.filter_sigmas << "\n  samples_per_estimate: " << p.samples_per_estimate
     << "\n  t_wait_s: " << p.t_wait_s << "\n  occlusion_timeout_s: " << p.occlusion_timeout_s
     << "\n  approach_margin_m: " << p.approach_margin_m << "\n  default_turn_deg: " << p.default_turn_deg

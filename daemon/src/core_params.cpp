@@ -30,6 +30,8 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   m.looking_pitch_rad = s.looking_pitch_rad;
   m.zoom_distance_m = s.zoom_distance_m;
   m.zoom_frontal_weight = s.zoom_frontal_weight;
+  m.zoom_via_m = s.zoom_via_m;
+  m.retreat_beyond_m = s.retreat_beyond_m;
   m.centring_tolerance_m = s.centring_tolerance_m;
   m.zoom_limit_factor = s.zoom_limit_factor;
   m.search_shift_s = s.search_shift_s;

@@ -345,7 +345,19 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
                       c.side == kinematics::Side::kLeft ? "left" : "right", sim::to_string(c.part),
                       sim::to_string(c.obstacle), c.panel, c.valve, 1000.0 * c.depth,
                       fsm::to_string(m.core.machine().state()));
-        options.on_diagnostic(t, buf);
+        std::string line = buf;
+        if (c.valve >= 0) {
+          // Where the gripper was in that wheel's frame: which way it came in.
+          const Eigen::Isometry3d T_wg =
+              m.world.valve_truth(c.valve, sim::hand_camera(c.side)).T_base_wheel.inverse() *
+              m.world.true_pose(c.side, kinematics::ToolFrame::kGripper);
+          std::snprintf(buf, sizeof buf, "; gripper in wheel x %.1f y %.1f z %.1f mm, axis z %.2f %.2f %.2f",
+                        1000.0 * T_wg.translation().x(), 1000.0 * T_wg.translation().y(),
+                        1000.0 * T_wg.translation().z(), T_wg.linear()(0, 2), T_wg.linear()(1, 2),
+                        T_wg.linear()(2, 2));
+          line += buf;
+        }
+        options.on_diagnostic(t, line);
       }
     }
     if (options.stop_when_done && judged_count == static_cast<int>(outcomes.size())) break;

@@ -39,7 +39,10 @@ void Machine::go(State to, Reason why, const Inputs& in, Outputs& out) noexcept 
   out.transition = {true, state_, to, why, in.t};
   state_ = to;
   last_reason_ = why;
-  if (to == State::kArmSearch) search_shift_ = 0;
+  if (to == State::kArmSearch) {
+    search_shift_ = 0;
+    retreat_ = Retreat::kUndecided;
+  }
   entered_t_ = in.t;
   reached_t_ = -1.0;
   last_leds_t_ = in.t;
@@ -75,6 +78,10 @@ void Machine::request_alignment(bool new_motion) noexcept {
   arm_.has_line_end = true;
   arm_.line_end = inserted_;
   arm_.turn_after_rad = whole_turn_rad();
+}
+
+double Machine::zoom_leg_distance() const noexcept {
+  return params_.zoom_distance_m + (zoom_via_done_ ? 0.0 : params_.zoom_via_m);
 }
 
 double Machine::whole_turn_rad() const noexcept {
@@ -388,6 +395,27 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       return;
 
     case State::kArmSearch: {
+      if (retreat_ == Retreat::kUndecided) {
+        const ArmState& a = in.arms[idx(side_)];
+        const Eigen::Vector3d c = a.camera.translation();
+        const double radius = std::hypot(c.x(), c.y());
+        retreat_ = Retreat::kDone;
+        if (a.valid && radius > params_.looking_radius_m + params_.retreat_beyond_m) {
+          retreat_ = Retreat::kGoing;
+          kinematics::Pose p = a.camera;
+          p.translation() << c.x() * params_.looking_radius_m / radius,
+              c.y() * params_.looking_radius_m / radius, params_.looking_height_m;
+          request(ArmMode::kPose, ToolFrame::kCamera, p, 0.0, 0.0, true);
+          return;
+        }
+        request(ArmMode::kPose, ToolFrame::kCamera, shifted_looking_pose(), 0.0, 0.0, true);
+      }
+      if (retreat_ == Retreat::kGoing) {
+        if (!motion_reached(in) && !motion_unreachable(in)) return;
+        retreat_ = Retreat::kDone;
+        request(ArmMode::kPose, ToolFrame::kCamera, shifted_looking_pose(), 0.0, 0.0, true);
+        return;
+      }
       // Nothing seen from the looking pose for a while: look again from beside it (glare on the
       // panel or a spoke in front of an LED shifts against the wheel, which stands off the panel).
       if (reached_t_ >= 0.0 && search_shift_ < kSearchShifts && in.t - reached_t_ > params_.search_shift_s &&
@@ -415,9 +443,10 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         zoom_seen_from_ = in.arms[idx(side_)].camera.translation();
         zoom_valve_valid_ = true;
         reach_check_ = tried_other_arm_ ? 3 : 0;  // an arm already swapped is not swapped back
+        zoom_via_done_ = params_.zoom_via_m <= 0.0;
         go(State::kZoom, Reason::kLedsFound, in, out);
         request(ArmMode::kPose, ToolFrame::kCamera,
-                zoom_pose(zoom_valve_, zoom_normal_, params_.zoom_distance_m, zoom_seen_from_,
+                zoom_pose(zoom_valve_, zoom_normal_, zoom_leg_distance(), zoom_seen_from_,
                           in.arms[idx(side_)].camera.linear(), params_.zoom_frontal_weight),
                 0.0, 0.0, true);
         return;
@@ -459,8 +488,17 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         zoom_led_ = hand.led_base;
         zoom_valve_valid_ = true;
       }
+      if (!zoom_via_done_ && (motion_reached(in) || motion_unreachable(in))) {
+        // Out on the view axis: now straight in to d along it.
+        zoom_via_done_ = true;
+        request(ArmMode::kPose, ToolFrame::kCamera,
+                zoom_pose(zoom_valve_, zoom_normal_, zoom_leg_distance(), zoom_seen_from_,
+                          in.arms[idx(side_)].camera.linear(), params_.zoom_frontal_weight),
+                0.0, 0.0, true);
+        return;
+      }
       request(ArmMode::kPose, ToolFrame::kCamera,
-              zoom_pose(zoom_valve_, zoom_normal_, params_.zoom_distance_m, zoom_seen_from_,
+              zoom_pose(zoom_valve_, zoom_normal_, zoom_leg_distance(), zoom_seen_from_,
                         in.arms[idx(side_)].camera.linear(), params_.zoom_frontal_weight),
               0.0, 0.0, false);
       if (motion_unreachable(in)) {

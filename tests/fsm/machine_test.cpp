@@ -231,6 +231,51 @@ TEST(Machine, SecondLitValveBreaksA1AndTheMachineRefusesToGuess) {
   EXPECT_FALSE(d.m.multiple_lit_valves());
 }
 
+TEST(Machine, ArmSearchFromAfarFirstComesStraightInToTheLookingRadiusKeepingItsOrientation) {
+  Driver d;
+  // The arm at rest out beside a panel: camera 1.05 m out, looking down.
+  kinematics::Pose rest = kinematics::Pose::Identity();
+  rest.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  rest.translation() << 0.2, 1.03, 0.2;
+  d.in.arms[0].camera = rest;
+  d.target(1, 2);
+  ASSERT_TRUE(d.until(State::kHeadSearch));
+  d.head_sees(1, true, 0.4);
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  d.hand_sees_nothing(Side::kLeft);  // fresh frames, nothing in them yet
+  d.tick();
+  const fsm::MachineParams& p = d.m.params();
+  EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
+  const Eigen::Vector3d c = d.out.arm.target.translation();
+  EXPECT_NEAR(std::hypot(c.x(), c.y()), p.looking_radius_m, 1e-9);
+  EXPECT_NEAR(c.z(), p.looking_height_m, 1e-9);
+  EXPECT_NEAR(std::atan2(c.y(), c.x()), std::atan2(1.03, 0.2), 1e-9);  // along its own bearing
+  EXPECT_LT((d.out.arm.target.linear() - rest.linear()).norm(), 1e-9);
+  // Once in, the looking pose itself.
+  const std::uint32_t first = d.out.arm.id;
+  for (int i = 0; i < 50 && d.out.arm.id == first; ++i) d.tick();
+  ASSERT_NE(d.out.arm.id, first);
+  const kinematics::Pose looking =
+      fsm::looking_pose(d.m.theta(), p.looking_radius_m, p.looking_height_m, p.looking_pitch_rad);
+  EXPECT_LT((d.out.arm.target.translation() - looking.translation()).norm(), 1e-9);
+  EXPECT_LT((d.out.arm.target.linear() - looking.linear()).norm(), 1e-9);
+}
+
+TEST(Machine, ArmSearchFromNearGoesStraightToTheLookingPose) {
+  Driver d;
+  d.in.arms[0].camera.translation() << 0.5, 0.3, 0.3;  // within r + retreat_beyond_m
+  d.target(1, 2);
+  ASSERT_TRUE(d.until(State::kHeadSearch));
+  d.head_sees(1, true, 0.4);
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  d.hand_sees_nothing(Side::kLeft);
+  d.tick();
+  const fsm::MachineParams& p = d.m.params();
+  const kinematics::Pose looking =
+      fsm::looking_pose(d.m.theta(), p.looking_radius_m, p.looking_height_m, p.looking_pitch_rad);
+  EXPECT_LT((d.out.arm.target.translation() - looking.translation()).norm(), 1e-9);
+}
+
 TEST(Machine, ArmSearchFindsTheLedsAndZooms) {
   Driver d;
   d.run_to(State::kZoom);
@@ -242,9 +287,27 @@ TEST(Machine, ArmSearchFindsTheLedsAndZooms) {
   const Eigen::Vector3d sight = (Eigen::Vector3d::Zero() - valve).normalized();
   const double w = d.m.params().zoom_frontal_weight;
   const Eigen::Vector3d u = (w * Eigen::Vector3d(-1, 0, 0) + (1 - w) * sight).normalized();
+  // First out to d + zoom_via_m on that axis (the hand turns away from any neighbouring wheel)...
+  const double far = d.m.params().zoom_distance_m + d.m.params().zoom_via_m;
+  EXPECT_LT((d.out.arm.target.translation() - (valve + far * u)).norm(), 1e-9);
+  EXPECT_LT((d.out.arm.target.linear().col(2) + u).norm(), 1e-9);
+  // ... then, once there, straight in along it to d: a new motion.
+  const std::uint32_t first = d.out.arm.id;
+  for (int i = 0; i < 50 && d.out.arm.id == first; ++i) d.tick();
+  ASSERT_NE(d.out.arm.id, first);
+  EXPECT_EQ(d.m.state(), State::kZoom);
   const Eigen::Vector3d expected = valve + d.m.params().zoom_distance_m * u;
   EXPECT_LT((d.out.arm.target.translation() - expected).norm(), 1e-9);
   EXPECT_LT((d.out.arm.target.linear().col(2) + u).norm(), 1e-9);
+}
+
+TEST(Machine, ZoomWithoutAViaGoesStraightToItsDistance) {
+  fsm::MachineParams p = Driver::params();
+  p.zoom_via_m = 0.0;
+  Driver d(p);
+  d.run_to(State::kZoom);
+  const Eigen::Vector3d valve(0.8, 0.3, 0.1);
+  EXPECT_NEAR((d.out.arm.target.translation() - valve).norm(), p.zoom_distance_m, 1e-9);
 }
 
 TEST(Machine, OcclusionInArmSearchBeyondTheTimeoutReturnsToHeadSearch) {

@@ -88,6 +88,8 @@ struct ProcedureConfig {
   double looking_pitch_rad = 0.9;            ///< the looking camera's view tilted down by this
   double zoom_distance_m = 0.25;             ///< d
   double zoom_frontal_weight = 0.5;          ///< step 3 view: 0 along the line of sight, 1 along the normal
+  double retreat_beyond_m = 0.1;             ///< step 2 from beyond r plus this: straight in to r first
+  double zoom_via_m = 0.15;                  ///< step 3 first goes to d plus this on its view axis
   double filter_gate_rad = 1.3;              ///< drop |alpha|, |beta| above this
   double filter_sigmas = 2.0;                ///< drop estimates beyond this many sigma
   int samples_per_estimate = 20;

@@ -51,6 +51,8 @@ class Machine {
   void request_alignment(bool new_motion) noexcept;
   /// The last joint's whole turn for the job: angle, play and slip allowance (signed, cw > 0).
   double whole_turn_rad() const noexcept;
+  /// Step 3's camera-to-valve distance for the current leg: d + zoom_via_m, then d.
+  double zoom_leg_distance() const noexcept;
   /// What `side`'s last joint has, and needs, for that turn.
   WristRoom wrist_room(const ArmState& arm, kinematics::Side side) const noexcept;
   /// Step 2's looking pose, moved aside by the current search shift.
@@ -98,6 +100,7 @@ class Machine {
   Eigen::Vector3d zoom_normal_ = -Eigen::Vector3d::UnitX();
   Eigen::Vector3d zoom_seen_from_ = Eigen::Vector3d::Zero();  ///< camera position when step 3 began
   bool zoom_valve_valid_ = false;
+  bool zoom_via_done_ = false;  ///< step 3's first leg, to d + zoom_via_m, is over
 
   SampleFilter filter_;
   ValveEstimate estimate_;
@@ -122,7 +125,11 @@ class Machine {
   bool has_q_back_ = false;
   int grips_tried_ = 0;
   int search_shift_ = 0;  ///< step 2: 0 the looking pose itself, k the k-th pose beside it
-  int reach_check_ = 3;   ///< step 3: 0 to ask, 1 this arm asked, 2 the other asked, 3 settled
+  /// Step 2 from afar (an arm at rest out beside a panel): first straight in to the looking
+  /// radius with the orientation kept, so the hand neither swings nor slides along a panel.
+  enum class Retreat { kUndecided, kGoing, kDone };
+  Retreat retreat_ = Retreat::kUndecided;
+  int reach_check_ = 3;  ///< step 3: 0 to ask, 1 this arm asked, 2 the other asked, 3 settled
   Eigen::Vector3d zoom_led_ =
       Eigen::Vector3d::UnitZ();  ///< step 5: symmetric grips tried after the first was out of reach
   int return_phase_ = 2;         ///< return: 0 backing off, 1 joint space to q_back_, 2 the looking pose

@@ -13,10 +13,16 @@ struct MachineParams {
   // the paper writes [r sin, r cos, z_l] with theta measured from its own y axis.
   double looking_radius_m = 0.55;
   double looking_height_m = 0.25;
-  double looking_pitch_rad = 0.0;       ///< view tilted down by this [rad]
-                                        // Step 3, Zoom & Centralization.
-  double zoom_distance_m = 0.40;        ///< d: camera to valve
-  double zoom_frontal_weight = 0.5;     ///< step 3 view: 0 along the line of sight, 1 along the normal
+  double looking_pitch_rad = 0.0;  ///< view tilted down by this [rad]
+  /// A camera farther out than the looking radius plus this first comes straight in to it.
+  double retreat_beyond_m = 0.1;
+  // Step 3, Zoom & Centralization.
+  double zoom_distance_m = 0.40;     ///< d: camera to valve
+  double zoom_frontal_weight = 0.5;  ///< step 3 view: 0 along the line of sight, 1 along the normal
+  /// Step 3 goes first to this much beyond d on the same view axis, then straight in: the looking
+  /// pose can leave the fingers just in front of a neighbouring wheel, and the line of sight to a
+  /// steep lower valve passes it, so the hand turns and crosses only out there.
+  double zoom_via_m = 0.15;
   double centring_tolerance_m = 0.004;  ///< lateral valve offset in the camera frame to call it centred
   double search_shift_s = 1.5;   ///< step 2: nothing seen this long at a looking pose: look from beside it
   double search_shift_m = 0.08;  ///< ... this far across the bearing (three quarters of it up or down)

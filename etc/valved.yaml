@@ -9,6 +9,7 @@ control:                    # sec. 5.2, eqs. (11)-(15)
   damping_min: 0.001        # bounds on the DLS damping lambda = |e|/w(q) of eq. (12)
   damping_max: 0.05         # 0.2 stalls near-singular targets: lambda = |e|/w hits the cap long before |e| is small
   line_damping_max: 0.01    # on the straight lines: lambda = |e|/w sits at the cap there and would bend them
+  plan_retreat_m: 0.1       # a planned joint-space move first backs the gripper straight out this far
   joint_speed_limit: 1.0    # |qdot| cap [rad/s], below Baxter's 1.5 / 4.0 rad/s
   joint_limit_margin: 0.02  # keep this far inside the position limits [rad]
   max_measurement_age_s: 0.3
@@ -109,7 +110,7 @@ procedure:                  # sec. 4
   approach_servo_gain: 0.3      # step 6a: the hand camera corrects the line's end sideways (fraction per frame)
   approach_servo_max_m: 0.01    # ... by at most this much
   turn_speed_rad_s: 0.5
-  turn_play_deg: 15             # the fingers turn this far between the spokes before they push
+  turn_play_deg: 10.5             # the fingers turn this far before they push: from 2 to 19 deg over 31 traced turns, so the middle keeps an unwatched turn within 9 deg
   switched_off_s: 1.0           # steps 5-6: no LEDs this long means the valve was switched off
   max_search_attempts: 3
   spoke_count: 4                # the wheel type: spokes, and the LEDs' angle from the first spoke

@@ -167,6 +167,11 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
                        req.frame, q, params_.plan_min_margin, req.turn_after_rad, params_.plan_backoff_m);
       no_posture = !plan.found;
       joint_move_ = plan.found && plan.joint_move;
+      retreat_ = joint_move_ && params_.plan_retreat_m > 0.0;
+      if (retreat_) {
+        retreat_pose_ = kinematics::forward(arm, data_[side], q, kinematics::ToolFrame::kGripper);
+        retreat_pose_.translation() -= params_.plan_retreat_m * retreat_pose_.linear().col(2);
+      }
       // In joint space only to the posture behind the target; the servo comes in from there.
       plan_q_ = plan.has_backoff ? plan.q_backoff : plan.q;
     }
@@ -193,6 +198,22 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
     case ArmMode::kPose:
       if (no_posture) {
         unreachable = true;
+        break;
+      }
+      if (joint_move_ && retreat_) {
+        // Out along the gripper's own axis first, orientation kept; a stall there ends it.
+        const kinematics::ControlStep s =
+            kinematics::control_step(arm, data_[side], cp, q, retreat_pose_, kinematics::ToolFrame::kGripper);
+        desired = s.qdot;
+        const double err = s.position_error_m + 0.1 * s.orientation_error_rad;
+        if (err < best_error_ - 1e-3) {
+          best_error_ = err;
+          best_error_t_ = in.t;
+        }
+        if (s.position_error_m > 0.01 && in.t - best_error_t_ <= 0.5) break;
+        retreat_ = false;
+        best_error_ = 1e9;
+        best_error_t_ = in.t;
         break;
       }
       if (joint_move_) {

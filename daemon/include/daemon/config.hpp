@@ -11,19 +11,20 @@ namespace valved {
 
 /// sec. 5.2: the kinematic controller, eqs. (11)-(15).
 struct ControlConfig {
-  double period_s = 0.02;                     ///< control period (the paper: 20 ms)
-  double kp = 0.8;                            ///< position gain [1/s], eq. (11)
-  double ko = 0.7;                            ///< orientation gain [rad/s], eq. (11)
-  double kj = 20.0;                           ///< joint-limit avoidance gain, eq. (14)
-  double damping_min = 1e-3;                  ///< lower bound on lambda of eq. (12)
-  double damping_max = 0.05;                  ///< upper bound on lambda of eq. (12)
-  double line_damping_max = 0.01;             ///< the same on straight lines (steps 6a, 6c)
-  double joint_speed_limit = 1.0;             ///< |qdot| cap [rad/s], below the URDF limits
-  double joint_limit_margin = 0.02;           ///< stay this far inside position limits [rad]
-  double max_measurement_age_s = 0.3;         ///< older vision results never move the arm
-  double robot_state_timeout_s = 0.1;         ///< no joint reading for this long: fault
-  int overrun_fault_count = 5;                ///< consecutive overruns that raise a fault
-  double position_tolerance_m = 0.001;        ///< "converged" position error
+  double period_s = 0.02;               ///< control period (the paper: 20 ms)
+  double kp = 0.8;                      ///< position gain [1/s], eq. (11)
+  double ko = 0.7;                      ///< orientation gain [rad/s], eq. (11)
+  double kj = 20.0;                     ///< joint-limit avoidance gain, eq. (14)
+  double damping_min = 1e-3;            ///< lower bound on lambda of eq. (12)
+  double damping_max = 0.05;            ///< upper bound on lambda of eq. (12)
+  double line_damping_max = 0.01;       ///< the same on straight lines (steps 6a, 6c)
+  double plan_retreat_m = 0.1;          ///< a planned joint-space move backs the gripper out this far first
+  double joint_speed_limit = 1.0;       ///< |qdot| cap [rad/s], below the URDF limits
+  double joint_limit_margin = 0.02;     ///< stay this far inside position limits [rad]
+  double max_measurement_age_s = 0.3;   ///< older vision results never move the arm
+  double robot_state_timeout_s = 0.1;   ///< no joint reading for this long: fault
+  int overrun_fault_count = 5;          ///< consecutive overruns that raise a fault
+  double position_tolerance_m = 0.001;  ///< "converged" position error
   double orientation_tolerance_rad = 0.0035;  ///< "converged" orientation error (0.2 deg)
   double joint_accel_limit = 6.0;             ///< commands ramp at most this fast [rad/s^2]
   double stall_timeout_s = 4.0;               ///< no progress toward a pose this long: unreachable

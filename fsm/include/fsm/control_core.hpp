@@ -42,6 +42,9 @@ struct CoreParams {
   double plan_min_margin = 0.05;
   double plan_joint_speed = 0.6;  ///< fastest joint of a planned joint-space move [rad/s]
   double plan_backoff_m = 0.1;    ///< a planned joint-space move ends this far behind its target
+  /// ... and starts this far behind where the gripper is, backed straight out along its axis: a
+  /// joint-space path swings the hand, which near the wheel is a neighbouring wheel's layer.
+  double plan_retreat_m = 0.1;
 };
 
 /// The robot's joint reading as the backend gives it.
@@ -141,6 +144,8 @@ class ControlCore {
   Eigen::Vector3d line_end_ = Eigen::Vector3d::Zero();  ///< the line's end as planned
   kinematics::ControllerParams line_control_;           ///< control with line_damping_max
   bool joint_move_ = false;                             ///< a planned pose: in joint space first
+  bool retreat_ = false;                                ///< ... after backing out to retreat_pose_
+  kinematics::Pose retreat_pose_ = kinematics::Pose::Identity();
   kinematics::JointVector plan_q_ = kinematics::JointVector::Zero();
   kinematics::TurnPlan turn_{};
   int converged_ticks_ = 0;

@@ -110,7 +110,10 @@ procedure:                  # sec. 4
   approach_servo_gain: 0.3      # step 6a: the hand camera corrects the line's end sideways (fraction per frame)
   approach_servo_max_m: 0.01    # ... by at most this much
   turn_speed_rad_s: 0.5
-  turn_play_deg: 10.5             # the fingers turn this far before they push: from 2 to 19 deg over 31 traced turns, so the middle keeps an unwatched turn within 9 deg
+  turn_play_deg: 10.5           # the fingers turn this far before they push: 2 to 19 deg over 31 traced
+                                # turns, so the middle keeps an unwatched turn within 9 deg
+  max_turn_extra_deg: 9         # turn on at most this much when the LEDs say the wheel fell short: the
+                                # rest of the play's spread (a larger shortfall is a bad view)
   switched_off_s: 1.0           # steps 5-6: no LEDs this long means the valve was switched off
   max_search_attempts: 3
   spoke_count: 4                # the wheel type: spokes, and the LEDs' angle from the first spoke

@@ -179,6 +179,7 @@ ProcedureConfig read_procedure(ConfigReader r) {
   c.approach_servo_max_m = r.number("approach_servo_max_m", c.approach_servo_max_m, Range::closed(0.0, 0.05));
   c.turn_speed_rad_s = r.number("turn_speed_rad_s", c.turn_speed_rad_s, Range::open_closed(0.0, 4.0));
   c.turn_play_deg = r.number("turn_play_deg", c.turn_play_deg, Range::closed(0.0, 90.0));
+  c.max_turn_extra_deg = r.number("max_turn_extra_deg", c.max_turn_extra_deg, Range::closed(0.0, 90.0));
   c.switched_off_s = r.number("switched_off_s", c.switched_off_s, Range::positive());
   c.max_search_attempts = static_cast<int>(r.integer("max_search_attempts", c.max_search_attempts, 1, 100));
   c.spoke_count = static_cast<int>(r.integer("spoke_count", c.spoke_count, 2, 12));
@@ -379,10 +380,10 @@ std::string to_yaml(const Config& c) {
     << "\n  approach_servo_gain: " << p.approach_servo_gain
     << "\n  approach_servo_max_m: " << p.approach_servo_max_m
     << "\n  turn_speed_rad_s: " << p.turn_speed_rad_s << "\n  turn_play_deg: " << p.turn_play_deg
-    << "\n  switched_off_s: " << p.switched_off_s << "\n  max_search_attempts: " << p.max_search_attempts
-    << "\n  spoke_count: " << p.spoke_count << "\n  led_spoke_offset_rad: " << p.led_spoke_offset_rad
-    << "\n  panels: " << p.panels << "\n  valves_per_panel: " << p.valves_per_panel
-    << "\n  max_turn_deg: " << p.max_turn_deg << "\n";
+    << "\n  max_turn_extra_deg: " << p.max_turn_extra_deg << "\n  switched_off_s: " << p.switched_off_s
+    << "\n  max_search_attempts: " << p.max_search_attempts << "\n  spoke_count: " << p.spoke_count
+    << "\n  led_spoke_offset_rad: " << p.led_spoke_offset_rad << "\n  panels: " << p.panels
+    << "\n  valves_per_panel: " << p.valves_per_panel << "\n  max_turn_deg: " << p.max_turn_deg << "\n";
   o << "robot:\n  model: " << c.robot.model << "\n";
   o << "backend:\n  kind: " << c.backend.kind << "\n  scene: " << c.backend.scene
     << "\n  seed: " << c.backend.seed << "\n  time_scale: " << c.backend.time_scale << "\n";

@@ -190,6 +190,7 @@ void Machine::start_next_job(const Inputs& in, Outputs& out, State first) noexce
   job_turned_ = false;
   search_attempts_ = 0;
   tried_other_arm_ = false;
+  zoom_lost_ = false;
   inside_wheel_ = false;
   has_q_back_ = false;
   normal_vote_.reset();
@@ -201,6 +202,7 @@ void Machine::try_other_arm(const Inputs& in, Outputs& out) noexcept {
   if (!tried_other_arm_) {
     tried_other_arm_ = true;
     side_ = other(side_);
+    zoom_lost_ = false;   // that arm's own zoom gets its own second chance
     has_q_back_ = false;  // that posture was the other arm's
     looking_ =
         looking_pose(theta_, params_.looking_radius_m, params_.looking_height_m, params_.looking_pitch_rad);
@@ -435,6 +437,19 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         if (!multiple_lit_) out.notice = Reason::kMultipleLitValves;
         multiple_lit_ = true;
       }
+      if (reached_t_ >= 0.0 && new_hand && valve_in_view(hand) && zoom_lost_ &&
+          hand.p_cam.norm() <= params_.zoom_limit_factor * params_.zoom_distance_m) {
+        // This arm's zoom lost the wheel once: estimate from here, where it sees it near enough.
+        multiple_lit_ = false;
+        zoom_valve_ = hand.p_base;
+        zoom_normal_ = hand.n_base;
+        zoom_led_ = hand.led_base;
+        zoom_valve_valid_ = true;
+        filter_.clear();
+        go(State::kPoseEstimation, Reason::kZoomLimited, in, out);
+        hold();
+        return;
+      }
       if (reached_t_ >= 0.0 && new_hand && valve_in_view(hand)) {
         multiple_lit_ = false;
         zoom_valve_ = hand.p_base;
@@ -515,6 +530,14 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         return;
       }
       if (in.t - last_leds_t_ > params_.occlusion_timeout_s) {
+        if (!zoom_lost_) {
+          // Once: back to the looking pose, which saw the wheel (the zoom's pose may turn the
+          // camera away where the arm cannot follow); a second loss is a lost valve.
+          zoom_lost_ = true;
+          go(State::kArmSearch, Reason::kLedsLost, in, out);
+          request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
+          return;
+        }
         go(State::kHeadSearch, Reason::kLedsLost, in, out);
         return;
       }

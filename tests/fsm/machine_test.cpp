@@ -276,6 +276,62 @@ TEST(Machine, ArmSearchFromNearGoesStraightToTheLookingPose) {
   EXPECT_LT((d.out.arm.target.translation() - looking.translation()).norm(), 1e-9);
 }
 
+TEST(Machine, ZoomLosingTheWheelOnceLooksAgainAndEstimatesFromThereIfNearEnough) {
+  Driver d;
+  d.run_to(State::kZoom);
+  d.hand_sees_nothing(Side::kLeft);
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  EXPECT_EQ(d.last_transition.reason, Reason::kLedsLost);
+  EXPECT_EQ(d.m.active_arm(), Side::kLeft);
+  d.hand_sees(Side::kLeft);  // 0.4 m away: within zoom_limit_factor * d
+  ASSERT_TRUE(d.until(State::kPoseEstimation, 500));
+  EXPECT_EQ(d.last_transition.reason, Reason::kZoomLimited);
+}
+
+TEST(Machine, ZoomLosingTheWheelTwiceIsALostValve) {
+  Driver d;
+  d.run_to(State::kZoom);
+  d.hand_sees_nothing(Side::kLeft);
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  // Seen again, but from too far to estimate: a second zoom, which loses it again.
+  d.hand_sees(Side::kLeft);
+  d.in.hands[0].p_cam =
+      Eigen::Vector3d(0.0, 0.0, 2.0 * d.m.params().zoom_limit_factor * d.m.params().zoom_distance_m);
+  ASSERT_TRUE(d.until(State::kZoom, 500));
+  d.hand_sees_nothing(Side::kLeft);
+  ASSERT_TRUE(d.until(State::kHeadSearch));
+  EXPECT_EQ(d.last_transition.reason, Reason::kLedsLost);
+}
+
+/// Runs step 6b with the LEDs turning about the wheel normal (-x) to `short_rad` less than the
+/// job's cw turn by the time the commanded turn is done; returns the driver after that.
+void watch_a_turn(Driver& d, double short_rad) {
+  d.reach_after = 60;
+  d.run_to(State::kTurn);
+  const Eigen::Vector3d n(-1, 0, 0);
+  const double wheel_end = -(1.57 - short_rad);  // cw: negative about the normal
+  for (int k = 1; k <= 61 && d.m.state() == State::kTurn; ++k) {
+    d.in.hands[0].led_base =
+        Eigen::AngleAxisd(wheel_end * std::min(1.0, (k - 1) / 59.0), n) * Eigen::Vector3d(0, 0, 1);
+    d.tick();
+  }
+}
+
+TEST(Machine, TurnSeenShortByLessThanThePlaySpreadTurnsOnByTheShortfall) {
+  Driver d;
+  watch_a_turn(d, 0.05);
+  ASSERT_EQ(d.m.state(), State::kTurn);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kTurn);
+  EXPECT_NEAR(std::abs(d.out.arm.turn_rad), 0.05, 0.01);
+}
+
+TEST(Machine, TurnSeenShortByMoreThanThePlayCouldExplainIsNotTurnedOn) {
+  Driver d;
+  watch_a_turn(d, 0.3);  // 17 deg: beyond max_turn_extra_rad, a bad view rather than a short turn
+  EXPECT_EQ(d.m.state(), State::kRetract);
+  EXPECT_EQ(d.last_transition.reason, Reason::kTurned);
+}
+
 TEST(Machine, ArmSearchFindsTheLedsAndZooms) {
   Driver d;
   d.run_to(State::kZoom);

@@ -113,10 +113,11 @@ struct ProcedureConfig {
   double approach_servo_gain = 0.3;    ///< step 6a: fraction of the seen lateral error taken per frame
   double approach_servo_max_m = 0.01;  ///< step 6a: largest servo correction of the line's end
   double turn_speed_rad_s = 0.5;
-  double turn_play_deg = 12.0;  ///< extra turn taking up the fingers' play between the spokes
-  double switched_off_s = 1.0;  ///< steps 5-6: no LEDs this long = the valve was switched off
-  int max_search_attempts = 3;  ///< Head Search restarts before a job fails
-  int spoke_count = 4;          ///< the wheel type: spokes, and the LEDs' angle from them
+  double turn_play_deg = 12.0;      ///< extra turn taking up the fingers' play between the spokes
+  double max_turn_extra_deg = 9.0;  ///< at most this much more turn when the LEDs say the wheel fell short
+  double switched_off_s = 1.0;      ///< steps 5-6: no LEDs this long = the valve was switched off
+  int max_search_attempts = 3;      ///< Head Search restarts before a job fails
+  int spoke_count = 4;              ///< the wheel type: spokes, and the LEDs' angle from them
   double led_spoke_offset_rad = 0.0;
   int panels = 2;  ///< valid operator names are PANEL/VALVE in 1..panels, 1..valves
   int valves_per_panel = 4;

@@ -100,6 +100,7 @@ class Machine {
   Eigen::Vector3d zoom_normal_ = -Eigen::Vector3d::UnitX();
   Eigen::Vector3d zoom_seen_from_ = Eigen::Vector3d::Zero();  ///< camera position when step 3 began
   bool zoom_valve_valid_ = false;
+  bool zoom_lost_ = false;      ///< this arm's zoom lost the wheel once: step 2 may estimate directly
   bool zoom_via_done_ = false;  ///< step 3's first leg, to d + zoom_via_m, is over
 
   SampleFilter filter_;

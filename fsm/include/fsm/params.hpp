@@ -45,10 +45,11 @@ struct MachineParams {
   double approach_servo_gain = 0.3;
   double approach_servo_max_m = 0.01;
   double turn_speed_rad_s = 0.5;
-  double turn_play_rad = 0.2;
+  double turn_play_rad = 0.2;         ///< free rotation of the fingers between the spokes before they push
   double turn_tolerance_rad = 0.035;  ///< the wheel's turn, watched through its LEDs, is done within this
-  double max_turn_extra_rad = 0.6;    ///< at most this much more turn after a slip         ///< free rotation
-                                      ///< of the fingers between the spokes before they push
+  /// At most this much more turn when the LEDs say the wheel fell short: the rest of the play's
+  /// spread. A larger shortfall than the play explains is a bad view, not a short turn.
+  double max_turn_extra_rad = 0.16;
   int spoke_count = 4;                ///< the roll phi puts the fingers between spokes
   double led_spoke_offset_rad = 0.0;  ///< angle from an LED to the nearest spoke
   // The last joint (w2), filled from the arm model by the control core: the alignment's roll is

@@ -80,6 +80,16 @@ void Machine::request_alignment(bool new_motion) noexcept {
   arm_.turn_after_rad = whole_turn_rad();
 }
 
+bool Machine::next_grip() noexcept {
+  if (++grips_tried_ >= params_.spoke_count) return false;
+  const double step = 2.0 * M_PI / params_.spoke_count;
+  const Eigen::Matrix3d r =
+      Eigen::AngleAxisd(step, pre_approach_.linear().col(2)).toRotationMatrix() * pre_approach_.linear();
+  pre_approach_.linear() = r;
+  inserted_.linear() = r;
+  return true;
+}
+
 double Machine::zoom_leg_distance() const noexcept {
   return params_.zoom_distance_m + (zoom_via_done_ ? 0.0 : params_.zoom_via_m);
 }
@@ -191,6 +201,7 @@ void Machine::start_next_job(const Inputs& in, Outputs& out, State first) noexce
   search_attempts_ = 0;
   tried_other_arm_ = false;
   zoom_lost_ = false;
+  regrip_ = false;
   inside_wheel_ = false;
   has_q_back_ = false;
   normal_vote_.reset();
@@ -616,13 +627,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       if (motion_unreachable(in)) {
         // The wheel's symmetry offers other grips (the fingers a spoke gap further round): each
         // asks another posture, and another room for the turn, of the arm.
-        if (++grips_tried_ < 2 * params_.spoke_count / 2) {
-          const double step = 2.0 * M_PI / params_.spoke_count;
-          const Eigen::Matrix3d r =
-              Eigen::AngleAxisd(step, pre_approach_.linear().col(2)).toRotationMatrix() *
-              pre_approach_.linear();
-          pre_approach_.linear() = r;
-          inserted_.linear() = r;
+        if (next_grip()) {
           request_alignment(true);
           return;
         }
@@ -670,6 +675,14 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       end.translation() += approach_shift_;
       request(ArmMode::kLine, ToolFrame::kGripper, end, params_.approach_speed_m_s, 0.0, false);
       // Close up the LEDs may leave the view or blur: "switched off" is judged before the line only.
+      if (motion_unreachable(in) && grips_tried_ + 1 < params_.spoke_count) {
+        // The line ran into a limit: back out along it and align with the next grip, which asks
+        // another posture of the arm.
+        regrip_ = true;
+        go(State::kRetract, Reason::kUnreachable, in, out);
+        request(ArmMode::kLine, ToolFrame::kGripper, pre_approach_, params_.approach_speed_m_s, 0.0, true);
+        return;
+      }
       if (motion_unreachable(in)) {
         abort_reason_ = Reason::kUnreachable;
         abort_phase_ = 0;
@@ -734,6 +747,21 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
 
     case State::kRetract:
       request(ArmMode::kLine, ToolFrame::kGripper, pre_approach_, params_.approach_speed_m_s, 0.0, false);
+      if (regrip_ && motion_reached(in)) {
+        regrip_ = false;
+        inside_wheel_ = false;
+        next_grip();
+        go(State::kAlignment, Reason::kUnreachable, in, out);
+        request_alignment(true);
+        return;
+      }
+      if (regrip_ && motion_unreachable(in)) {
+        regrip_ = false;  // nothing turned: the job fails, it is not done
+        abort_reason_ = Reason::kUnreachable;
+        abort_phase_ = 1;
+        go(State::kAborting, Reason::kUnreachable, in, out);
+        return;
+      }
       if (motion_reached(in) || motion_unreachable(in)) {
         inside_wheel_ = false;
         go(State::kReturn, Reason::kRetracted, in, out);

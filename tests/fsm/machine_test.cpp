@@ -332,6 +332,43 @@ TEST(Machine, TurnSeenShortByMoreThanThePlayCouldExplainIsNotTurnedOn) {
   EXPECT_EQ(d.last_transition.reason, Reason::kTurned);
 }
 
+TEST(Machine, ALineThatRunsIntoALimitBacksOutAndAlignsWithTheNextGrip) {
+  Driver d;
+  d.run_to(State::kAlignment);
+  ASSERT_TRUE(d.until(State::kApproach));
+  const Eigen::Matrix3d first = d.out.arm.target.linear();
+  d.unreachable = true;
+  ASSERT_TRUE(d.until(State::kRetract, 200));
+  EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
+  d.unreachable = false;
+  ASSERT_TRUE(d.until(State::kAlignment, 200));
+  EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+  // The next grip: the same axis into the wheel, the fingers a spoke further round.
+  const Eigen::Matrix3d next = d.out.arm.target.linear();
+  EXPECT_LT((next.col(2) - first.col(2)).norm(), 1e-9);
+  const double roll = std::acos(std::clamp(next.col(1).dot(first.col(1)), -1.0, 1.0));
+  EXPECT_NEAR(roll, 2.0 * M_PI / d.m.params().spoke_count, 1e-6);
+  EXPECT_FALSE(d.last_result.happened);  // the job goes on
+}
+
+TEST(Machine, ALineThatRunsIntoALimitWithEveryGripFailsTheJob) {
+  Driver d;
+  d.run_to(State::kAlignment);
+  for (int k = 0; k < d.m.params().spoke_count && d.m.state() != State::kAborting; ++k) {
+    d.unreachable = false;
+    if (!d.until(State::kApproach, 500)) break;
+    d.unreachable = true;
+    d.tick(10);
+    d.unreachable = false;
+    d.tick(10);
+  }
+  d.unreachable = false;
+  ASSERT_TRUE(d.until(State::kIdle, 3000));
+  EXPECT_TRUE(d.last_result.happened);
+  EXPECT_FALSE(d.last_result.success);
+}
+
 TEST(Machine, ArmSearchFindsTheLedsAndZooms) {
   Driver d;
   d.run_to(State::kZoom);

@@ -51,6 +51,8 @@ class Machine {
   void request_alignment(bool new_motion) noexcept;
   /// The last joint's whole turn for the job: angle, play and slip allowance (signed, cw > 0).
   double whole_turn_rad() const noexcept;
+  /// Turns the alignment to the wheel's next symmetric grip; false when all have been tried.
+  bool next_grip() noexcept;
   /// Step 3's camera-to-valve distance for the current leg: d + zoom_via_m, then d.
   double zoom_leg_distance() const noexcept;
   /// What `side`'s last joint has, and needs, for that turn.
@@ -125,6 +127,7 @@ class Machine {
   kinematics::JointVector q_back_ = kinematics::JointVector::Zero();  ///< posture when step 5 began
   bool has_q_back_ = false;
   int grips_tried_ = 0;
+  bool regrip_ = false;   ///< retracting from a line that ran into a limit, to align with the next grip
   int search_shift_ = 0;  ///< step 2: 0 the looking pose itself, k the k-th pose beside it
   /// Step 2 from afar (an arm at rest out beside a panel): first straight in to the looking
   /// radius with the orientation kept, so the hand neither swings nor slides along a panel.

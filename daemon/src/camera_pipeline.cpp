@@ -14,8 +14,6 @@ vision::CameraModel to_camera_model(const CameraConfig& c) noexcept {
   return m;
 }
 
-namespace {
-
 vision::LedDetectorParams detector_params(const VisionConfig& v, bool head) {
   vision::LedDetectorParams p;
   p.square_tolerance = head ? v.head_square_tolerance : v.square_tolerance;
@@ -37,6 +35,8 @@ vision::PoseEstimatorParams pose_params(const VisionConfig& v) {
   p.led_front_m = v.led_front_m;
   return p;
 }
+
+namespace {
 
 vision::RimFitParams rim_params(const VisionConfig& v) {
   vision::RimFitParams p;

@@ -81,21 +81,14 @@ int main(int argc, char** argv) {
                                    : camera == "right_hand" ? config.cameras.right_hand
                                                             : config.cameras.left_hand;
   const vision::CameraModel cam = valved::to_camera_model(cc);
-  vision::LedDetectorParams dp;
-  const std::string detector = mode.empty() ? config.vision.detector : mode;
-  dp.mode = detector == "paper" ? vision::DetectorMode::kPaper : vision::DetectorMode::kFast;
-  dp.canny_low = config.vision.canny_low;
-  dp.canny_high = config.vision.canny_high;
-  dp.led_radius_min_px = config.vision.led_radius_min_px;
-  dp.led_radius_max_px = config.vision.led_radius_max_px;
-  dp.min_solidity = config.vision.min_solidity;
-  dp.led_square_side_m = config.vision.led_square_side_m;
+  // The daemon's own parameters for that camera (the head's square tolerance is its own).
+  vision::LedDetectorParams dp = valved::detector_params(config.vision, camera == "head");
+  if (!mode.empty()) dp.mode = mode == "paper" ? vision::DetectorMode::kPaper : vision::DetectorMode::kFast;
   dp.tracking = false;  // every image on its own
-  vision::PoseEstimatorParams pp;
-  pp.method = (pose.empty() ? config.vision.pose : pose) == "posit" ? vision::PoseMethod::kCoplanarPosit
-                                                                    : vision::PoseMethod::kIppeSquare;
-  pp.square_side_m = config.vision.led_square_side_m;
-  pp.led_front_m = config.vision.led_front_m;
+  vision::PoseEstimatorParams pp = valved::pose_params(config.vision);
+  if (!pose.empty()) {
+    pp.method = pose == "posit" ? vision::PoseMethod::kCoplanarPosit : vision::PoseMethod::kIppeSquare;
+  }
   vision::LedDetector det(cam, dp);
   const vision::PoseEstimator est(cam, pp);
 
@@ -130,8 +123,8 @@ int main(int argc, char** argv) {
     std::printf(
         "{\"image\": \"%s\", \"camera\": \"%s\", \"mode\": \"%s\", \"found\": %s, \"reason\": \"%s\", "
         "\"candidates\": %d, \"in_roi\": %s, \"leds_px\": [",
-        json_escape(path).c_str(), camera.c_str(), detector.c_str(), d.found ? "true" : "false",
-        vision::to_string(d.reason), d.candidates, s.in_roi ? "true" : "false");
+        json_escape(path).c_str(), camera.c_str(), dp.mode == vision::DetectorMode::kPaper ? "paper" : "fast",
+        d.found ? "true" : "false", vision::to_string(d.reason), d.candidates, s.in_roi ? "true" : "false");
     for (int i = 0; d.found && i < 4; ++i)
       std::printf("%s[%.3f, %.3f]", i ? ", " : "", d.points[i].x(), d.points[i].y());
     std::printf("], \"pose\": ");

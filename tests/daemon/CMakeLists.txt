@@ -6,3 +6,6 @@ valved_add_test(NAME daemon_process_test SOURCES daemon_process_test.cpp LIBS va
 add_dependencies(daemon_process_test valved valvectl)
 valved_add_test(NAME daemon_camera_test SOURCES daemon_camera_test.cpp LIBS valved::daemon TIMEOUT 60 LABELS daemon)
 valved_add_test(NAME lockstep_trial_test SOURCES lockstep_trial_test.cpp LIBS valved::daemon TIMEOUT 300)
+# valve-eval and valve-vision as a user runs them.
+valved_add_test(NAME tools_test SOURCES tools_test.cpp TIMEOUT 120)
+add_dependencies(tools_test valve-eval valve-vision)

@@ -19,6 +19,10 @@ namespace valved {
 
 /// The vision module's camera model from a camera's config section.
 vision::CameraModel to_camera_model(const CameraConfig& c) noexcept;
+/// The LED detector's parameters for the head camera or a hand camera (their square tolerances differ).
+vision::LedDetectorParams detector_params(const VisionConfig& v, bool head);
+/// The pose estimator's parameters.
+vision::PoseEstimatorParams pose_params(const VisionConfig& v);
 
 class CameraPipeline {
  public:

@@ -10,6 +10,7 @@ control:                    # sec. 5.2, eqs. (11)-(15)
   damping_max: 0.05         # 0.2 stalls near-singular targets: lambda = |e|/w hits the cap long before |e| is small
   line_damping_max: 0.01    # on the straight lines: lambda = |e|/w sits at the cap there and would bend them
   plan_retreat_m: 0.1       # a planned joint-space move first backs the gripper straight out this far
+  plan_joint_speed: 1.0     # fastest joint of a planned joint-space move [rad/s] (within joint_speed_limit)
   joint_speed_limit: 1.0    # |qdot| cap [rad/s], below Baxter's 1.5 / 4.0 rad/s
   joint_limit_margin: 0.02  # keep this far inside the position limits [rad]
   max_measurement_age_s: 0.3
@@ -87,7 +88,7 @@ procedure:                  # sec. 4
   zoom_distance_m: 0.25     # d
   zoom_frontal_weight: 0.5  # step 3: camera between the line of sight (0) and the wheel normal (1)
   retreat_beyond_m: 0.1     # step 2 from beyond r plus this (an arm at rest): straight in to r first
-  zoom_via_m: 0.15          # step 3 first goes out to d + this on its view axis, then straight in
+  zoom_via_m: 0.10          # step 3 first goes out to d + this on its view axis, then straight in
   filter_gate_rad: 1.3      # paper: drop |alpha|, |beta| > 1.3 rad
   filter_sigmas: 2          # paper: drop estimates beyond two standard deviations
   samples_per_estimate: 20
@@ -106,7 +107,7 @@ procedure:                  # sec. 4
   refine_samples: 5             # step 5: re-measure the centre at the standoff (cancels arm model error)
   approach_standoff_m: 0.15     # step 5: gripper endpoint to the wheel before the straight line
   insertion_depth_m: 0.035      # step 6: fingertips past the wheel plane, less approach_margin_m
-  approach_speed_m_s: 0.05
+  approach_speed_m_s: 0.07
   approach_servo_gain: 0.3      # step 6a: the hand camera corrects the line's end sideways (fraction per frame)
   approach_servo_max_m: 0.01    # ... by at most this much
   turn_speed_rad_s: 0.5

@@ -42,6 +42,7 @@ ControlConfig read_control(ConfigReader r) {
   c.line_damping_max = r.number("line_damping_max", c.line_damping_max, Range::positive());
   require_order(r, "damping_min", c.damping_min, "line_damping_max", c.line_damping_max, false);
   c.plan_retreat_m = r.number("plan_retreat_m", c.plan_retreat_m, Range::closed(0.0, 0.5));
+  c.plan_joint_speed = r.number("plan_joint_speed", c.plan_joint_speed, Range::open_closed(0.0, 2.0));
   c.joint_speed_limit = r.number("joint_speed_limit", c.joint_speed_limit, Range::open_closed(0.0, 4.0));
   c.joint_limit_margin = r.number("joint_limit_margin", c.joint_limit_margin, Range::closed(0.0, 0.3));
   c.max_measurement_age_s = r.number("max_measurement_age_s", c.max_measurement_age_s, Range::positive());
@@ -333,7 +334,7 @@ std::string to_yaml(const Config& c) {
     << "control:\n  period_s: " << ct.period_s << "\n  kp: " << ct.kp << "\n  ko: " << ct.ko
     << "\n  kj: " << ct.kj << "\n  damping_min: " << ct.damping_min << "\n  damping_max: " << ct.damping_max
     << "\n  line_damping_max: " << ct.line_damping_max << "\n  plan_retreat_m: " << ct.plan_retreat_m
-    << "\n  joint_speed_limit: " << ct.joint_speed_limit
+    << "\n  plan_joint_speed: " << ct.plan_joint_speed << "\n  joint_speed_limit: " << ct.joint_speed_limit
     << "\n  joint_limit_margin: " << ct.joint_limit_margin
     << "\n  max_measurement_age_s: " << ct.max_measurement_age_s
     << "\n  robot_state_timeout_s: " << ct.robot_state_timeout_s

@@ -16,6 +16,7 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   p.stall_timeout_s = c.control.stall_timeout_s;
   p.line_damping_max = c.control.line_damping_max;
   p.plan_retreat_m = c.control.plan_retreat_m;
+  p.plan_joint_speed = c.control.plan_joint_speed;
   p.head_fx_px = c.cameras.head.fx;
   p.head_cx_px = c.cameras.head.cx;
   p.head_fy_px = c.cameras.head.fy;

@@ -139,12 +139,21 @@ bool ControlCore::joint_step(const CoreInputs& in, const JointVector& q, const J
   const double worst = dq.cwiseAbs().maxCoeff();
   if (worst < 0.01) return true;
   qdot = dq * (std::min(params_.plan_joint_speed, 2.0 * worst) / worst);
-  if (worst < best_error_ - 1e-3) {
-    best_error_ = worst;
-    best_error_t_ = in.t;
-  }
+  note_progress(worst, in.t, false);
   unreachable = in.t - best_error_t_ > params_.stall_timeout_s;
   return false;
+}
+
+void ControlCore::note_progress(double err, double t, bool moving) noexcept {
+  if (err < best_error_ - 1e-3 || moving) {
+    best_error_ = std::min(best_error_, err);
+    best_error_t_ = t;
+  }
+}
+
+void ControlCore::restart_progress(double t) noexcept {
+  best_error_ = 1e9;
+  best_error_t_ = t;
 }
 
 void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutputs& out) noexcept {
@@ -157,8 +166,7 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
   if (req.id != active_id_) {
     active_id_ = req.id;
     converged_ticks_ = 0;
-    best_error_ = 1e9;
-    best_error_t_ = in.t;
+    restart_progress(in.t);
     feedback_ = {req.id, false, false};
     joint_move_ = false;
     if (req.mode == ArmMode::kPose && req.plan) {
@@ -205,22 +213,16 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
         const kinematics::ControlStep s =
             kinematics::control_step(arm, data_[side], cp, q, retreat_pose_, kinematics::ToolFrame::kGripper);
         desired = s.qdot;
-        const double err = s.position_error_m + 0.1 * s.orientation_error_rad;
-        if (err < best_error_ - 1e-3) {
-          best_error_ = err;
-          best_error_t_ = in.t;
-        }
+        note_progress(s.position_error_m + 0.1 * s.orientation_error_rad, in.t, false);
         if (s.position_error_m > 0.01 && in.t - best_error_t_ <= 0.5) break;
         retreat_ = false;
-        best_error_ = 1e9;
-        best_error_t_ = in.t;
+        restart_progress(in.t);
         break;
       }
       if (joint_move_) {
         if (!joint_step(in, q, plan_q_, desired, unreachable)) break;
         joint_move_ = false;
-        best_error_ = 1e9;
-        best_error_t_ = in.t;
+        restart_progress(in.t);
       }
       [[fallthrough]];
     case ArmMode::kLine: {
@@ -248,10 +250,7 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       // Progress in metres, a radian weighted as 0.1 m: no progress for the stall time while not
       // converged means the pose is out of reach (or blocked by a limit).
       const double err = s.position_error_m + 0.1 * s.orientation_error_rad;
-      if (err < best_error_ - 1e-3 || late < 0.0) {
-        best_error_ = std::min(best_error_, err);
-        best_error_t_ = in.t;
-      }
+      note_progress(err, in.t, late < 0.0);
       unreachable = !reached && in.t - best_error_t_ > params_.stall_timeout_s;
       break;
     }

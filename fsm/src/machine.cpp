@@ -90,8 +90,10 @@ bool Machine::next_grip() noexcept {
   return true;
 }
 
-double Machine::zoom_leg_distance() const noexcept {
-  return params_.zoom_distance_m + (zoom_via_done_ ? 0.0 : params_.zoom_via_m);
+kinematics::Pose Machine::zoom_target(const Inputs& in) const noexcept {
+  const double distance = params_.zoom_distance_m + (zoom_via_done_ ? 0.0 : params_.zoom_via_m);
+  return zoom_pose(zoom_valve_, zoom_normal_, distance, zoom_seen_from_, in.arms[idx(side_)].camera.linear(),
+                   params_.zoom_frontal_weight);
 }
 
 double Machine::whole_turn_rad() const noexcept {
@@ -448,19 +450,6 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         if (!multiple_lit_) out.notice = Reason::kMultipleLitValves;
         multiple_lit_ = true;
       }
-      if (reached_t_ >= 0.0 && new_hand && valve_in_view(hand) && zoom_lost_ &&
-          hand.p_cam.norm() <= params_.zoom_limit_factor * params_.zoom_distance_m) {
-        // This arm's zoom lost the wheel once: estimate from here, where it sees it near enough.
-        multiple_lit_ = false;
-        zoom_valve_ = hand.p_base;
-        zoom_normal_ = hand.n_base;
-        zoom_led_ = hand.led_base;
-        zoom_valve_valid_ = true;
-        filter_.clear();
-        go(State::kPoseEstimation, Reason::kZoomLimited, in, out);
-        hold();
-        return;
-      }
       if (reached_t_ >= 0.0 && new_hand && valve_in_view(hand)) {
         multiple_lit_ = false;
         zoom_valve_ = hand.p_base;
@@ -468,13 +457,17 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         zoom_led_ = hand.led_base;
         zoom_seen_from_ = in.arms[idx(side_)].camera.translation();
         zoom_valve_valid_ = true;
+        if (zoom_lost_ && hand.p_cam.norm() <= params_.zoom_limit_factor * params_.zoom_distance_m) {
+          // This arm's zoom lost the wheel once: estimate from here, where it sees it near enough.
+          filter_.clear();
+          go(State::kPoseEstimation, Reason::kZoomLimited, in, out);
+          hold();
+          return;
+        }
         reach_check_ = tried_other_arm_ ? 3 : 0;  // an arm already swapped is not swapped back
         zoom_via_done_ = params_.zoom_via_m <= 0.0;
         go(State::kZoom, Reason::kLedsFound, in, out);
-        request(ArmMode::kPose, ToolFrame::kCamera,
-                zoom_pose(zoom_valve_, zoom_normal_, zoom_leg_distance(), zoom_seen_from_,
-                          in.arms[idx(side_)].camera.linear(), params_.zoom_frontal_weight),
-                0.0, 0.0, true);
+        request(ArmMode::kPose, ToolFrame::kCamera, zoom_target(in), 0.0, 0.0, true);
         return;
       }
       if (reached_t_ >= 0.0 && in.t - reached_t_ > params_.occlusion_timeout_s) {
@@ -517,16 +510,10 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       if (!zoom_via_done_ && (motion_reached(in) || motion_unreachable(in))) {
         // Out on the view axis: now straight in to d along it.
         zoom_via_done_ = true;
-        request(ArmMode::kPose, ToolFrame::kCamera,
-                zoom_pose(zoom_valve_, zoom_normal_, zoom_leg_distance(), zoom_seen_from_,
-                          in.arms[idx(side_)].camera.linear(), params_.zoom_frontal_weight),
-                0.0, 0.0, true);
+        request(ArmMode::kPose, ToolFrame::kCamera, zoom_target(in), 0.0, 0.0, true);
         return;
       }
-      request(ArmMode::kPose, ToolFrame::kCamera,
-              zoom_pose(zoom_valve_, zoom_normal_, zoom_leg_distance(), zoom_seen_from_,
-                        in.arms[idx(side_)].camera.linear(), params_.zoom_frontal_weight),
-              0.0, 0.0, false);
+      request(ArmMode::kPose, ToolFrame::kCamera, zoom_target(in), 0.0, 0.0, false);
       if (motion_unreachable(in)) {
         // Short of d, but near enough to estimate from (alignment works from any view): the
         // other arm would cost a whole new search for little more accuracy.

@@ -113,6 +113,10 @@ class ControlCore {
   bool joint_step(const CoreInputs& in, const kinematics::JointVector& q, const kinematics::JointVector& goal,
                   kinematics::JointVector& qdot, bool& unreachable) noexcept;
   void finish(const CoreInputs& in, CoreOutputs& out) noexcept;
+  /// A new best error toward the current target (or a target still moving) restarts the stall
+  /// clock that calls it unreachable.
+  void note_progress(double err, double t, bool moving) noexcept;
+  void restart_progress(double t) noexcept;
 
   const kinematics::Arm* arms_[2];
   const kinematics::Head* head_;

@@ -53,8 +53,8 @@ class Machine {
   double whole_turn_rad() const noexcept;
   /// Turns the alignment to the wheel's next symmetric grip; false when all have been tried.
   bool next_grip() noexcept;
-  /// Step 3's camera-to-valve distance for the current leg: d + zoom_via_m, then d.
-  double zoom_leg_distance() const noexcept;
+  /// Step 3's camera pose for the current leg: at d + zoom_via_m, then at d.
+  kinematics::Pose zoom_target(const Inputs& in) const noexcept;
   /// What `side`'s last joint has, and needs, for that turn.
   WristRoom wrist_room(const ArmState& arm, kinematics::Side side) const noexcept;
   /// Step 2's looking pose, moved aside by the current search shift.

@@ -6,6 +6,11 @@
 // (trial_recording.hpp): rendering and vision never run on the rt thread, as in the daemon.
 // Each phase starts a fresh core 1 s before the trial's first Arm Search (the earlier ticks are
 // replayed off the rt thread), so even a quick run measures the arm's steps, not the head's sweep.
+// Both threads run on the same CPU at the same priority: cyclictest pins its thread (to CPU 0
+// when not told otherwise), so the control thread is pinned with it, or the two would be measured
+// on different CPUs with different interrupts. The CPU is etc/valved.yaml's rt.cpu, or the last
+// online CPU when that is -1 (--cpu=N overrides). Both quantiles are upper bounds of the bucket the
+// order statistic falls in: cyclictest's 1 us buckets hold [b, b + 1) us.
 // Figures (all us unless named otherwise):
 //   rt.{idle,loaded}.{wake,compute,cyclictest}_{p50,p99,max}_us,
 //   rt.{idle,loaded}.wake_p99_ratio_vs_cyclictest, and the headline rt.wake_p99_us, rt.wake_max_us,
@@ -15,8 +20,8 @@
 //   0 unless a missed period made the core hold), core_tick_p99_us.STATE (core.tick() alone, by the
 //   state it started in), and rt.trial_record_s (wall time of the recording).
 // --mode=full measures 5 minutes (150 s per phase), --mode=quick 30 s; --seconds=N sets each phase;
-// --config=FILE another valved.yaml. Exits 1 when a phase's core made no transition (it did not
-// run the procedure) or cyclictest gave no result.
+// --config=FILE another valved.yaml, --cpu=N the CPU of both threads. Exits 1 when a phase's core made no
+// transition (it did not run the procedure) or cyclictest gave no result.
 #include <algorithm>
 #include <atomic>
 #include <bit>
@@ -44,7 +49,6 @@
 
 namespace {
 
-constexpr int kPriority = 80;         // etc/valved.yaml rt.priority
 constexpr int kHistogramUs = 20'000;  // cyclictest -h: one bucket per us up to a period
 
 struct Figures {
@@ -126,11 +130,13 @@ bool parse_cyclictest(const std::string& out, rt::LatencySummary& s) {
     }
     return max_us;  // in the overflow: at most the max
   };
+  // Upper bound of the bucket, as rt::LatencyHistogram reports, never above the max.
+  auto upper_ns = [&](double q) { return std::min(max_us * 1000, quantile_us(q) * 1000 + 999); };
   s.count = total;
   s.min_ns = min_us * 1000;
   s.max_ns = max_us * 1000;
-  s.p50_ns = quantile_us(0.50) * 1000;
-  s.p99_ns = quantile_us(0.99) * 1000;
+  s.p50_ns = upper_ns(0.50);
+  s.p99_ns = upper_ns(0.99);
   return true;
 }
 
@@ -146,16 +152,17 @@ std::string run_capture(const std::string& command) {
 }
 
 // One phase: cyclictest and the control thread run together for `seconds`.
-Figures run_phase(int seconds, std::int64_t period_ns, bool loaded, rt::CycleCallback callback) {
+Figures run_phase(int seconds, std::int64_t period_ns, int priority, int cpu, bool loaded,
+                  rt::CycleCallback callback) {
   Figures f;
   CpuLoad load;
   if (loaded) load.start(std::max(2u, std::thread::hardware_concurrency()));
 
   std::string cyclictest_out;
   std::thread cyclictest([&] {
-    const std::string cmd = "cyclictest -q -m -t1 -p" + std::to_string(kPriority) + " -i" +
-                            std::to_string(period_ns / 1000) + " -h" + std::to_string(kHistogramUs) + " -D" +
-                            std::to_string(seconds) + " 2>&1";
+    const std::string cmd = "cyclictest -q -m -t1 -a" + std::to_string(cpu) + " -p" +
+                            std::to_string(priority) + " -i" + std::to_string(period_ns / 1000) + " -h" +
+                            std::to_string(kHistogramUs) + " -D" + std::to_string(seconds) + " 2>&1";
     cyclictest_out = run_capture(cmd);
   });
 
@@ -163,7 +170,8 @@ Figures run_phase(int seconds, std::int64_t period_ns, bool loaded, rt::CycleCal
   config.name = "valved-control";
   config.loop.period_ns = period_ns;
   config.rt.mode = rt::RtMode::kTry;
-  config.rt.priority = kPriority;
+  config.rt.priority = priority;
+  config.rt.cpu = cpu;
   config.rt.lock_memory = true;
   rt::PeriodicThread thread;
   f.rt_outcome = thread.start(config, callback).describe();
@@ -198,9 +206,11 @@ int main(int argc, char** argv) {
   const bench::Options options = bench::parse_options(argc, argv);
   int seconds = options.quick ? 15 : 150;
   std::string config_path = std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml";
+  int cpu = -1;
   for (int i = 1; i < argc; ++i) {
     if (std::strncmp(argv[i], "--seconds=", 10) == 0) seconds = std::max(1, std::atoi(argv[i] + 10));
     if (std::strncmp(argv[i], "--config=", 9) == 0) config_path = argv[i] + 9;
+    if (std::strncmp(argv[i], "--cpu=", 6) == 0) cpu = std::max(0, std::atoi(argv[i] + 6));
   }
   if (std::system("command -v cyclictest >/dev/null 2>&1") != 0) {
     std::fprintf(stderr, "bench_rt_latency: cyclictest not found (Debian package rt-tests)\n");
@@ -213,6 +223,10 @@ int main(int argc, char** argv) {
   const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
   const fsm::CoreParams params = valved::to_core_params(config);
   const double dt = config.control.period_s;
+  const int priority = config.rt.priority;
+  if (cpu < 0)
+    cpu = config.rt.cpu >= 0 ? config.rt.cpu
+                             : static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN))) - 1;
   const auto period_ns = static_cast<std::int64_t>(std::lround(dt * 1e9));
   const auto lead_ticks = static_cast<std::int64_t>(std::lround(1.0 / dt));
   const auto phase_ticks = static_cast<std::int64_t>(std::lround((seconds + 5.0) / dt));
@@ -245,10 +259,11 @@ int main(int argc, char** argv) {
     auto replay = std::make_unique<bench_rt::CoreReplay>(trial, robot, params);
     replay->fast_forward(start);
     std::printf(
-        "rt latency, %s, %d s at %.0f ms, SCHED_FIFO %d, cyclictest alongside, control core from %s...\n",
-        phase, seconds, dt * 1e3, kPriority, fsm::to_string(replay->core().machine().state()));
+        "rt latency, %s, %d s at %.0f ms, SCHED_FIFO %d on CPU %d, cyclictest alongside, control core from "
+        "%s...\n",
+        phase, seconds, dt * 1e3, priority, cpu, fsm::to_string(replay->core().machine().state()));
     std::fflush(stdout);
-    const Figures f = run_phase(seconds, period_ns, loaded, rt::CycleCallback::bind(*replay));
+    const Figures f = run_phase(seconds, period_ns, priority, cpu, loaded, rt::CycleCallback::bind(*replay));
     std::printf("  %s\n  %-22s %9s %9s %9s\n", f.rt_outcome.c_str(), "us", "p50", "p99", "max");
     print_row("valved wake-up", f.wake);
     print_row("cyclictest", f.cyclictest);
@@ -311,6 +326,7 @@ int main(int argc, char** argv) {
   report.set("rt.compute_p99_us", worst_compute_p99);
   report.set("rt.missed_periods", static_cast<double>(missed));
   report.set("rt.phase_seconds", seconds);
+  report.set("rt.cpu", cpu);
   if (ok) {
     report.set("rt.cyclictest_p99_us", worst_ct_p99);
     report.set("rt.cyclictest_max_us", worst_ct_max);

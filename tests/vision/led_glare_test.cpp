@@ -95,7 +95,7 @@ double match_error(const std::array<Eigen::Vector2d, 4>& det, const std::array<E
 }
 
 /// Found / partly visible: the floor this test holds (see below).
-constexpr double kFoundFloor = 0.36;
+constexpr double kFoundFloor = 0.75;
 
 struct Tally {
   int frames = 0, visible = 0, visible_found = 0, hidden = 0, hidden_found = 0, recovered = 0, wrong = 0;
@@ -165,15 +165,21 @@ Tally run(std::uint64_t seed, int frames, double square_tolerance) {
 }  // namespace
 
 TEST(LedGlare, FindsTheLedsWhereTheCoreShowsAndIsNeverWrong) {
-  // The detector's default tolerance and the hand cameras' configured one (etc/valved.yaml).
-  for (double tol : {0.25, 0.4}) {
-    const Tally t = run(4242, 400, tol);
-    EXPECT_EQ(t.wrong, 0) << "tolerance " << tol;
+  // The detector's default tolerance and the hand cameras' configured one (etc/valved.yaml), and
+  // a second scene set.
+  struct Case {
+    std::uint64_t seed;
+    double tol;
+  };
+  for (const Case c : {Case{4242, 0.25}, Case{4242, 0.4}, Case{7, 0.25}}) {
+    const Tally t = run(c.seed, 400, c.tol);
+    EXPECT_EQ(t.wrong, 0) << "seed " << c.seed << ", tolerance " << c.tol;
     ASSERT_GT(t.visible, 200) << "the generator must mostly place the glare where the core shows";
     EXPECT_GT(t.hidden, 20) << "the generator must also hide cores wholly";
     // The target is 0.99 of the partly visible frames; what the detector reaches today
-    // (0.39 on this set, the detector before this test: 0.59 with 22 wrong sets in 400) is held
-    // here so that it does not fall back.
-    EXPECT_GE(t.visible_found, kFoundFloor * t.visible) << "tolerance " << tol;
+    // (0.82 and 0.78 on these sets; 0.39 and 0.41 before the recovery measured edges against the
+    // glare's pedestal and weighed the cores' sizes; the detector before this test: 0.59 with 22
+    // wrong sets in 400) is held here so that it does not fall back.
+    EXPECT_GE(t.visible_found, kFoundFloor * t.visible) << "seed " << c.seed << ", tolerance " << c.tol;
   }
 }

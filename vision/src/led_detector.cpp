@@ -18,6 +18,9 @@ constexpr std::size_t kMaxValidQuads = 64;
 constexpr std::size_t kMaxEdgePoints = 2048;
 constexpr int kEvidenceRays = 32;                     ///< rays cast from a core's centre to find its edge
 constexpr int kMinSupport = (kEvidenceRays + 2) / 3;  ///< a third of the rays, rounded up
+/// An open place explains the three cores' sizes much worse than a confirmed one when its
+/// size_misfit is twice the confirmed one's and this much more (2 % in radius).
+constexpr double kSizeMargin = 0.02;
 constexpr int kMinHeadroom = 25;  ///< a core's edge: this many levels below saturation, a drop as large
 
 inline int min3(const std::uint8_t* p) {
@@ -33,9 +36,9 @@ inline int chroma(const std::uint8_t* p, int colour) {
 /// (b between the other two) are seen at normalized points: depths by Newton's method on
 /// |AB| = |CB| = s and AB . CB = 0 from several starts around the weak-perspective depth, since
 /// three points of a plane have more than one such solution (the P3P ambiguity). Returns how
-/// many distinct ones were written to d_cam (z3: the mean depth of a, b, c in each).
+/// many distinct ones were written to d_cam (z3: the depths of a, b, c in each).
 int fourth_corners(const Eigen::Vector2d& na, const Eigen::Vector2d& nb, const Eigen::Vector2d& nc, double s,
-                   std::array<Eigen::Vector3d, 4>& d_cam, std::array<double, 4>& z3) {
+                   std::array<Eigen::Vector3d, 4>& d_cam, std::array<Eigen::Vector3d, 4>& z3) {
   const Eigen::Vector3d ra(na.x(), na.y(), 1.0), rb(nb.x(), nb.y(), 1.0), rc(nc.x(), nc.y(), 1.0);
   const double side_n = 0.5 * ((na - nb).norm() + (nc - nb).norm());
   if (!(side_n > 1e-9)) return 0;
@@ -67,11 +70,20 @@ int fourth_corners(const Eigen::Vector2d& na, const Eigen::Vector2d& nb, const E
     bool seen = false;
     for (int k = 0; k < count; ++k) seen = seen || (d / d.z() - d_cam[k] / d_cam[k].z()).norm() < 1e-3;
     if (!seen && count < 4) {
-      z3[static_cast<std::size_t>(count)] = (A.z() + B.z() + C.z()) / 3.0;
+      z3[static_cast<std::size_t>(count)] = Eigen::Vector3d(A.z(), B.z(), C.z());
       d_cam[static_cast<std::size_t>(count++)] = d;
     }
   }
   return count;
+}
+
+/// How badly one pose explains three cores' image radii r (ordered as the corners a, b, c) from
+/// its depths z: the RMS about their mean of log(r z), since a core's radius goes as 1 / depth.
+double size_misfit(const std::array<double, 3>& r, const Eigen::Vector3d& z) {
+  std::array<double, 3> l{};
+  for (std::size_t k = 0; k < 3; ++k) l[k] = std::log(std::max(1e-3, r[k]) * z(static_cast<Eigen::Index>(k)));
+  const double m = (l[0] + l[1] + l[2]) / 3.0;
+  return std::sqrt(((l[0] - m) * (l[0] - m) + (l[1] - m) * (l[1] - m) + (l[2] - m) * (l[2] - m)) / 3.0);
 }
 
 }  // namespace
@@ -266,73 +278,90 @@ LedDetection LedDetector::complete_square(const cv::Mat& bgr, const cv::Rect& wi
         if (!clean) continue;
         const double rmean = (rc[0] + rc[1] + rc[2]) / 3.0;
         // Every place the three put the fourth LED (three choices of the middle corner, up to four
-        // P3P solutions each) is either refuted (no saturated pixel there), confirmed (a core's
-        // edge) or open (inside glare: an LED may hide there). One confirmed and none open, or
-        // the three give no answer: a glare's boundary can mimic a core's arc where the true LED
-        // is hidden elsewhere.
+        // P3P solutions each) is either refuted (no saturated disc of the core's size fits there),
+        // confirmed (a core's edge) or open (inside glare: an LED may hide there). One confirmed
+        // and none open, or the three give no answer: a glare's boundary can mimic a core's arc
+        // where the true LED is hidden elsewhere.
         int confirmed = 0, open = 0, support = 0;
         std::array<Eigen::Vector2d, 12> open_px;  // 3 corners x at most 4 solutions
         open_px.fill(Eigen::Vector2d::Zero());
-        double open_r = 0.0;
+        std::array<double, 12> open_size{};  // size_misfit of each open place's pose
         std::array<Eigen::Vector2d, 4> tri_px;
         tri_px.fill(Eigen::Vector2d::Zero());
-        double tri_err = 1e9;
+        double tri_err = 1e9, tri_size = 0.0, tri_r = 0.0;
         for (int corner = 0; corner < 3; ++corner) {
           // b: the corner between the other two; the fourth is opposite it.
           const int b = id[static_cast<std::size_t>(corner)];
           const int a = id[static_cast<std::size_t>((corner + 1) % 3)];
           const int c = id[static_cast<std::size_t>((corner + 2) % 3)];
           std::array<Eigen::Vector3d, 4> d_cam;
-          std::array<double, 4> z3{};
+          std::array<Eigen::Vector3d, 4> z3;
+          z3.fill(Eigen::Vector3d::Zero());
           const int nd = fourth_corners(norm_[a], norm_[b], norm_[c], s, d_cam, z3);
           for (int h = 0; h < nd; ++h) {
             Eigen::Vector2d guess;
             if (!camera_.project(d_cam[static_cast<std::size_t>(h)], guess)) continue;
+            // Nearer LEDs look larger: the fourth's radius from the three's by depth.
+            const Eigen::Vector3d& zh = z3[static_cast<std::size_t>(h)];
+            const double r4 = rmean * zh.mean() / d_cam[static_cast<std::size_t>(h)].z();
+            const double size_err = size_misfit(
+                {rc[static_cast<std::size_t>((corner + 1) % 3)], rc[static_cast<std::size_t>(corner)],
+                 rc[static_cast<std::size_t>((corner + 2) % 3)]},
+                zh);
             if (guess.x() < window.x || guess.y() < window.y || guess.x() >= window.x + window.width ||
                 guess.y() >= window.y + window.height) {
+              open_size[static_cast<std::size_t>(open)] = size_err;
               open_px[static_cast<std::size_t>(open++)] = guess;  // out of view: cannot be refuted
               continue;
             }
             const double side_px =
                 0.5 * ((cands_[a].px - cands_[b].px).norm() + (cands_[c].px - cands_[b].px).norm());
-            // Nearer LEDs look larger: the fourth's radius from the three's by depth.
-            const double r4 =
-                rmean * z3[static_cast<std::size_t>(h)] / d_cam[static_cast<std::size_t>(h)].z();
             // Three clean cores predict the fourth's centre to about a pixel; a fit that wanders
             // farther follows a glare's boundary, not the core's edge.
             const double search = std::max(1.0, 0.2 * r4) + 0.01 * side_px;
-            if (!saturated_near(bgr, guess, search + r4, level)) continue;  // refuted
+            if (!core_fits_near(bgr, guess, search, r4, level)) continue;  // refuted
             Eigen::Vector2d fourth;
             bool ok = confirm_core(bgr, level, guess, search, r4, cands_[i].colour, fourth);
-            detail::SquareFit f;
+            // The four must pass as a square as choose_square's do, on a tighter metric
+            // tolerance (a small square by its reprojection).
+            double misfit = 1e9;
             if (ok) {
               std::array<Eigen::Vector2d, 4> q{norm_[a], norm_[b], norm_[c], camera_.normalize(fourth)};
-              ok = detail::order_square(q);
-              if (ok) f = detail::fit_square(q, s);
-              ok = ok && f.error <= params_.recover_square_tolerance &&
-                   f.distance >= params_.min_distance_m && f.distance <= params_.max_distance_m &&
-                   f.tilt <= params_.max_tilt_rad;
+              ok = detail::order_square(q) && square_fits(q, params_.recover_square_tolerance, misfit);
             }
             if (!ok) {
+              open_size[static_cast<std::size_t>(open)] = size_err;
               open_px[static_cast<std::size_t>(open++)] = guess;
-              open_r = std::max(open_r, search);
               continue;
             }
-            if (confirmed > 0 && (fourth - tri_px[3]).norm() > 2.0)
-              open_px[static_cast<std::size_t>(open++)] = fourth;
+            // Two distinct confirmed places: the one with the most support is kept, the other
+            // is open (near-identical P3P solutions are one place).
+            const bool keep = last_support_ > support || (last_support_ == support && misfit < tri_err);
+            if (confirmed > 0 && (fourth - tri_px[3]).norm() > 2.0) {
+              open_size[static_cast<std::size_t>(open)] = keep ? tri_size : size_err;
+              open_px[static_cast<std::size_t>(open++)] = keep ? tri_px[3] : fourth;
+            }
             ++confirmed;
-            support = std::max(support, last_support_);
-            if (f.error < tri_err) {
-              tri_err = f.error;
+            if (keep) {
+              support = last_support_;
+              tri_err = misfit;
+              tri_size = size_err;
+              tri_r = r4;
               tri_px = {cands_[a].px, cands_[b].px, cands_[c].px, fourth};
             }
           }
         }
         if (confirmed == 0) continue;
         // An open place over the confirmed core is the same LED (near-identical P3P solutions).
+        // Nor is one whose pose explains the three cores' sizes much worse than the confirmed
+        // place's: the P3P solutions differ in the depths they give the three.
         bool conflict = false;
-        for (int o = 0; o < open; ++o)
-          conflict = conflict || (open_px[static_cast<std::size_t>(o)] - tri_px[3]).norm() > open_r + 1.0;
+        for (int o = 0; o < open; ++o) {
+          conflict =
+              conflict ||
+              ((open_px[static_cast<std::size_t>(o)] - tri_px[3]).norm() > std::max(1.0, 0.25 * tri_r) &&
+               open_size[static_cast<std::size_t>(o)] < std::max(2.0 * tri_size, tri_size + kSizeMargin));
+        }
         // Three quarters of a sharp circle of the predicted radius is a core, not a glare boundary.
         if (conflict && support < 3 * kEvidenceRays / 4) continue;
         // Two triples confirming different places: which one is the LED is not known, so neither.
@@ -408,11 +437,48 @@ double ray_crossing(const cv::Mat& bgr, const Eigen::Vector2d& c, const Eigen::V
   return -1.0;
 }
 
+/// A saturated core's edge along c + t d, t in [t0, t1]: where the darkest channel falls half
+/// way from saturation to the level 2 px beyond it (the background there, a glare's pedestal
+/// included: a fixed level is crossed farther out beside a glare, by up to the blur's width).
+/// -1 when the ray does not leave the core. sharp: the fall is a core's edge (kMinHeadroom
+/// levels within 3 px, to below 255 - kMinHeadroom), not a glare's gradual boundary.
+double edge_along(const cv::Mat& bgr, const Eigen::Vector2d& c, const Eigen::Vector2d& d, double t0,
+                  double t1, int level, bool& sharp) {
+  sharp = false;
+  const double t = ray_crossing(bgr, c, d, t0, t1, edge_level(level));
+  if (t < 0.0) return -1.0;
+  const int before = sample_min3(bgr, c + std::max(0.0, t - 1.0) * d);
+  const int after = sample_min3(bgr, c + (t + 2.0) * d);
+  if (after < 0) return t;
+  sharp = after <= 255 - kMinHeadroom && before - after >= kMinHeadroom;
+  const double half = 0.5 * (255.0 + after);
+  if (half >= edge_level(level)) return t;
+  double prev = sample_min3(bgr, c + t * d);
+  for (double x = t + 0.25; x <= t + 2.0; x += 0.25) {
+    const int m = sample_min3(bgr, c + x * d);
+    if (m < half) return x - 0.25 + 0.25 * std::max(0.0, prev - half) / std::max(1.0, prev - m);
+    prev = m;
+  }
+  return t;
+}
+
 }  // namespace
 
 double LedDetector::core_radius(const cv::Mat& bgr, const Eigen::Vector2d& c, int level,
                                 double blob_radius) const {
-  return core_radius_at(bgr, c, edge_level(level), blob_radius);
+  // The median edge distance (edge_along, as the recovery measures the fourth core).
+  std::array<double, kEvidenceRays / 2> t{};
+  int n = 0;
+  const auto& rays = evidence_rays();
+  for (int i = 0; i < kEvidenceRays; i += 2) {
+    bool sharp = false;
+    const double x = edge_along(bgr, c, rays[static_cast<std::size_t>(i)], 0.0,
+                                params_.led_radius_max_px + 2.0, level, sharp);
+    if (x > 0.0) t[static_cast<std::size_t>(n++)] = x;
+  }
+  if (n < kEvidenceRays / 4) return blob_radius;
+  std::nth_element(t.begin(), t.begin() + n / 2, t.begin() + n);
+  return t[static_cast<std::size_t>(n / 2)];
 }
 
 double LedDetector::core_radius_at(const cv::Mat& bgr, const Eigen::Vector2d& c, int crossing,
@@ -448,15 +514,15 @@ LedDetector::CoreEvidence LedDetector::core_evidence(const cv::Mat& bgr, const E
       ++e.contra;
       continue;
     }
-    const double t = ray_crossing(bgr, c, d, inner, r + 3.0, edge_level(level));
-    if (t < 0.0) {
-      ++e.covered;
+    if (!collect) continue;
+    bool sharp = false;
+    const double t = edge_along(bgr, c, d, inner, r + 3.0, level, sharp);
+    if (!sharp) {
+      ++e.covered;  // still saturated, or a gradual fall: the glare's own boundary, not the core's edge
       continue;
     }
-    const int before = sample_min3(bgr, c + std::max(0.0, t - 1.0) * d);
-    const int after = sample_min3(bgr, c + (t + 2.0) * d);
-    if (after < 0 || after > 255 - kMinHeadroom || before - after < kMinHeadroom) {
-      ++e.covered;  // a gradual fall: the glare's own boundary, not the core's edge
+    if (std::abs(t - r) > std::max(1.0, 0.25 * r)) {
+      ++e.covered;  // beside a glare merged with the core, its boundary continues the core's edge
       continue;
     }
     ++e.support;
@@ -466,16 +532,27 @@ LedDetector::CoreEvidence LedDetector::core_evidence(const cv::Mat& bgr, const E
   return e;
 }
 
-bool LedDetector::saturated_near(const cv::Mat& bgr, const Eigen::Vector2d& p, double reach,
-                                 int level) const {
-  const int gu = static_cast<int>(std::lround(p.x())), gv = static_cast<int>(std::lround(p.y()));
-  const int k = static_cast<int>(std::ceil(reach));
-  for (int v = std::max(0, gv - k); v <= std::min(bgr.rows - 1, gv + k); ++v) {
-    const std::uint8_t* row = bgr.ptr<std::uint8_t>(v);
-    for (int u = std::max(0, gu - k); u <= std::min(bgr.cols - 1, gu + k); ++u) {
-      if ((u - p.x()) * (u - p.x()) + (v - p.y()) * (v - p.y()) <= reach * reach &&
-          min3(row + 3 * u) >= level)
-        return true;
+bool LedDetector::core_fits_near(const cv::Mat& bgr, const Eigen::Vector2d& p, double search_px,
+                                 double radius_px, int level) const {
+  // What core_evidence demands of a core inside its radius: saturated at the inner radius all
+  // round. Sampled at the centre and on two rings; outside the image nothing is refuted.
+  const double inner = std::max(0.6 * radius_px, radius_px - 1.5);
+  const auto& rays = evidence_rays();
+  const auto saturated = [&](const Eigen::Vector2d& q) {
+    const int m = sample_min3(bgr, q);
+    return m < 0 || m >= level;
+  };
+  const int steps = static_cast<int>(std::ceil(search_px / 0.5));
+  for (int dv = -steps; dv <= steps; ++dv) {
+    for (int du = -steps; du <= steps; ++du) {
+      const Eigen::Vector2d c = p + 0.5 * Eigen::Vector2d(du, dv);
+      if ((c - p).norm() > search_px || !saturated(c)) continue;
+      bool fits = true;
+      for (int i = 0; i < kEvidenceRays && fits; i += 2) {
+        const Eigen::Vector2d& d = rays[static_cast<std::size_t>(i)];
+        fits = saturated(c + inner * d) && saturated(c + 0.5 * inner * d);
+      }
+      if (fits) return true;
     }
   }
   return false;
@@ -506,12 +583,9 @@ bool LedDetector::confirm_core(const cv::Mat& bgr, int level, const Eigen::Vecto
   }
   for (int i = 0; i < kEvidenceRays; ++i) {
     const Eigen::Vector2d& d = rays[static_cast<std::size_t>(i)];
-    const double t = ray_crossing(bgr, o, d, 0.0, 2.0 * radius_px + search_px + 3.0, edge_level(level));
-    if (t < 0.0) continue;
-    const int before = sample_min3(bgr, o + std::max(0.0, t - 1.0) * d);
-    const int after = sample_min3(bgr, o + (t + 2.0) * d);
-    if (after < 0 || after > 255 - kMinHeadroom || before - after < kMinHeadroom) continue;
-    edge_.push_back(o + t * d);
+    bool sharp = false;
+    const double t = edge_along(bgr, o, d, 0.0, 2.0 * radius_px + search_px + 3.0, level, sharp);
+    if (sharp) edge_.push_back(o + t * d);
   }
   if (static_cast<int>(edge_.size()) < kMinSupport) return false;
   // 2) The centre of a circle of the predicted radius through most of them: a vote over centres
@@ -569,9 +643,12 @@ bool LedDetector::confirm_core(const cv::Mat& bgr, int level, const Eigen::Vecto
   }
   if (!c.allFinite() || (c - guess).norm() > search_px) return false;
   // 3) From that centre: no ray may miss the core, a third of them must see its edge at the
-  //    radius, and its own halo colour must show beyond the visible edge.
+  //    radius (half of them when the centre moved from the prediction by more than the three's
+  //    noise explains: a glare's boundary pulls it), and its own halo colour must show beyond
+  //    the visible edge.
   const CoreEvidence e = core_evidence(bgr, c, radius_px, level, true);
-  if (e.contra > 1 || e.support < kMinSupport) return false;
+  const bool moved = (c - guess).norm() > std::max(1.0, 0.2 * radius_px);
+  if (e.contra > 1 || e.support < (moved ? kEvidenceRays / 2 : kMinSupport)) return false;
   // The visible edge is a circle about that centre: the crossings' spread about their mean
   // distance is small, and the mean is the predicted radius.
   double sum = 0.0, sum2 = 0.0;
@@ -770,14 +847,15 @@ bool LedDetector::make_candidate(const cv::Mat& bgr, const Blob& b, LedCandidate
   return out.colour != 0;
 }
 
-bool LedDetector::square_fits(const std::array<Eigen::Vector2d, 4>& q, double& misfit) const {
+bool LedDetector::square_fits(const std::array<Eigen::Vector2d, 4>& q, double tolerance,
+                              double& misfit) const {
   const double s = params_.led_square_side_m;
   const detail::SquareFit f = detail::fit_square(q, s);
   const auto plausible = [&](double distance, double tilt) {
     return distance >= params_.min_distance_m && distance <= params_.max_distance_m &&
            tilt <= params_.max_tilt_rad;
   };
-  if (f.error <= params_.square_tolerance && plausible(f.distance, f.tilt)) {
+  if (f.error <= tolerance && plausible(f.distance, f.tilt)) {
     misfit = f.error;
     return true;
   }
@@ -808,7 +886,7 @@ bool LedDetector::square_fits(const std::array<Eigen::Vector2d, 4>& q, double& m
   const double rms_px = p.rms * focal;
   if (!(rms_px <= tol_px)) return false;
   // On the metric scale, so that such a square competes fairly with those the metric accepts.
-  misfit = params_.square_tolerance * rms_px / tol_px;
+  misfit = tolerance * rms_px / tol_px;
   return true;
 }
 
@@ -847,7 +925,7 @@ LedDetection LedDetector::choose_square() {
           std::array<Eigen::Vector2d, 4> q{norm_[i], norm_[j], norm_[k], norm_[l]};
           if (!detail::order_square(q)) continue;
           double misfit = 0.0;
-          if (!square_fits(q, misfit)) continue;
+          if (!square_fits(q, params_.square_tolerance, misfit)) continue;
           const double score = misfit + 0.05 * std::log(rmax / rmin);
           if (nvalid < kMaxValidQuads) {
             valid[nvalid] = Quad{id, score};

@@ -20,9 +20,11 @@
 ///   is checked for glare: its size must suit its depth and rays from its centroid must all start inside it
 ///   (a core merged with glare on one side is pulled off centre). When a core is missing or dropped, three
 ///   clean LEDs predict the fourth (P3P) and it is taken only where a sharp edge arc of the predicted radius
-///   shows (a third of it at least) and no other place the three allow could hide an LED in glare
-///   (recover_fourth); an LED wholly inside saturated glare is not found. After a success the
-///   next frame is searched first in a window
+///   shows (a third of it at least; edges are measured half way down to the level beyond them, so a
+///   glare's pedestal does not push them out) and no other place the three allow could hide an LED in
+///   glare: a saturated disc of the core's size must fit there, and that place's pose must explain the
+///   three cores' sizes about as well (recover_fourth); an LED wholly inside saturated glare is not found.
+///   After a success the next frame is searched first in a window
 ///   around the previous LEDs (falling back to the full frame). Allocation-free after
 ///   construction for frames of the configured size.
 
@@ -112,11 +114,13 @@ class LedDetector {
   void find_blobs(const cv::Mat& bgr, const cv::Rect& window, int level);
   bool make_candidate(const cv::Mat& bgr, const Blob& b, LedCandidate& out) const;
   LedDetection choose_square();
-  /// Whether four clockwise normalized points are the square (metric, else in the image); its misfit.
-  bool square_fits(const std::array<Eigen::Vector2d, 4>& q, double& misfit) const;
+  /// Whether four clockwise normalized points are the square (metric within tolerance, else in the
+  /// image); its misfit.
+  bool square_fits(const std::array<Eigen::Vector2d, 4>& q, double tolerance, double& misfit) const;
   LedDetection complete_square(const cv::Mat& bgr, const cv::Rect& window, int level);
-  /// Rays from a core's centre: how many cross its edge sharply near radius r (support), miss
-  /// the core inside r (contra), or stay saturated or fall gradually (covered, by glare).
+  /// Rays from a core's centre: how many miss the core inside r (contra) and, when collect, how
+  /// many cross its edge sharply near radius r (support; their crossings in edge_) or stay
+  /// saturated, fall gradually or cross far from r (covered, by glare).
   struct CoreEvidence {
     int support = 0, contra = 0, covered = 0;
     double rss = 0.0;  ///< sum of squared (crossing - r) over the support rays
@@ -124,7 +128,10 @@ class LedDetector {
   double core_radius(const cv::Mat& bgr, const Eigen::Vector2d& c, int level, double blob_radius) const;
   double core_radius_at(const cv::Mat& bgr, const Eigen::Vector2d& c, int crossing, double blob_radius) const;
   CoreEvidence core_evidence(const cv::Mat& bgr, const Eigen::Vector2d& c, double r, int level, bool collect);
-  bool saturated_near(const cv::Mat& bgr, const Eigen::Vector2d& p, double reach, int level) const;
+  /// Whether a core of this radius, saturated inside as core_evidence demands, can lie within
+  /// search_px of p (an LED could hide there in glare).
+  bool core_fits_near(const cv::Mat& bgr, const Eigen::Vector2d& p, double search_px, double radius_px,
+                      int level) const;
   bool confirm_core(const cv::Mat& bgr, int level, const Eigen::Vector2d& guess, double search_px,
                     double radius_px, int colour, Eigen::Vector2d& out);
 

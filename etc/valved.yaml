@@ -153,3 +153,4 @@ rt:
   priority: 80
   cpu: -1
   lock_memory: true
+  isolate: true             # with cpu >= 0: vision, status, DDS and backend threads kept off that CPU

@@ -286,6 +286,7 @@ Config load_config(const std::string& path) {
     c.rt.priority = static_cast<int>(n->integer("priority", c.rt.priority, 1, 99));
     c.rt.cpu = static_cast<int>(n->integer("cpu", c.rt.cpu, -1, 1023));
     c.rt.lock_memory = n->boolean("lock_memory", c.rt.lock_memory);
+    c.rt.isolate = n->boolean("isolate", c.rt.isolate);
     n->finish();
   }
   r.finish();
@@ -403,7 +404,8 @@ std::string to_yaml(const Config& c) {
     if (!value.empty()) o << "    " << key << ": " << value << "\n";
   }
   o << "rt:\n  policy: " << c.rt.policy << "\n  priority: " << c.rt.priority << "\n  cpu: " << c.rt.cpu
-    << "\n  lock_memory: " << (c.rt.lock_memory ? "true" : "false") << "\n";
+    << "\n  lock_memory: " << (c.rt.lock_memory ? "true" : "false")
+    << "\n  isolate: " << (c.rt.isolate ? "true" : "false") << "\n";
   return o.str();
 }
 

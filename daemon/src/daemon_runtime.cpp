@@ -89,6 +89,10 @@ struct Daemon::Impl {
                   CameraPipeline(c.cameras.left_hand, c.vision, c.procedure),
                   CameraPipeline(c.cameras.right_hand, c.vision, c.procedure)} {
     if (!backends.robot) throw std::invalid_argument("daemon: no robot backend");
+    // Before any thread of ours exists (DDS's below, vision, status, the backend's): they inherit
+    // this thread's CPUs, so the control thread has rt.cpu to itself and its caches are not the
+    // vision threads' between two cycles.
+    if (config.rt.cpu >= 0 && config.rt.isolate) cpu_exclusion.emplace(config.rt.cpu);
     if (options.dds) {
       DdsEndpointOptions eo;
       eo.dds = config.dds;
@@ -576,6 +580,7 @@ struct Daemon::Impl {
   kinematics::Head head;
   fsm::ControlCore core;
   std::array<CameraPipeline, 3> pipelines;
+  std::optional<rt::CpuExclusion> cpu_exclusion;  // before the endpoint and the threads: outlives them
   std::unique_ptr<DdsEndpoint> endpoint;
 
   // Control-thread state (touched by it alone while it runs).
@@ -647,7 +652,8 @@ void Daemon::start() {
   tc.rt.priority = m.config.rt.priority;
   tc.rt.cpu = m.config.rt.cpu;
   tc.rt.lock_memory = m.config.rt.lock_memory;
-  const rt::RtOutcome outcome = m.control.start(tc, rt::CycleCallback{&Impl::cycle_entry, &m});
+  rt::RtOutcome outcome = m.control.start(tc, rt::CycleCallback{&Impl::cycle_entry, &m});
+  if (m.cpu_exclusion) outcome.isolation = m.cpu_exclusion->item();
   m.report.rt_outcome = outcome.describe();
   m.rt_snapshot.ok = outcome.complete();
   m.rt_snapshot.enforced = outcome.mode == rt::RtMode::kEnforce;

@@ -64,7 +64,8 @@ const char* to_string(RtMode mode) noexcept {
 }
 
 bool RtOutcome::complete() const noexcept {
-  return !scheduling.refused() && !affinity.refused() && !memory_lock.refused() && !stack_prefault.refused();
+  return !scheduling.refused() && !affinity.refused() && !memory_lock.refused() &&
+         !stack_prefault.refused() && !isolation.refused();
 }
 
 std::string RtOutcome::describe() const {
@@ -73,8 +74,39 @@ std::string RtOutcome::describe() const {
   append(items, affinity);
   append(items, memory_lock);
   append(items, stack_prefault);
+  append(items, isolation);
   if (items.empty()) items = "nothing requested";
   return std::string("rt(") + to_string(mode) + "): " + items;
+}
+
+CpuExclusion::CpuExclusion(int cpu) : thread_(pthread_self()) {
+  item_.request = "other threads off cpu " + std::to_string(cpu);
+  CPU_ZERO(&previous_);
+  int rc = pthread_getaffinity_np(thread_, sizeof previous_, &previous_);
+  if (rc != 0) {
+    refuse(item_, rc, "pthread_getaffinity_np");
+    return;
+  }
+  if (cpu < 0 || cpu >= CPU_SETSIZE || !CPU_ISSET(cpu, &previous_)) {
+    refuse(item_, EINVAL, "not a CPU this thread may run on");
+    return;
+  }
+  cpu_set_t others = previous_;
+  CPU_CLR(cpu, &others);
+  if (CPU_COUNT(&others) == 0) {
+    refuse(item_, EINVAL, "the only CPU this thread may run on");
+    return;
+  }
+  rc = pthread_setaffinity_np(thread_, sizeof others, &others);
+  if (rc != 0) {
+    refuse(item_, rc, "pthread_setaffinity_np");
+    return;
+  }
+  item_.state = RtState::kObtained;
+}
+
+CpuExclusion::~CpuExclusion() {
+  if (item_.state == RtState::kObtained) (void)pthread_setaffinity_np(thread_, sizeof previous_, &previous_);
 }
 
 RtOutcome RtSetup::apply_to_current_thread() const {

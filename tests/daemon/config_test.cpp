@@ -232,6 +232,11 @@ TEST_F(ConfigFixture, BadChoice) {
   expect_error(p, line, "vision.detector", "expected one of fast, paper, got 'fastest'");
 }
 
+TEST_F(ConfigFixture, RtIsolateIsABoolean) {
+  const auto [p, line] = write_with("  isolate: true", "  isolate: yes");
+  expect_error(p, line, "rt.isolate", "expected true or false, got 'yes'");
+}
+
 TEST_F(ConfigFixture, WholeNumberRequired) {
   const auto [p, line] = write_with("  samples_per_estimate: 20", "  samples_per_estimate: 2.5");
   expect_error(p, line, "procedure.samples_per_estimate", "expected a whole number");

@@ -82,6 +82,42 @@ TEST(RtSetup, ValidRequestsAreObtainedOrRefusedForPermission) {
   }
 }
 
+TEST(CpuExclusion, ThreadsStartedUnderItStayOffTheCpuUntilItEnds) {
+  // On a thread of its own, so this one's CPUs stay as they are whatever happens.
+  std::thread([] {
+    cpu_set_t before;
+    ASSERT_EQ(pthread_getaffinity_np(pthread_self(), sizeof before, &before), 0);
+    int cpu = 0;
+    while (!CPU_ISSET(cpu, &before)) ++cpu;
+    {
+      const rt::CpuExclusion exclusion(cpu);
+      if (CPU_COUNT(&before) < 2) {
+        EXPECT_EQ(exclusion.item().state, rt::RtState::kRefused);
+        EXPECT_NE(exclusion.item().reason.find("the only CPU"), std::string::npos) << exclusion.item().reason;
+        return;
+      }
+      ASSERT_EQ(exclusion.item().state, rt::RtState::kObtained) << exclusion.item().reason;
+      cpu_set_t child{};
+      std::thread([&] { (void)pthread_getaffinity_np(pthread_self(), sizeof child, &child); }).join();
+      EXPECT_FALSE(CPU_ISSET(cpu, &child));
+      EXPECT_EQ(CPU_COUNT(&child), CPU_COUNT(&before) - 1);
+    }
+    cpu_set_t after;
+    ASSERT_EQ(pthread_getaffinity_np(pthread_self(), sizeof after, &after), 0);
+    EXPECT_TRUE(CPU_EQUAL(&before, &after));
+  }).join();
+}
+
+TEST(CpuExclusion, ACpuTheThreadMayNotUseIsRefusedWithTheReason) {
+  const rt::CpuExclusion exclusion(1000);
+  EXPECT_EQ(exclusion.item().state, rt::RtState::kRefused);
+  EXPECT_EQ(exclusion.item().error, EINVAL);
+  rt::RtOutcome o;
+  o.isolation = exclusion.item();
+  EXPECT_FALSE(o.complete());
+  EXPECT_NE(o.describe().find("other threads off cpu 1000 refused: "), std::string::npos) << o.describe();
+}
+
 struct CountCycles {
   std::atomic<int> cycles{0};
   rt::CycleAction on_cycle(const rt::CycleInfo&) noexcept {

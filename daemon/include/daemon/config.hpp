@@ -163,6 +163,7 @@ struct RtConfig {
   int priority = 80;           ///< SCHED_FIFO priority
   int cpu = -1;                ///< CPU to pin the control thread to; -1: none
   bool lock_memory = true;     ///< mlockall
+  bool isolate = true;         ///< with cpu >= 0: the daemon's other threads kept off that CPU
 };
 
 struct Config {

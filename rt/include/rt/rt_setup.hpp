@@ -7,6 +7,9 @@
 #include <string>
 #include <string_view>
 
+#include <pthread.h>
+#include <sched.h>
+
 namespace rt {
 
 /// enforce: a refusal stops the thread before its first cycle; try: it is reported and the
@@ -47,6 +50,7 @@ struct RtOutcome {
   RtItem affinity;        ///< CPU pinning
   RtItem memory_lock;     ///< mlockall
   RtItem stack_prefault;  ///< stack touched
+  RtItem isolation;       ///< the process's other threads kept off the CPU (CpuExclusion), if asked
 
   /// Nothing requested was refused.
   bool complete() const noexcept;
@@ -55,6 +59,26 @@ struct RtOutcome {
   /// One line, e.g. "rt(try): SCHED_FIFO priority 80 obtained; cpu 1 refused: Invalid argument
   /// (no such CPU online); mlockall obtained; stack 65536 B prefaulted".
   std::string describe() const;
+};
+
+/// Keeps the calling thread, and every thread it creates while this lives, off one CPU: the thread
+/// that starts a process's other threads makes one before starting them, so that the rt thread
+/// pinned to that CPU by RtSetup has it (and the core's caches between two cycles) to itself among
+/// them. Restores the creating thread's CPUs on destruction. Set-up time only. Refused, as a value,
+/// when the CPU is not one the thread may run on, or is the only one.
+class CpuExclusion {
+ public:
+  explicit CpuExclusion(int cpu);
+  ~CpuExclusion();
+  CpuExclusion(const CpuExclusion&) = delete;
+  CpuExclusion& operator=(const CpuExclusion&) = delete;
+
+  const RtItem& item() const noexcept { return item_; }  ///< obtained, or refused and why
+
+ private:
+  RtItem item_;
+  pthread_t thread_;
+  cpu_set_t previous_;
 };
 
 /// Applies an RtPolicy to the calling thread (and mlockall to the process). Set-up time only: it

@@ -14,111 +14,62 @@ vision::CameraModel to_camera_model(const CameraConfig& c) noexcept {
   return m;
 }
 
-vision::LedDetectorParams detector_params(const VisionConfig& v, bool head) {
-  vision::LedDetectorParams p;
-  p.square_tolerance = head ? v.head_square_tolerance : v.square_tolerance;
-  p.mode = v.detector == "paper" ? vision::DetectorMode::kPaper : vision::DetectorMode::kFast;
-  p.canny_low = v.canny_low;
-  p.canny_high = v.canny_high;
-  p.led_radius_min_px = v.led_radius_min_px;
-  p.led_radius_max_px = v.led_radius_max_px;
-  p.min_solidity = v.min_solidity;
-  p.led_square_side_m = v.led_square_side_m;
-  p.track_window_scale = v.track_window_scale;
+vision::FrameProcessorParams frame_params(const VisionConfig& v, const ProcedureConfig& procedure,
+                                          bool head) {
+  vision::FrameProcessorParams p;
+  vision::LedDetectorParams& d = p.detector;
+  d.square_tolerance = head ? v.head_square_tolerance : v.square_tolerance;
+  d.mode = v.detector == "paper" ? vision::DetectorMode::kPaper : vision::DetectorMode::kFast;
+  d.canny_low = v.canny_low;
+  d.canny_high = v.canny_high;
+  d.led_radius_min_px = v.led_radius_min_px;
+  d.led_radius_max_px = v.led_radius_max_px;
+  d.min_solidity = v.min_solidity;
+  d.led_square_side_m = v.led_square_side_m;
+  d.track_window_scale = v.track_window_scale;
+  p.pose.method = v.pose == "posit" ? vision::PoseMethod::kCoplanarPosit : vision::PoseMethod::kIppeSquare;
+  p.pose.square_side_m = v.led_square_side_m;
+  p.pose.led_front_m = v.led_front_m;
+  // A grey paint is refused by the config for wheel_plane: rim; unused, the defaults stand in.
+  p.rim_refine = !head && v.wheel_plane == "rim";
+  if (p.rim_refine) {
+    p.rim.rim_radius_m = v.rim_radius_m;
+    p.rim.rim_thickness_m = v.rim_thickness_m;
+    p.rim.rim_bgr = v.rim_bgr;
+    p.rim.square_side_m = v.led_square_side_m;
+    p.rim.led_front_m = v.led_front_m;
+  }
+  p.roi_band = procedure.roi_band;
   return p;
 }
-
-vision::PoseEstimatorParams pose_params(const VisionConfig& v) {
-  vision::PoseEstimatorParams p;
-  p.method = v.pose == "posit" ? vision::PoseMethod::kCoplanarPosit : vision::PoseMethod::kIppeSquare;
-  p.square_side_m = v.led_square_side_m;
-  p.led_front_m = v.led_front_m;
-  return p;
-}
-
-namespace {
-
-vision::RimFitParams rim_params(const VisionConfig& v) {
-  vision::RimFitParams p;
-  p.rim_radius_m = v.rim_radius_m;
-  p.rim_thickness_m = v.rim_thickness_m;
-  p.rim_bgr = v.rim_bgr;
-  p.square_side_m = v.led_square_side_m;
-  p.led_front_m = v.led_front_m;
-  return p;
-}
-
-}  // namespace
 
 CameraPipeline::CameraPipeline(const CameraConfig& camera, const VisionConfig& vision,
                                const ProcedureConfig& procedure, bool head)
-    : model_(to_camera_model(camera)),
-      detector_(model_, detector_params(vision, head)),
-      estimator_(model_, pose_params(vision)),
-      // A grey paint is refused by the config for wheel_plane: rim; unused, the defaults stand in.
-      rim_(model_, !head && vision.wheel_plane == "rim" ? rim_params(vision) : vision::RimFitParams{}),
-      use_rim_(!head && vision.wheel_plane == "rim"),
-      roi_lo_px_(procedure.roi_band[0] * camera.width),
-      roi_hi_px_(procedure.roi_band[1] * camera.width) {}
-
-void CameraPipeline::reset() noexcept {
-  detector_.reset_tracking();
-  have_previous_ = false;
-}
+    : processor_(to_camera_model(camera), frame_params(vision, procedure, head)) {}
 
 fsm::CameraObservation CameraPipeline::process(const cv::Mat& bgr, double capture_t,
                                                std::uint64_t seq) noexcept {
   fsm::CameraObservation o;
   o.seq = seq;
   o.capture_t = capture_t;
-  if (bgr.empty() || bgr.type() != CV_8UC3 || bgr.cols != model_.width || bgr.rows != model_.height) {
-    detection_ = {};
-    detection_.reason = vision::DetectReason::kBadImage;
-    return o;
-  }
-  try {
-    detection_ = detector_.detect(bgr);
-  } catch (...) {
-    detection_ = {};
-    detection_.reason = vision::DetectReason::kBadImage;
-    return o;
-  }
-  o.frame_ok = detection_.reason != vision::DetectReason::kBadImage;
-  if (detection_.reason == vision::DetectReason::kAmbiguous) o.lit_sets = 2;
-  if (!detection_.found) {
-    have_previous_ = false;
-    return o;
-  }
+  const vision::Measurement m = processor_.process(bgr);
+  o.frame_ok = m.reason != vision::DetectReason::kBadImage;
+  if (m.reason == vision::DetectReason::kAmbiguous) o.lit_sets = 2;
+  if (!m.found) return o;
   o.lit_sets = 1;
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-  for (const auto& p : detection_.points) centre += 0.25 * p;
-  o.centre_u_px = centre.x();
-  o.centre_v_px = centre.y();
-  o.in_roi = centre.x() >= roi_lo_px_ && centre.x() <= roi_hi_px_;
-  bool ok = false;
-  try {
-    ok = estimator_.estimate(detection_.points, pose_, have_previous_ ? &previous_ : nullptr, nullptr);
-    if (ok && use_rim_) {
-      vision::ValvePose refined;
-      if (rim_.refine(bgr, pose_, detection_.points, refined)) pose_ = refined;
-    }
-  } catch (...) {
-    ok = false;
-  }
-  if (!ok || !pose_.position_cam.allFinite() || !pose_.normal_cam.allFinite()) {
-    have_previous_ = false;
-    return o;
-  }
-  previous_ = pose_;
-  have_previous_ = true;
+  o.centre_u_px = m.centre_px[0];
+  o.centre_v_px = m.centre_px[1];
+  o.in_roi = m.in_roi;
+  if (!m.pose_valid) return o;
+  const vision::ValvePose& pose = processor_.last_pose();
   o.has_pose = true;
-  o.p_cam = pose_.position_cam;
-  o.n_cam = pose_.normal_cam;
+  o.p_cam = pose.position_cam;
+  o.n_cam = pose.normal_cam;
   // The first LED of the model square (top-left, (-s/2, s/2)) as a direction from the centre.
-  o.led_cam = (pose_.R_cam_valve * Eigen::Vector3d(-1.0, 1.0, 0.0)).normalized();
-  o.alpha = pose_.alpha_rad;
-  o.beta = pose_.beta_rad;
-  o.phi = pose_.phi_rad;
+  o.led_cam = (pose.R_cam_valve * Eigen::Vector3d(-1.0, 1.0, 0.0)).normalized();
+  o.alpha = pose.alpha_rad;
+  o.beta = pose.beta_rad;
+  o.phi = pose.phi_rad;
   return o;
 }
 

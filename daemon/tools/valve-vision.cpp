@@ -14,9 +14,7 @@
 
 #include "daemon/camera_pipeline.hpp"
 #include "daemon/config.hpp"
-#include "vision/led_detector.hpp"
-#include "vision/pose_estimator.hpp"
-#include "vision/valve_search.hpp"
+#include "vision/frame_processor.hpp"
 
 namespace {
 
@@ -81,16 +79,17 @@ int main(int argc, char** argv) {
                                    : camera == "right_hand" ? config.cameras.right_hand
                                                             : config.cameras.left_hand;
   const vision::CameraModel cam = valved::to_camera_model(cc);
-  // The daemon's own parameters for that camera (the head's square tolerance is its own).
-  vision::LedDetectorParams dp = valved::detector_params(config.vision, camera == "head");
-  if (!mode.empty()) dp.mode = mode == "paper" ? vision::DetectorMode::kPaper : vision::DetectorMode::kFast;
-  dp.tracking = false;  // every image on its own
-  vision::PoseEstimatorParams pp = valved::pose_params(config.vision);
-  if (!pose.empty()) {
-    pp.method = pose == "posit" ? vision::PoseMethod::kCoplanarPosit : vision::PoseMethod::kIppeSquare;
+  // The daemon's own processing of that camera's frames (the head's square tolerance is its own,
+  // the hand cameras' pose comes from the rim when the config says so).
+  vision::FrameProcessorParams fp = valved::frame_params(config.vision, config.procedure, camera == "head");
+  if (!mode.empty()) {
+    fp.detector.mode = mode == "paper" ? vision::DetectorMode::kPaper : vision::DetectorMode::kFast;
   }
-  vision::LedDetector det(cam, dp);
-  const vision::PoseEstimator est(cam, pp);
+  fp.detector.tracking = false;  // every image on its own
+  if (!pose.empty()) {
+    fp.pose.method = pose == "posit" ? vision::PoseMethod::kCoplanarPosit : vision::PoseMethod::kIppeSquare;
+  }
+  vision::FrameProcessor proc(cam, fp);
 
   int rc = 0;
   for (const std::string& path : images) {
@@ -113,22 +112,23 @@ int main(int argc, char** argv) {
       rc = 2;
       continue;
     }
+    proc.reset();  // no previous pose either
     const auto t0 = std::chrono::steady_clock::now();
-    const vision::LedDetection d = det.detect(img);
-    vision::ValvePose p;
-    if (d.found) (void)est.estimate(d.points, p);
+    const vision::Measurement m = proc.process(img);
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    const vision::LitValveSearch s = vision::search_lit_valve(d, cam.width, config.procedure.roi_band);
+    const vision::LedDetection& d = proc.last_detection();
     std::printf(
         "{\"image\": \"%s\", \"camera\": \"%s\", \"mode\": \"%s\", \"found\": %s, \"reason\": \"%s\", "
         "\"candidates\": %d, \"in_roi\": %s, \"leds_px\": [",
-        json_escape(path).c_str(), camera.c_str(), dp.mode == vision::DetectorMode::kPaper ? "paper" : "fast",
-        d.found ? "true" : "false", vision::to_string(d.reason), d.candidates, s.in_roi ? "true" : "false");
+        json_escape(path).c_str(), camera.c_str(),
+        fp.detector.mode == vision::DetectorMode::kPaper ? "paper" : "fast", d.found ? "true" : "false",
+        vision::to_string(d.reason), d.candidates, m.in_roi ? "true" : "false");
     for (int i = 0; d.found && i < 4; ++i)
       std::printf("%s[%.3f, %.3f]", i ? ", " : "", d.points[i].x(), d.points[i].y());
     std::printf("], \"pose\": ");
-    if (p.valid) {
+    const vision::ValvePose& p = proc.last_pose();
+    if (m.pose_valid) {
       std::printf(
           "{\"position_m\": [%.5f, %.5f, %.5f], \"normal\": [%.5f, %.5f, %.5f], \"distance_m\": %.5f, "
           "\"alpha_rad\": %.5f, \"beta_rad\": %.5f, \"gamma_rad\": %.5f, \"phi_rad\": %.5f, "

@@ -72,6 +72,22 @@ TEST(FrameProcessor, ReportsWhetherTheValveIsInTheRoiBand) {
   EXPECT_GT(m.centre_px[0], 0.6 * 1280);
 }
 
+TEST(FrameProcessor, AWrongSizedFrameIsNotAMiss) {
+  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  auto proc = make_processor();
+  ValveFrameSpec s;
+  s.T_cam_valve = valve_pose(0.5, 0.05, 0.0, 0.3, 0.5, 0.2);
+  cv::Mat img;
+  r.render(make_valve_scene(s), Eigen::Isometry3d::Identity(), 3, img);
+  ASSERT_TRUE(proc.process(img).pose_valid);
+  EXPECT_EQ(proc.process(cv::Mat(10, 10, CV_8UC3)).reason, vision::DetectReason::kBadImage);
+  const vision::Measurement again = proc.process(img);
+  EXPECT_TRUE(again.tracked) << "a frame of the wrong size is not a frame without the valve";
+  const cv::Mat black(800, 1280, CV_8UC3, cv::Scalar(0, 0, 0));
+  EXPECT_FALSE(proc.process(black).found);
+  EXPECT_FALSE(proc.process(img).tracked);
+}
+
 TEST(FrameProcessor, NotFoundLeavesThePoseInvalid) {
   auto proc = make_processor();
   cv::Mat black(800, 1280, CV_8UC3, cv::Scalar(0, 0, 0));
@@ -83,7 +99,7 @@ TEST(FrameProcessor, NotFoundLeavesThePoseInvalid) {
   EXPECT_EQ(bad.reason, vision::DetectReason::kBadImage);
 }
 
-TEST(ValveSearch, BandIsFractionsOfTheWidth) {
+TEST(ValveSearch, TheCentreMustBeInTheBandOfFractionsOfTheWidth) {
   vision::LedDetection d;
   d.found = true;
   d.reason = vision::DetectReason::kFound;
@@ -93,7 +109,9 @@ TEST(ValveSearch, BandIsFractionsOfTheWidth) {
   EXPECT_TRUE(s.one_valve);
   EXPECT_TRUE(s.in_roi);
   EXPECT_NEAR(s.centre_fraction, 630.0 / 1280, 1e-12);
-  s = vision::search_lit_valve(d, 1280, {0.48, 0.6});
+  s = vision::search_lit_valve(d, 1280, {0.48, 0.6});  // the band's edge (614.4) cuts the square
+  EXPECT_TRUE(s.in_roi);
+  s = vision::search_lit_valve(d, 1280, {0.5, 0.6});  // the centre (630) outside
   EXPECT_FALSE(s.in_roi);
   d.found = false;
   d.reason = vision::DetectReason::kAmbiguous;

@@ -1,28 +1,25 @@
 #pragma once
 /// valved::CameraPipeline: what one vision thread (or the lock-step runner) does with a frame of
-/// one camera: LED detection (sec. 3.1), pose estimation (sec. 3.2) and the region-of-interest
-/// test of Fig. 8, turned into the fsm::CameraObservation the control core takes. On the hand
-/// cameras the wheel's plane and centre come from its rim (vision::RimFitter) when
-/// vision.wheel_plane is "rim", the roll from the LEDs. One per camera;
-/// not thread-safe; preallocated by its detector.
+/// one camera: vision::FrameProcessor (LED detection of sec. 3.1, pose of sec. 3.2, the
+/// region-of-interest test of Fig. 8) configured from the config, its result turned into the
+/// fsm::CameraObservation the control core takes. On the hand cameras the wheel's plane and
+/// centre come from its rim (vision::RimFitter) when vision.wheel_plane is "rim", the roll from
+/// the LEDs. One per camera; not thread-safe; preallocated by its detector.
 
 #include <opencv2/core.hpp>
 
 #include "daemon/config.hpp"
 #include "fsm/camera_observation.hpp"
 #include "vision/camera_model.hpp"
-#include "vision/led_detector.hpp"
-#include "vision/pose_estimator.hpp"
-#include "vision/rim_fit.hpp"
+#include "vision/frame_processor.hpp"
 
 namespace valved {
 
 /// The vision module's camera model from a camera's config section.
 vision::CameraModel to_camera_model(const CameraConfig& c) noexcept;
-/// The LED detector's parameters for the head camera or a hand camera (their square tolerances differ).
-vision::LedDetectorParams detector_params(const VisionConfig& v, bool head);
-/// The pose estimator's parameters.
-vision::PoseEstimatorParams pose_params(const VisionConfig& v);
+/// The frame processor's parameters for the head camera or a hand camera (their square
+/// tolerances differ; the head's has no rim refinement).
+vision::FrameProcessorParams frame_params(const VisionConfig& v, const ProcedureConfig& procedure, bool head);
 
 class CameraPipeline {
  public:
@@ -35,25 +32,16 @@ class CameraPipeline {
   fsm::CameraObservation process(const cv::Mat& bgr, double capture_t, std::uint64_t seq) noexcept;
 
   /// The last detection (for annotation and tools).
-  const vision::LedDetection& last_detection() const noexcept { return detection_; }
-  const vision::ValvePose& last_pose() const noexcept { return pose_; }
+  const vision::LedDetection& last_detection() const noexcept { return processor_.last_detection(); }
+  const vision::ValvePose& last_pose() const noexcept { return processor_.last_pose(); }
   /// The last rim fit (hand cameras with vision.wheel_plane = rim).
-  const vision::RimFit& last_rim() const noexcept { return rim_.last(); }
-  const vision::CameraModel& camera() const noexcept { return model_; }
+  const vision::RimFit& last_rim() const noexcept { return processor_.last_rim(); }
+  const vision::CameraModel& camera() const noexcept { return processor_.camera(); }
   /// Forgets tracking and the previous pose (a new target).
-  void reset() noexcept;
+  void reset() noexcept { processor_.reset(); }
 
  private:
-  vision::CameraModel model_;
-  vision::LedDetector detector_;
-  vision::PoseEstimator estimator_;
-  vision::RimFitter rim_;
-  bool use_rim_;
-  double roi_lo_px_, roi_hi_px_;
-  vision::LedDetection detection_;
-  vision::ValvePose pose_;
-  vision::ValvePose previous_;
-  bool have_previous_ = false;
+  vision::FrameProcessor processor_;
 };
 
 }  // namespace valved

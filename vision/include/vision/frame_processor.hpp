@@ -1,8 +1,9 @@
 #pragma once
-/// vision::FrameProcessor: one camera's whole per-frame vision (LED detection, ROI test, pose)
-/// for the daemon's vision threads and the lock-step runner. Built once per camera with its
-/// buffers; process() is allocation-free in fast mode with the POSIT pose, and allocates only
-/// inside OpenCV's solvePnP with IPPE (and everywhere in paper detection mode).
+/// vision::FrameProcessor: one camera's whole per-frame vision (LED detection, ROI test, pose,
+/// the rim's refinement) for the daemon's vision threads, the lock-step runner (both through
+/// valved::CameraPipeline) and valve-vision. Built once per camera with its buffers; process()
+/// is allocation-free in fast mode with the POSIT pose, and allocates only inside OpenCV's
+/// solvePnP with IPPE (and everywhere in paper detection mode).
 
 #include <array>
 
@@ -30,7 +31,10 @@ class FrameProcessor {
  public:
   FrameProcessor(const CameraModel& camera, const FrameProcessorParams& params);
 
-  /// Processes one BGR frame. stamp/sequence/camera fields are left for the caller. Never throws.
+  /// Processes one BGR frame. stamp/sequence/camera fields are left for the caller. Never throws:
+  /// an empty or wrongly sized frame (or an exception inside) gives kBadImage, and the first
+  /// leaves tracking and the previous pose as they were; a frame without the LEDs or a pose
+  /// forgets the previous pose.
   Measurement process(const cv::Mat& bgr);
 
   /// Forgets tracking and the previous pose (e.g. when the camera moves far or the target changes).

@@ -18,7 +18,7 @@ struct Measurement {
   bool found = false;          ///< four LEDs detected
   DetectReason reason = DetectReason::kFewerThanFour;
   bool tracked = false;  ///< found in the tracking window
-  bool in_roi = false;   ///< all four LEDs inside procedure.roi_band (Fig. 8)
+  bool in_roi = false;   ///< the centre inside procedure.roi_band (Fig. 8)
   bool pose_valid = false;
   bool pose_ambiguous = false;
   std::array<std::array<double, 2>, 4> points_px{};  ///< TL, TR, BR, BL [px]

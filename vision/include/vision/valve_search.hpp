@@ -1,7 +1,7 @@
 #pragma once
 /// vision::search_lit_valve: the Head Search step's question for one head-camera frame (sec. 4,
-/// Fig. 8): is exactly one set of four lit LEDs in view, where, and inside the region R (a
-/// vertical band of the image, given as fractions of the width)? RT-safe.
+/// Fig. 8): is exactly one set of four lit LEDs in view, where, and is its centre inside the
+/// region R (a vertical band of the image, given as fractions of the width)? RT-safe.
 
 #include <array>
 
@@ -16,7 +16,7 @@ struct LitValveSearch {
   DetectReason reason = DetectReason::kFewerThanFour;
   Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();  ///< mean of the four LEDs [px]
   double centre_fraction = 0.0;  ///< centre_px.x / width: where in the sweep the valve is
-  bool in_roi = false;           ///< all four LEDs inside the band
+  bool in_roi = false;           ///< the centre inside the band
 };
 
 /// roi_band: {left, right} fractions of the image width, 0 <= left < right <= 1.

@@ -16,6 +16,8 @@ constexpr int idx(Side s) {
 constexpr Side other(Side s) {
   return s == Side::kLeft ? Side::kRight : Side::kLeft;
 }
+// Symmetric grips lie a spoke gap apart; a roll below this is the grip held, not another.
+constexpr double kRegripMinRoll = 0.2;
 
 bool job_valid(const Job& j, const MachineParams& p, const char** why) {
   if (j.valve.panel < 1 || j.valve.panel > p.panels) {
@@ -135,9 +137,11 @@ bool Machine::request_return(const Inputs& in, bool start) noexcept {
     return_phase_ = 2;
     has_q_back_ = false;
     request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
+    arm_.plan = true;
     return false;
   }
   request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, start);
+  arm_.plan = true;
   return !start;
 }
 
@@ -576,6 +580,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         has_q_back_ = true;
         grips_tried_ = 0;
         refine_left_ = params_.refine_samples;
+        room_checked_ = false;
         refine_count_ = 0;
         refine_sum_.setZero();
         // A half turn of the wrist is made by the last joint alone, the way round that leaves
@@ -639,6 +644,24 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
             request_alignment(true);
           }
           return;
+        }
+        if (!room_checked_) {
+          // The plan judged the turn's room on its IK posture; the servo, free in the arm's
+          // redundancy, may hold the pose with the last joint elsewhere. Judge it where it is and
+          // take another symmetric grip, by the last joint alone, if the turn would reach a stop.
+          room_checked_ = true;
+          const ArmState& a = in.arms[idx(side_)];
+          const Grip g = gripper_rotation(estimate_, params_.spoke_count, params_.led_spoke_offset_rad,
+                                          a.gripper.linear(), wrist_room(a, side_));
+          if (g.has_room && std::abs(g.roll_rad) > kRegripMinRoll) {
+            pre_approach_.linear() = g.rotation;
+            inserted_.linear() = g.rotation;
+            wrist_first_ = true;
+            wrist_roll_ = g.roll_rad;
+            request(ArmMode::kTurn, ToolFrame::kGripper, pre_approach_, params_.turn_speed_rad_s, wrist_roll_,
+                    true);
+            return;
+          }
         }
         go(State::kApproach, Reason::kAligned, in, out);
         inside_wheel_ = true;
@@ -758,7 +781,9 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
 
     case State::kReturn:
       if (!request_return(in, false)) return;
-      if (motion_reached(in)) {
+      // The valve is turned: a looking pose the arm cannot reach (step 2 may have found the
+      // LEDs before getting there) ends the job where the arm stands, clear of the wheel.
+      if (motion_reached(in) || motion_unreachable(in)) {
         finish_job(true, Reason::kJobDone, out);
         go(State::kWait, Reason::kReturned, in, out);
         hold();

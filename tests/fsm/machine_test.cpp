@@ -3,6 +3,8 @@
 // stale data, unreachable valves).
 #include "fsm/machine.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -367,6 +369,75 @@ TEST(Machine, ALineThatRunsIntoALimitWithEveryGripFailsTheJob) {
   ASSERT_TRUE(d.until(State::kIdle, 3000));
   EXPECT_TRUE(d.last_result.happened);
   EXPECT_FALSE(d.last_result.success);
+}
+
+TEST(Machine, AtTheStandoffALastJointWithoutRoomForTheTurnTakesAnotherGripByThatJointAlone) {
+  // The plan judged the room on its IK posture; the servo may hold the pose with the last joint
+  // elsewhere. Here it stands 0.5 rad from its upper stop and the clockwise turn needs ~1.9 rad.
+  Driver d;
+  d.run_to(State::kAlignment);
+  for (int i = 0; i < 500 && d.m.state() == State::kAlignment && d.out.arm.mode != ArmMode::kPose; ++i)
+    d.tick();
+  ASSERT_EQ(d.out.arm.mode, ArmMode::kPose);
+  const Eigen::Matrix3d first = d.out.arm.target.linear();
+  d.in.arms[0].gripper.linear() = first;
+  d.in.arms[0].q[6] = d.m.params().wrist_upper_rad[0] - 0.5;
+  for (int i = 0; i < 500 && d.m.state() == State::kAlignment && d.out.arm.mode != ArmMode::kTurn; ++i)
+    d.tick();
+  ASSERT_EQ(d.m.state(), State::kAlignment);
+  ASSERT_EQ(d.out.arm.mode, ArmMode::kTurn);
+  // Whole spoke gaps, away from the upper stop, far enough that the turn then fits.
+  const fsm::MachineParams& p = d.m.params();
+  const double step = 2.0 * M_PI / p.spoke_count;
+  const double roll = d.out.arm.turn_rad;
+  EXPECT_NEAR(std::remainder(roll, step), 0.0, 1e-6);
+  const double q_at = d.in.arms[0].q[6] + p.wrist_axis_sign[0] * roll;
+  EXPECT_LE(q_at + p.wrist_axis_sign[0] * (1.57 + p.turn_play_rad + p.max_turn_extra_rad),
+            p.wrist_upper_rad[0]);
+  EXPECT_GE(q_at, p.wrist_lower_rad[0]);
+  d.in.arms[0].q[6] = q_at;
+  ASSERT_TRUE(d.until(State::kApproach, 500));
+  const Eigen::Matrix3d next = d.out.arm.target.linear();
+  EXPECT_LT((next.col(2) - first.col(2)).norm(), 1e-9);  // the same axis into the wheel
+  // The new grip is the old one rolled by the joint's turn about that axis.
+  const Eigen::Matrix3d rolled = Eigen::AngleAxisd(roll, first.col(2)).toRotationMatrix() * first;
+  EXPECT_LT((next - rolled).norm(), 1e-6);
+}
+
+TEST(Machine, AtTheStandoffALastJointWithRoomKeepsItsGrip) {
+  Driver d;
+  d.run_to(State::kAlignment);
+  for (int i = 0; i < 500 && d.m.state() == State::kAlignment && d.out.arm.mode != ArmMode::kPose; ++i)
+    d.tick();
+  const Eigen::Matrix3d first = d.out.arm.target.linear();
+  d.in.arms[0].gripper.linear() = first;
+  d.in.arms[0].q[6] = 0.0;
+  bool turned = false;
+  for (int i = 0; i < 500 && d.m.state() == State::kAlignment; ++i) {
+    d.tick();
+    turned = turned || d.out.arm.mode == ArmMode::kTurn;
+  }
+  EXPECT_FALSE(turned);
+  ASSERT_EQ(d.m.state(), State::kApproach);
+  EXPECT_LT((d.out.arm.target.linear() - first).norm(), 1e-9);
+}
+
+TEST(Machine, AReturnWhoseLookingPoseIsOutOfReachEndsTheTurnedJobWhereTheArmStands) {
+  // Step 2 may find the LEDs before its looking pose: the pose may never be reachable.
+  Driver d;
+  d.run_to(State::kTurn);
+  ASSERT_TRUE(d.until(State::kReturn));
+  for (int i = 0;
+       i < 200 && !(d.out.arm.mode == ArmMode::kPose && d.out.arm.frame == kinematics::ToolFrame::kCamera);
+       ++i) {
+    d.tick();
+  }
+  ASSERT_EQ(d.out.arm.mode, ArmMode::kPose);
+  EXPECT_TRUE(d.out.arm.plan);  // found by IK, not left to the servo's own way
+  d.unreachable = true;
+  ASSERT_TRUE(d.until(State::kWait, 50));
+  EXPECT_TRUE(d.last_result.happened);
+  EXPECT_TRUE(d.last_result.success);
 }
 
 TEST(Machine, ArmSearchFindsTheLedsAndZooms) {

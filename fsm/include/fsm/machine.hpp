@@ -123,7 +123,8 @@ class Machine {
   int refine_count_ = 0;
   Eigen::Vector3d refine_sum_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d approach_shift_ = Eigen::Vector3d::Zero();  ///< step 6a: lateral servo correction
-  bool wrist_first_ = false;  ///< step 5 begins with a last-joint turn of wrist_roll_
+  bool wrist_first_ = false;   ///< step 5 begins with a last-joint turn of wrist_roll_
+  bool room_checked_ = false;  ///< step 5: the turn's room checked on the posture at the standoff
   kinematics::JointVector q_back_ = kinematics::JointVector::Zero();  ///< posture when step 5 began
   bool has_q_back_ = false;
   int grips_tried_ = 0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <mutex>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
@@ -29,6 +30,31 @@ std::uint64_t splitmix64(std::uint64_t& state) {
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
+}
+
+// Unit noise, sigma 32 levels (Irwin-Hall of four bytes: near-Gaussian, bounded), from one seed:
+// entry i depends on i alone, so one field of the largest size asked serves every renderer. Made
+// once per process: it costs a quarter of a second, and the lock-step runner builds three
+// renderers per trial.
+std::shared_ptr<const std::vector<std::int8_t>> unit_noise(std::size_t n) {
+  static std::mutex mutex;
+  static std::shared_ptr<const std::vector<std::int8_t>> field;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (field && field->size() >= n) return field;
+  auto f = std::make_shared<std::vector<std::int8_t>>(n);
+  std::uint64_t state = 0x5EED5EED12345678ull;
+  for (std::size_t i = 0; i < n; i += 2) {
+    const std::uint64_t r = splitmix64(state);
+    for (std::size_t j = 0; j < 2 && i + j < n; ++j) {
+      const std::uint64_t q = r >> (32 * j);
+      const int s = static_cast<int>(q & 255) + static_cast<int>((q >> 8) & 255) +
+                    static_cast<int>((q >> 16) & 255) + static_cast<int>((q >> 24) & 255) - 510;
+      const double v = s * (32.0 / 147.8);
+      (*f)[i + j] = static_cast<std::int8_t>(std::clamp(std::lround(v), -127L, 127L));
+    }
+  }
+  field = std::move(f);
+  return field;
 }
 
 // Sutherland-Hodgman against the half-space plane.head<3>().dot(p) + plane(3) >= 0.
@@ -94,19 +120,8 @@ CameraRenderer::CameraRenderer(const CameraIntrinsics& intrinsics) : k_(intrinsi
     max_tan_ = std::max(corner * 1.02, std::min(max_tan_, 0.95 * r_valid / std::sqrt(2.0)));
   }
 
-  // Unit noise field, sigma 32 levels (Irwin-Hall of four bytes: near-Gaussian, bounded).
-  noise_.resize(static_cast<std::size_t>(k_.width) * static_cast<std::size_t>(k_.height) * 3 + kNoiseSlack);
-  std::uint64_t state = 0x5EED5EED12345678ull;
-  for (std::size_t i = 0; i < noise_.size(); i += 2) {
-    const std::uint64_t r = splitmix64(state);
-    for (std::size_t j = 0; j < 2 && i + j < noise_.size(); ++j) {
-      const std::uint64_t q = r >> (32 * j);
-      const int s = static_cast<int>(q & 255) + static_cast<int>((q >> 8) & 255) +
-                    static_cast<int>((q >> 16) & 255) + static_cast<int>((q >> 24) & 255) - 510;
-      const double v = s * (32.0 / 147.8);
-      noise_[i + j] = static_cast<std::int8_t>(std::clamp(std::lround(v), -127L, 127L));
-    }
-  }
+  noise_size_ = static_cast<std::size_t>(k_.width) * static_cast<std::size_t>(k_.height) * 3 + kNoiseSlack;
+  noise_ = unit_noise(noise_size_);
   surfaces_.reserve(256);
   order_.reserve(256);
   before_.reserve(256 * 256);
@@ -468,16 +483,17 @@ void CameraRenderer::add_noise(cv::Mat& img, double sigma, std::uint64_t seed) {
   if (sigma != noise_sigma_) {
     // Rescale the unit field when sigma changes (a table pass, a few ms); frames then pay two
     // saturating SIMD passes.
-    noise_pos_.resize(noise_.size());
-    noise_neg_.resize(noise_.size());
+    noise_pos_.resize(noise_size_);
+    noise_neg_.resize(noise_size_);
     std::array<std::uint8_t, 256> pos_lut{}, neg_lut{};
     for (int n = -128; n < 128; ++n) {
       const long v = std::lround(n * sigma / 32.0);
       pos_lut[static_cast<std::size_t>(n + 128)] = static_cast<std::uint8_t>(std::clamp(v, 0L, 255L));
       neg_lut[static_cast<std::size_t>(n + 128)] = static_cast<std::uint8_t>(std::clamp(-v, 0L, 255L));
     }
-    for (std::size_t i = 0; i < noise_.size(); ++i) {
-      const auto k = static_cast<std::size_t>(noise_[i] + 128);
+    const std::int8_t* unit = noise_->data();
+    for (std::size_t i = 0; i < noise_size_; ++i) {
+      const auto k = static_cast<std::size_t>(unit[i] + 128);
       noise_pos_[i] = pos_lut[k];
       noise_neg_[i] = neg_lut[k];
     }
@@ -584,7 +600,10 @@ void CameraRenderer::render(const RenderScene& scene, const Eigen::Isometry3d& T
         cv::Rect(dirty_.x - pad, dirty_.y - pad, dirty_.width + 2 * pad, dirty_.height + 2 * pad) &
         cv::Rect(0, 0, k_.width, k_.height);
     cv::Mat view = out(roi);
-    cv::GaussianBlur(view, view, cv::Size(0, 0), cond_->blur_sigma_px, cond_->blur_sigma_px,
+    // The taps within 3 sigma (OpenCV's own choice for 8-bit rounds a 0.5 px blur up to 5 taps
+    // whose outer two weigh 0.03% together).
+    const int ksize = 2 * std::max(1, static_cast<int>(std::floor(3.0 * cond_->blur_sigma_px))) + 1;
+    cv::GaussianBlur(view, view, cv::Size(ksize, ksize), cond_->blur_sigma_px, cond_->blur_sigma_px,
                      cv::BORDER_REPLICATE);
   }
   if (cond_->noise_sigma > 0.0) add_noise(out, cond_->noise_sigma, seed);

@@ -19,6 +19,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -92,8 +93,11 @@ class CameraRenderer {
 
   CameraIntrinsics k_;
   bool distorted_ = false;
-  double max_tan_ = 0.0;            ///< frustum half-width (normalized coords) used for clipping
-  std::vector<std::int8_t> noise_;  ///< unit field, sigma = 32 levels, clipped to +-127
+  double max_tan_ = 0.0;  ///< frustum half-width (normalized coords) used for clipping
+  /// Unit field, sigma = 32 levels, clipped to +-127; shared by every renderer (one seed), of
+  /// at least noise_size_ entries.
+  std::shared_ptr<const std::vector<std::int8_t>> noise_;
+  std::size_t noise_size_ = 0;
   std::vector<std::uint8_t> noise_pos_, noise_neg_;  ///< noise_ scaled to noise_sigma_, split by sign
   double noise_sigma_ = -1.0;
   mutable cv::Rect dirty_;  ///< what differs from the flat background (the only part blur changes)

@@ -258,7 +258,8 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       reached = joint_step(in, q, req.joint_target, desired, unreachable);
       break;
     case ArmMode::kTurn:
-      desired = kinematics::turn_step(arm, cp, q, turn_, req.speed);
+      // Braking at half the ramp's limit, so the ramped command follows the profile.
+      desired = kinematics::turn_step(arm, cp, q, turn_, req.speed, 0.5 * params_.joint_accel_limit);
       reached = kinematics::turn_done(q, turn_, 2e-3);
       break;
   }

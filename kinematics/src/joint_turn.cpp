@@ -41,12 +41,15 @@ TurnPlan plan_turn(const Arm& arm, const ControllerParams& p, const JointVector&
 }
 
 JointVector turn_step(const Arm& arm, const ControllerParams& p, const JointVector& q, const TurnPlan& plan,
-                      double speed_rad_s) noexcept {
+                      double speed_rad_s, double brake_rad_s2) noexcept {
   JointVector qdot = JointVector::Zero();
   if (!q.allFinite() || !std::isfinite(plan.target_rad) || !(p.period_s > 0.0)) return qdot;
-  const double cap = std::max(0.0, std::min(speed_rad_s, velocity_caps(arm, p)[kLast]));
+  const double e = plan.target_rad - q[kLast];
+  double cap = std::max(0.0, std::min(speed_rad_s, velocity_caps(arm, p)[kLast]));
+  // v^2 = 2 a |e|: the speed from which braking at a stops on the target.
+  if (brake_rad_s2 > 0.0) cap = std::min(cap, std::sqrt(2.0 * brake_rad_s2 * std::abs(e)));
   // Reach the target exactly at the end of the period rather than overshoot it.
-  qdot[kLast] = std::clamp((plan.target_rad - q[kLast]) / p.period_s, -cap, cap);
+  qdot[kLast] = std::clamp(e / p.period_s, -cap, cap);
   return limit_joint_velocity(arm, p, q, qdot);
 }
 

@@ -1,5 +1,6 @@
 // The other motions of sec. 4: head pan, straight-line approach/retreat, the last-joint turn.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -143,7 +144,7 @@ TEST(JointTurn, ClockwiseIsPositiveAboutTheToolAxisAndOnlyTheLastJointMoves) {
   EXPECT_NEAR(plan.angle_rad, M_PI / 2, 1e-12);
   int k = 0;
   while (!kinematics::turn_done(q, plan, 1e-12) && ++k < 1000) {
-    const JointVector v = kinematics::turn_step(a, p, q, plan, 0.5);
+    const JointVector v = kinematics::turn_step(a, p, q, plan, 0.5, 3.0);
     EXPECT_TRUE(v.head<6>().isZero());
     EXPECT_LE(std::abs(v[6]), 0.5 + 1e-12);
     q += v * p.period_s;
@@ -155,6 +156,30 @@ TEST(JointTurn, ClockwiseIsPositiveAboutTheToolAxisAndOnlyTheLastJointMoves) {
   const Eigen::AngleAxisd turn(before.linear().transpose() * after.linear());
   EXPECT_NEAR(turn.angle(), M_PI / 2, 1e-9);
   EXPECT_NEAR(turn.axis().z(), 1.0, 1e-9);
+}
+
+TEST(JointTurn, AnAccelerationLimitedCommandStopsOnTheTarget) {
+  // The core ramps every command (control.joint_accel_limit): the turn must brake early enough
+  // for the ramp to follow, or w2 circles its target and the turn is never done.
+  const kinematics::ControllerParams& p = params();
+  const kinematics::Arm& a = arm(Side::kLeft);
+  const double accel = 6.0;
+  JointVector q;
+  q << 0.1, -0.5, 0.2, 1.0, -0.1, 1.0, -1.15;
+  const auto plan = kinematics::plan_turn(a, p, q, 1.576, kinematics::TurnDirection::kClockwise);
+  double v = 0.0;
+  int done_at = -1;
+  for (int k = 0; k < 1000; ++k) {
+    const double cmd = kinematics::turn_step(a, p, q, plan, 0.5, 0.5 * accel)[6];
+    v += std::clamp(cmd - v, -accel * p.period_s, accel * p.period_s);
+    q[6] += v * p.period_s;
+    if (done_at < 0 && kinematics::turn_done(q, plan, 2e-3)) done_at = k;
+    if (done_at >= 0) {
+      EXPECT_LE(std::abs(q[6] - plan.target_rad), 2e-3) << "left the target at tick " << k;
+    }
+  }
+  ASSERT_GE(done_at, 0);
+  EXPECT_LT(done_at * p.period_s, 1.576 / 0.5 + 1.0);  // braking costs well under a second
 }
 
 TEST(JointTurn, LimitsCutTheTurnShortAndSaySo) {

@@ -27,9 +27,11 @@ TurnPlan plan_turn(const Arm& arm, const ControllerParams& params, const JointVe
                    TurnDirection direction) noexcept;
 
 /// qdot for one period of the turn: zero on joints 0-5, w2 towards plan.target_rad at up to
-/// speed_rad_s (and the velocity caps), never overshooting within the period. RT-safe.
+/// speed_rad_s (and the velocity caps), never overshooting within the period, and slowing near
+/// the target so that braking at brake_rad_s2 stops it there: a command whose acceleration is
+/// limited downstream cannot stop a deadbeat law in time, and circles the target. RT-safe.
 JointVector turn_step(const Arm& arm, const ControllerParams& params, const JointVector& q,
-                      const TurnPlan& plan, double speed_rad_s) noexcept;
+                      const TurnPlan& plan, double speed_rad_s, double brake_rad_s2) noexcept;
 
 /// True when w2 is within tolerance_rad of the plan's target. RT-safe.
 bool turn_done(const JointVector& q, const TurnPlan& plan, double tolerance_rad = 1e-3) noexcept;

@@ -35,8 +35,9 @@ struct RimFitParams {
   double min_chroma = 20.0;                          ///< paint chroma of the rim's peak [levels]
   int min_points = 16;                               ///< rim points needed for a fit
   double max_rms_m = 0.0015;                         ///< fit residual accepted
-  double max_normal_change_rad = 0.25;               ///< the rim's normal this close to the LEDs'
-  double max_centre_change_m = 0.02;                 ///< and its centre this close
+  double max_normal_change_rad =
+      0.40;  ///< the rim's normal this close to the LEDs' (a 5 mm LED error tilts them ~16 deg)
+  double max_centre_change_m = 0.02;  ///< and its centre this close
 };
 
 /// Diagnostics of the last fit.

@@ -1,6 +1,7 @@
 #pragma once
 /// vision::Measurement: what one camera frame told the vision thread, as a trivially copyable
-/// value for the lock-free queue to the control core. Camera frame = OpenCV optical frame;
+/// value (the daemon's camera pipeline turns it into the observation its vision thread hands the
+/// control thread through a wait-free latest-value box). Camera frame = OpenCV optical frame;
 /// conventions of the pose fields as in vision/valve_pose.hpp.
 
 #include <array>
@@ -34,6 +35,6 @@ struct Measurement {
   double reprojection_px = 0.0;
 };
 
-static_assert(std::is_trivially_copyable_v<Measurement>, "Measurement crosses a lock-free queue by value");
+static_assert(std::is_trivially_copyable_v<Measurement>, "Measurement is copied by value, never shared");
 
 }  // namespace vision

@@ -63,8 +63,9 @@ TEST(DaemonControlThread, DoesNotAllocateOverThousandsOfCyclesWithDds) {
   EXPECT_GE(probe.cycles_counted.load(), 3000u);
   EXPECT_EQ(probe.allocations.load(), 0u)
       << "allocations on the control thread over " << probe.cycles_counted.load() << " cycles";
-  // The cycles were real work: the schedule's first valve reached the core.
-  EXPECT_TRUE(s.has_target) << s.state.c_str();
+  // The cycles were real work: the schedule's first valve reached the core (a first job done in
+  // time leaves the machine in Wait, watching that panel, with no target of its own).
+  EXPECT_TRUE(s.has_target || s.state.view() == "wait") << s.state.c_str();
   EXPECT_NE(s.state.view(), "idle");
   EXPECT_GT(r.transitions, 0);
   EXPECT_EQ(r.last_command.max_abs(), 0.0);

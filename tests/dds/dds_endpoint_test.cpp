@@ -11,11 +11,10 @@
 #include <thread>
 
 #include <gtest/gtest.h>
-
-#include "run_command.hpp"
 #include <sys/wait.h>
 
 #include "daemon/dds_client.hpp"
+#include "run_command.hpp"
 #include "stand_in_core.hpp"
 
 namespace {
@@ -23,7 +22,22 @@ namespace {
 using namespace std::chrono_literals;
 
 using testing_support::ProcessResult;
-ProcessResult run(const std::string& command) { return testing_support::run_command(command); }
+
+/// The stand-in core takes commands at its own period, after the endpoint acknowledged them to
+/// valvectl: wait for it (up to 3 s) rather than race it.
+template <class Core>
+auto received_at_least(Core& core, std::size_t n) {
+  const auto deadline = std::chrono::steady_clock::now() + 3s;
+  auto r = core.received();
+  while (r.size() < n && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(10ms);
+    r = core.received();
+  }
+  return r;
+}
+ProcessResult run(const std::string& command) {
+  return testing_support::run_command(command);
+}
 
 const std::string kValvectl = std::string(VALVED_BINARY_DIR) + "/bin/valvectl --config " VALVED_SOURCE_DIR
                                                                "/etc/valved.yaml --timeout 10 ";
@@ -65,7 +79,7 @@ TEST_F(EndpointTest, ValvectlLightTargetAndWatchShowTheSixSteps) {
   EXPECT_NE(w.output.find("valve P1/V2 success"), std::string::npos) << w.output;
   EXPECT_NE(w.output.find("-> Idle"), std::string::npos) << w.output;
 
-  const auto received = core.received();
+  const auto received = received_at_least(core, 2);
   ASSERT_EQ(received.size(), 2u);
   EXPECT_EQ(received[0].kind, valved::CommandKind::kLight);
   EXPECT_EQ(received[1].kind, valved::CommandKind::kTarget);
@@ -75,10 +89,11 @@ TEST_F(EndpointTest, ValvectlLightTargetAndWatchShowTheSixSteps) {
 }
 
 TEST_F(EndpointTest, StatusJsonParses) {
-  const ProcessResult r = run(kValvectl +
-                    "status --json | python3 -c 'import json,sys; d=json.load(sys.stdin); "
-                    "assert d[\"robot_id\"]==\"baxter\", d; assert d[\"state\"]==\"Idle\", d; "
-                    "assert len(d[\"left\"][\"position_rad\"])==7; print(\"parsed\", d[\"serial\"])'");
+  const ProcessResult r =
+      run(kValvectl +
+          "status --json | python3 -c 'import json,sys; d=json.load(sys.stdin); "
+          "assert d[\"robot_id\"]==\"baxter\", d; assert d[\"state\"]==\"Idle\", d; "
+          "assert len(d[\"left\"][\"position_rad\"])==7; print(\"parsed\", d[\"serial\"])'");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("parsed"), std::string::npos) << r.output;
 }
@@ -119,8 +134,9 @@ TEST_F(EndpointTest, BadUsageAndAbsentDaemonExit2) {
   EXPECT_EQ(run(kValvectl + "target P1/V1:sideways").exit_code, 2);
   EXPECT_EQ(run(kValvectl + "frobnicate").exit_code, 2);
   const auto t0 = std::chrono::steady_clock::now();
-  const ProcessResult ghost = run(std::string(VALVED_BINARY_DIR) + "/bin/valvectl --config " VALVED_SOURCE_DIR
-                                                         "/etc/valved.yaml --timeout 1 --robot ghost pause");
+  const ProcessResult ghost =
+      run(std::string(VALVED_BINARY_DIR) + "/bin/valvectl --config " VALVED_SOURCE_DIR
+                                           "/etc/valved.yaml --timeout 1 --robot ghost pause");
   EXPECT_EQ(ghost.exit_code, 2) << ghost.output;
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 30s);
   EXPECT_TRUE(core.received().empty());
@@ -159,7 +175,7 @@ TEST_F(EndpointTest, PauseResumeAbortRoundTrip) {
   EXPECT_EQ(run(kValvectl + "resume").exit_code, 0);
   EXPECT_EQ(run(kValvectl + "abort").exit_code, 0);
   EXPECT_EQ(run(kValvectl + "stop").exit_code, 0);
-  const auto received = core.received();
+  const auto received = received_at_least(core, 5);
   ASSERT_EQ(received.size(), 5u);
   EXPECT_EQ(received[0].id, c.id);
   EXPECT_EQ(received[1].kind, valved::CommandKind::kPause);
@@ -210,7 +226,7 @@ TEST(DdsEndpoint, RobotsListsEveryDaemonOnTheDomain) {
   const ProcessResult p = run(kValvectl + "--robot baxter-2 pause");
   EXPECT_EQ(p.exit_code, 3) << p.output;  // Idle cannot pause
   EXPECT_EQ(run(kValvectl + "--robot baxter-2 stop").exit_code, 0);
-  EXPECT_EQ(cb.received().size(), 1u);
+  EXPECT_EQ(received_at_least(cb, 1).size(), 1u);
   EXPECT_TRUE(ca.received().empty());
   EXPECT_EQ(b.stats().commands_rejected, 1u);
   EXPECT_EQ(a.stats().commands_rejected, 0u);

@@ -8,6 +8,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace sim {
 
 namespace {
@@ -125,6 +129,7 @@ CameraRenderer::CameraRenderer(const CameraIntrinsics& intrinsics) : k_(intrinsi
   surfaces_.reserve(256);
   order_.reserve(256);
   before_.reserve(256 * 256);
+  row_pattern_.resize(static_cast<std::size_t>(3 * k_.width));
 }
 
 bool CameraRenderer::project_cam(const Eigen::Vector3d& p, Eigen::Vector2d& px) const {
@@ -211,6 +216,8 @@ void CameraRenderer::fill_convex(cv::Mat& img, const Eigen::Vector2d* p, int n,
   if (v0 > v1) return;
   const std::uint8_t c0 = sat_u8(bgr[0]), c1 = sat_u8(bgr[1]), c2 = sat_u8(bgr[2]);
   int du0 = img.cols, du1 = -1;
+  std::uint8_t* const pattern = row_pattern_.data();
+  int filled = 0;
   for (int v = v0; v <= v1; ++v) {
     double xl = 1e300, xr = -1e300;
     for (int i = 0; i < n; ++i) {
@@ -234,12 +241,15 @@ void CameraRenderer::fill_convex(cv::Mat& img, const Eigen::Vector2d* p, int n,
     if (u0 > u1) continue;
     du0 = std::min(du0, u0);
     du1 = std::max(du1, u1);
-    std::uint8_t* row = img.ptr<std::uint8_t>(v) + 3 * u0;
-    for (int u = u0; u <= u1; ++u, row += 3) {
-      row[0] = c0;
-      row[1] = c1;
-      row[2] = c2;
+    // Rows are copied from a pattern of the colour (one vectorized copy instead of three byte
+    // stores a pixel: panels cover most of a close frame); the pattern grows to the widest row.
+    const int len = 3 * (u1 - u0 + 1);
+    for (; filled < len; filled += 3) {
+      pattern[filled] = c0;
+      pattern[filled + 1] = c1;
+      pattern[filled + 2] = c2;
     }
+    std::memcpy(img.ptr<std::uint8_t>(v) + 3 * u0, pattern, static_cast<std::size_t>(len));
   }
   if (du1 >= du0) mark_dirty(du0, v0, du1, v1);
 }
@@ -392,7 +402,7 @@ bool CameraRenderer::occluded(const Eigen::Vector3d& p) const {
       if (std::abs(local.x()) <= s.a && std::abs(local.y()) <= s.b) return true;
       continue;
     }
-    const double r = std::hypot(local.x(), local.y());
+    const double r = std::sqrt(local.x() * local.x() + local.y() * local.y());
     if ((r >= s.a && r <= s.b) || r <= s.c) return true;
     for (int k = 0; k < s.spokes; ++k) {
       const double ang = s.d + 2.0 * M_PI * k / s.spokes;
@@ -448,28 +458,48 @@ void CameraRenderer::draw_glow(cv::Mat& img, const Eigen::Vector2d& c, double co
 
 void CameraRenderer::draw_ellipse_glow(cv::Mat& img, const Eigen::Vector2d& c, double sl, double ss,
                                        double angle, const Eigen::Vector3d& bgr) const {
+  // e(dx, dy) = [dx dy] M [dx dy]^T, the glow's exponent in pixel axes.
   const double ca = std::cos(angle), sa = std::sin(angle);
+  const double il = 1.0 / (2.0 * sl * sl), is = 1.0 / (2.0 * ss * ss);
+  const double A = ca * ca * il + sa * sa * is, B = ca * sa * (il - is), C = sa * sa * il + ca * ca * is;
+  // A channel adds g * bgr and rounds, so a pixel changes only where g * max(bgr) >= 0.5: pixels
+  // beyond e_max are skipped and left out of the dirty rect, with the same image.
+  const double peak = bgr.maxCoeff();
+  if (!(peak >= 0.5)) return;
+  const double e_max = std::min(12.0, std::log(2.0 * peak));
   const int half = std::min(kMaxGlowWindow / 2 - 1, static_cast<int>(std::ceil(3.5 * std::max(sl, ss))));
-  const int u0 = std::max(0, static_cast<int>(std::floor(c.x())) - half);
-  const int u1 = std::min(img.cols - 1, static_cast<int>(std::floor(c.x())) + half + 1);
-  const int v0 = std::max(0, static_cast<int>(std::floor(c.y())) - half);
-  const int v1 = std::min(img.rows - 1, static_cast<int>(std::floor(c.y())) + half + 1);
+  // The ellipse e <= e_max spans +-sqrt(e_max (M^-1)_xx) in x, +-sqrt(e_max (M^-1)_yy) in y.
+  const double reach_u = std::sqrt(2.0 * e_max * (sl * sl * ca * ca + ss * ss * sa * sa));
+  const double reach_v = std::sqrt(2.0 * e_max * (sl * sl * sa * sa + ss * ss * ca * ca));
+  const int cu = static_cast<int>(std::floor(c.x())), cv_ = static_cast<int>(std::floor(c.y()));
+  const int u0 = std::max({0, cu - half, static_cast<int>(std::floor(c.x() - reach_u))});
+  const int u1 = std::min({img.cols - 1, cu + half + 1, static_cast<int>(std::ceil(c.x() + reach_u))});
+  const int v0 = std::max({0, cv_ - half, static_cast<int>(std::floor(c.y() - reach_v))});
+  const int v1 = std::min({img.rows - 1, cv_ + half + 1, static_cast<int>(std::ceil(c.y() + reach_v))});
   if (u0 > u1 || v0 > v1) return;
   mark_dirty(u0, v0, u1, v1);
-  const double il = 1.0 / (2.0 * sl * sl), is = 1.0 / (2.0 * ss * ss);
+  const double step_ratio = std::exp(-2.0 * A);
   for (int v = v0; v <= v1; ++v) {
-    std::uint8_t* row = img.ptr<std::uint8_t>(v);
     const double dy = v - c.y();
-    for (int u = u0; u <= u1; ++u) {
-      const double dx = u - c.x();
-      const double a = dx * ca + dy * sa, b = -dx * sa + dy * ca;
-      const double e = a * a * il + b * b * is;
-      if (e > 12.0) continue;
-      const double g = std::exp(-e);
-      std::uint8_t* px = row + 3 * u;
+    // The row's span where e <= e_max: A dx^2 + 2 B dy dx + C dy^2 - e_max <= 0.
+    const double disc = B * B * dy * dy - A * (C * dy * dy - e_max);
+    if (disc < 0.0) continue;
+    const double root = std::sqrt(disc);
+    const int ua = std::max(u0, static_cast<int>(std::ceil(c.x() + (-B * dy - root) / A)));
+    const int ub = std::min(u1, static_cast<int>(std::floor(c.x() + (-B * dy + root) / A)));
+    if (ua > ub) continue;
+    // Along the row, exp(-e) is a Gaussian in dx: each step multiplies it by a ratio that itself
+    // shrinks by exp(-2A), so the row costs two exp() instead of one per pixel.
+    const double dx = ua - c.x();
+    double g = std::exp(-(A * dx * dx + 2.0 * B * dx * dy + C * dy * dy));
+    double ratio = std::exp(-(A * (2.0 * dx + 1.0) + 2.0 * B * dy));
+    std::uint8_t* px = img.ptr<std::uint8_t>(v) + 3 * ua;
+    for (int u = ua; u <= ub; ++u, px += 3) {
       px[0] = sat_u8(px[0] + g * bgr[0]);
       px[1] = sat_u8(px[1] + g * bgr[1]);
       px[2] = sat_u8(px[2] + g * bgr[2]);
+      g *= ratio;
+      ratio *= step_ratio;
     }
   }
 }
@@ -481,30 +511,38 @@ void CameraRenderer::mark_dirty(int u0, int v0, int u1, int v1) const {
 
 void CameraRenderer::add_noise(cv::Mat& img, double sigma, std::uint64_t seed) {
   if (sigma != noise_sigma_) {
-    // Rescale the unit field when sigma changes (a table pass, a few ms); frames then pay two
-    // saturating SIMD passes.
-    noise_pos_.resize(noise_size_);
-    noise_neg_.resize(noise_size_);
-    std::array<std::uint8_t, 256> pos_lut{}, neg_lut{};
+    // Rescale the unit field when sigma changes (a table pass, a few ms); frames then pay one
+    // saturating pass.
+    noise_scaled_.resize(noise_size_);
+    std::array<std::int8_t, 256> lut{};
     for (int n = -128; n < 128; ++n) {
       const long v = std::lround(n * sigma / 32.0);
-      pos_lut[static_cast<std::size_t>(n + 128)] = static_cast<std::uint8_t>(std::clamp(v, 0L, 255L));
-      neg_lut[static_cast<std::size_t>(n + 128)] = static_cast<std::uint8_t>(std::clamp(-v, 0L, 255L));
+      lut[static_cast<std::size_t>(n + 128)] = static_cast<std::int8_t>(std::clamp(v, -128L, 127L));
     }
     const std::int8_t* unit = noise_->data();
-    for (std::size_t i = 0; i < noise_size_; ++i) {
-      const auto k = static_cast<std::size_t>(unit[i] + 128);
-      noise_pos_[i] = pos_lut[k];
-      noise_neg_[i] = neg_lut[k];
-    }
+    for (std::size_t i = 0; i < noise_size_; ++i)
+      noise_scaled_[i] = lut[static_cast<std::size_t>(unit[i] + 128)];
     noise_sigma_ = sigma;
   }
   std::uint64_t state = seed ^ 0xA5A5A5A5DEADBEEFull;
-  const std::size_t offset = splitmix64(state) % kNoiseSlack;
-  const cv::Mat pos(img.rows, img.cols, CV_8UC3, noise_pos_.data() + offset);
-  const cv::Mat neg(img.rows, img.cols, CV_8UC3, noise_neg_.data() + offset);
-  cv::add(img, pos, img);
-  cv::subtract(img, neg, img);
+  const std::int8_t* noise = noise_scaled_.data() + splitmix64(state) % kNoiseSlack;
+  const auto row_bytes = static_cast<std::size_t>(img.cols) * 3;
+  for (int v = 0; v < img.rows; ++v, noise += row_bytes) {
+    std::uint8_t* p = img.ptr<std::uint8_t>(v);
+    std::size_t i = 0;
+#if defined(__SSE2__)
+    // Saturating u8 + s8 in one pass: shifted to signed (x ^ 0x80 = x - 128), a signed saturating
+    // add clamps x - 128 + n to [-128, 127], and shifting back gives clamp(x + n, 0, 255).
+    const __m128i flip = _mm_set1_epi8(static_cast<char>(0x80));
+    for (; i + 16 <= row_bytes; i += 16) {
+      const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + i));
+      const __m128i n = _mm_loadu_si128(reinterpret_cast<const __m128i*>(noise + i));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(p + i),
+                       _mm_xor_si128(_mm_adds_epi8(_mm_xor_si128(x, flip), n), flip));
+    }
+#endif
+    for (; i < row_bytes; ++i) p[i] = static_cast<std::uint8_t>(std::clamp(p[i] + noise[i], 0, 255));
+  }
 }
 
 void CameraRenderer::render(const RenderScene& scene, const Eigen::Isometry3d& T_world_cam,
@@ -582,7 +620,8 @@ void CameraRenderer::render(const RenderScene& scene, const Eigen::Isometry3d& T
         std::uint8_t* row = out.ptr<std::uint8_t>(v);
         for (int u = std::max(0, static_cast<int>(px.x()) - half);
              u <= std::min(out.cols - 1, static_cast<int>(px.x()) + half); ++u) {
-          const double cov = std::clamp(r_px + 0.5 - std::hypot(u - px.x(), v - px.y()), 0.0, 1.0);
+          const double du = u - px.x(), dv = v - px.y();
+          const double cov = std::clamp(r_px + 0.5 - std::sqrt(du * du + dv * dv), 0.0, 1.0);
           if (cov <= 0.0) continue;
           mark_dirty(u, v, u, v);
           for (int ch = 0; ch < 3; ++ch)

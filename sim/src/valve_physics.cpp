@@ -68,18 +68,26 @@ double min_along(const Eigen::Vector3d& a, const Eigen::Vector3d& b, F&& f) noex
   return std::min(best_v, f(a + (b - a) * (0.5 * (lo + hi))));
 }
 
+// sqrt(x^2 + y^2) without std::hypot's overflow care, which these metre-scale distances do not
+// need and which costs several times a sqrt in the contact search's inner loops.
+namespace {
+inline double planar_norm(double x, double y) noexcept {
+  return std::sqrt(x * x + y * y);
+}
+}  // namespace
+
 // Signed distance from p to the rim torus (centre-line radius R, tube radius r) [m].
 double rim_distance(const Eigen::Vector3d& p, double R, double r) noexcept {
-  return std::hypot(std::hypot(p.x(), p.y()) - R, p.z()) - r;
+  return planar_norm(planar_norm(p.x(), p.y()) - R, p.z()) - r;
 }
 
 // Signed distance from p to the hub-and-stem cylinder about z, z in [z0, z1].
 double hub_distance(const Eigen::Vector3d& p, double radius, double z0, double z1) noexcept {
-  const double dr = std::hypot(p.x(), p.y()) - radius;
+  const double dr = planar_norm(p.x(), p.y()) - radius;
   const double zc = 0.5 * (z0 + z1), hz = 0.5 * (z1 - z0);
   const double dz = std::abs(p.z() - zc) - hz;
   if (dr <= 0.0 && dz <= 0.0) return std::max(dr, dz);
-  return std::hypot(std::max(dr, 0.0), std::max(dz, 0.0));
+  return planar_norm(std::max(dr, 0.0), std::max(dz, 0.0));
 }
 
 // Signed distance from p to the axis-aligned box centred at c with half extents h.
@@ -124,7 +132,7 @@ bool finger_in_annulus(const Capsule& c, const Valve& v) noexcept {
   if (!(c.a.z() < level && c.b.z() > level)) return false;
   const double t = (c.a.z() - level) / (c.a.z() - c.b.z());
   const Eigen::Vector3d x = c.a + (c.b - c.a) * t;
-  const double rho = std::hypot(x.x(), x.y());
+  const double rho = planar_norm(x.x(), x.y());
   return rho > v.hub_radius && rho < v.rim_radius;
 }
 

@@ -76,6 +76,64 @@ TEST(CameraRenderer, NoiseHasTheConfiguredSigma) {
   EXPECT_NEAR(sd[0], 4.0, 0.4);
 }
 
+TEST(CameraRenderer, NoiseSaturatesAtBlackAndWhiteInsteadOfWrapping) {
+  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  for (const double level : {2.0, 253.0}) {
+    sim::RenderScene scene;
+    scene.background_bgr = Eigen::Vector3d(level, level, level);
+    scene.conditions.noise_sigma = 4.0;
+    scene.conditions.blur_sigma_px = 0.0;
+    cv::Mat img;
+    r.render(scene, Eigen::Isometry3d::Identity(), 3, img);
+    double lo = 0.0, hi = 0.0;
+    cv::minMaxLoc(img.reshape(1), &lo, &hi);
+    // Noise of 4 levels never moves a pixel 40 levels; a wrap past 0 or 255 moves it ~250.
+    EXPECT_GT(lo, level - 40.0) << "background " << level;
+    EXPECT_LT(hi, level + 40.0) << "background " << level;
+    EXPECT_EQ(level < 128.0 ? lo : hi, level < 128.0 ? 0.0 : 255.0) << "background " << level;
+  }
+}
+
+TEST(CameraRenderer, ReflectionIsItsRotatedGaussianOnADarkBackground) {
+  const sim::CameraIntrinsics k;
+  sim::CameraRenderer r{k};
+  sim::RenderScene scene;
+  scene.background_bgr = Eigen::Vector3d(0, 0, 0);
+  scene.conditions.noise_sigma = 0.0;
+  scene.conditions.blur_sigma_px = 0.0;
+  sim::RenderReflection g;
+  g.p_world = Eigen::Vector3d(0.05, -0.03, 1.0);
+  g.normal_world = -Eigen::Vector3d::UnitZ();
+  g.radius_m = 0.03;
+  g.elongation = 3.0;
+  g.angle_rad = 0.6;
+  g.bgr = Eigen::Vector3d(255, 255, 255);
+  g.intensity = 0.5;
+  scene.reflections.push_back(g);
+  cv::Mat img;
+  r.render(scene, Eigen::Isometry3d::Identity(), 1, img);
+  // The renderer's spot model: short sigma f r / z / 1.5 px, long one elongation times that,
+  // peak 1.6 x intensity of full scale.
+  Eigen::Vector2d c;
+  ASSERT_TRUE(r.project(g.p_world, Eigen::Isometry3d::Identity(), c));
+  const double f = 0.5 * (k.fx + k.fy);
+  const double ss = f * g.radius_m / g.p_world.z() / 1.5, sl = g.elongation * ss;
+  const double peak = 255.0 * 1.6 * g.intensity;
+  const double ca = std::cos(g.angle_rad), sa = std::sin(g.angle_rad);
+  int checked = 0;
+  for (int v = int(c.y()) - 60; v <= int(c.y()) + 60; v += 3) {
+    for (int u = int(c.x()) - 90; u <= int(c.x()) + 90; u += 3) {
+      const double dx = u - c.x(), dy = v - c.y();
+      const double a = dx * ca + dy * sa, b = -dx * sa + dy * ca;
+      const double want = std::min(255.0, peak * std::exp(-(a * a / (2 * sl * sl) + b * b / (2 * ss * ss))));
+      if (std::abs(dx) > 3.5 * sl || std::abs(dy) > 3.5 * sl) continue;  // outside the drawn window
+      ASSERT_NEAR(img.at<cv::Vec3b>(v, u)[1], want, 1.0) << "pixel " << u << ", " << v;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 1000);
+}
+
 TEST(CameraRenderer, NearerPanelHidesLedsBehindIt) {
   sim::CameraRenderer r{sim::CameraIntrinsics{}};
   ValveFrameSpec s;

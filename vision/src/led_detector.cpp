@@ -23,6 +23,15 @@ constexpr int kMinSupport = (kEvidenceRays + 2) / 3;  ///< a third of the rays, 
 constexpr double kSizeMargin = 0.02;
 constexpr int kMinHeadroom = 25;  ///< a core's edge: this many levels below saturation, a drop as large
 
+constexpr int kDarkRun = 16;  ///< pixels the seed scan tests at once for a byte at the level (a power of 2)
+
+/// The largest of n bytes: a max reduction the compiler vectorizes.
+inline std::uint8_t max_byte(const std::uint8_t* p, int n) {
+  std::uint8_t m = 0;
+  for (int i = 0; i < n; ++i) m = std::max(m, p[i]);
+  return m;
+}
+
 inline int min3(const std::uint8_t* p) {
   return std::min(p[0], std::min(p[1], p[2]));
 }
@@ -689,10 +698,17 @@ void LedDetector::find_blobs(const cv::Mat& bgr, const cv::Rect& w, int level) {
   const double max_area = 2.0 * M_PI * params_.led_radius_max_px * params_.led_radius_max_px;
   // A stride of 2 in both directions meets every core of radius >= 1.5 px (the lattice's
   // covering radius is sqrt(2)); the fill then runs at full resolution.
+  const int u_end = w.x + w.width;
   for (int v = w.y; v < w.y + w.height; v += 2) {
     const std::uint8_t* row = bgr.ptr<std::uint8_t>(v);
-    for (int u = w.x; u < w.x + w.width; u += 2) {
+    for (int u = w.x; u < u_end; u += 2) {
       const std::uint8_t* p = row + 3 * u;
+      if (((u - w.x) & (kDarkRun - 1)) == 0 && u + kDarkRun <= u_end && max_byte(p, 3 * kDarkRun) < lv) {
+        // A run of pixels none of whose bytes reaches the level holds no seed: skip it whole
+        // (most of a frame is darker than the LEDs' cores).
+        u += kDarkRun - 2;
+        continue;
+      }
       if (p[1] < lv || p[2] < lv || p[0] < lv) continue;
       const int seed = v * W + u;
       if (visited_[static_cast<std::size_t>(seed)]) continue;

@@ -98,13 +98,14 @@ class CameraRenderer {
   /// at least noise_size_ entries.
   std::shared_ptr<const std::vector<std::int8_t>> noise_;
   std::size_t noise_size_ = 0;
-  std::vector<std::uint8_t> noise_pos_, noise_neg_;  ///< noise_ scaled to noise_sigma_, split by sign
+  std::vector<std::int8_t> noise_scaled_;  ///< noise_ scaled to noise_sigma_ [grey levels]
   double noise_sigma_ = -1.0;
   mutable cv::Rect dirty_;  ///< what differs from the flat background (the only part blur changes)
   std::vector<Surface> surfaces_;
   std::vector<int> order_;
   std::vector<std::uint8_t> before_;
-  const RenderConditions* cond_ = nullptr;  ///< valid during render()
+  mutable std::vector<std::uint8_t> row_pattern_;  ///< fill_convex's row of one colour (3 x width)
+  const RenderConditions* cond_ = nullptr;         ///< valid during render()
 };
 
 }  // namespace sim

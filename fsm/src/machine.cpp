@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 namespace fsm {
 
 using kinematics::Pose;
@@ -18,6 +20,9 @@ constexpr Side other(Side s) {
 }
 // Symmetric grips lie a spoke gap apart; a roll below this is the grip held, not another.
 constexpr double kRegripMinRoll = 0.2;
+// A standoff normal this far from step 4's is the planar ambiguity's other branch (about 15 deg
+// away at the standoff), not a better look; step 4's filtered normals are within ~5 deg.
+constexpr double kRefineNormalGate = 0.15;
 
 bool job_valid(const Job& j, const MachineParams& p, const char** why) {
   if (j.valve.panel < 1 || j.valve.panel > p.panels) {
@@ -583,6 +588,8 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         room_checked_ = false;
         refine_count_ = 0;
         refine_sum_.setZero();
+        refine_normal_count_ = 0;
+        refine_normal_sum_.setZero();
         // A half turn of the wrist is made by the last joint alone, the way round that leaves
         // room for the turn; the pose servo then has only a small roll left.
         wrist_first_ = std::abs(grip.roll_rad) > kLargestServoRoll;
@@ -631,14 +638,30 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
           // At the standoff the camera is three times closer than at step 4 and the arm almost
           // where the line needs it: re-measure the centre here, so the arm's model error
           // between the two postures cancels (the camera moves with the gripper).
+          // The normal too: the rim's ellipse is larger here and less foreshortened. A normal far
+          // from step 4's (the other branch of the planar ambiguity) is not averaged in.
           if (new_hand && valve_in_view(hand)) {
             refine_sum_ += hand.p_base;
             ++refine_count_;
             --refine_left_;
+            const Eigen::Vector3d n = hand.n_base.normalized();
+            if (n.dot(estimate_.n_base.normalized()) >= std::cos(kRefineNormalGate)) {
+              refine_normal_sum_ += n;
+              ++refine_normal_count_;
+            }
           }
           if (refine_left_ == 0 && refine_count_ > 0) {
             estimate_.p_base = refine_sum_ / refine_count_;
-            const Eigen::Matrix3d r = pre_approach_.linear();
+            Eigen::Matrix3d r = pre_approach_.linear();
+            if (2 * refine_normal_count_ > refine_count_) {
+              // Tilt the grip with the normal (the smallest rotation): the fingers keep their
+              // place between the spokes.
+              const Eigen::Vector3d n_new = refine_normal_sum_.normalized();
+              r = Eigen::Quaterniond::FromTwoVectors(estimate_.n_base.normalized(), n_new)
+                      .toRotationMatrix() *
+                  r;
+              estimate_.n_base = n_new;
+            }
             pre_approach_ = alignment_pose(estimate_, params_.approach_standoff_m, r);
             inserted_ = insertion_pose(estimate_, params_.insertion_depth_m - params_.approach_margin_m, r);
             request_alignment(true);

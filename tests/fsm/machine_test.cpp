@@ -422,6 +422,45 @@ TEST(Machine, AtTheStandoffALastJointWithRoomKeepsItsGrip) {
   EXPECT_LT((d.out.arm.target.linear() - first).norm(), 1e-9);
 }
 
+namespace {
+
+/// Runs a job to the standoff, where the hand then sees the normal `seen` (and its mirror
+/// `mirror`), and returns the line's end pose.
+kinematics::Pose line_end_after_standoff_sees(const Eigen::Vector3d& seen, const Eigen::Vector3d& mirror) {
+  Driver d;
+  d.run_to(State::kAlignment);
+  for (int i = 0; i < 500 && d.m.state() == State::kAlignment && d.out.arm.mode != ArmMode::kPose; ++i)
+    d.tick();
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kPose);
+  d.in.hands[0].n_base = seen;
+  d.in.hands[0].n_mirror_base = mirror;
+  EXPECT_TRUE(d.until(State::kApproach, 500));
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
+  return d.out.arm.target;
+}
+
+Eigen::Vector3d about_z(double deg) {
+  return Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d(-1, 0, 0);
+}
+
+}  // namespace
+
+TEST(Machine, AtTheStandoffTheNormalSeenThereSetsTheLine) {
+  // Step 4 saw the normal (-1, 0, 0); the closer look at the standoff sees it 4 deg off.
+  const Eigen::Vector3d n = about_z(4.0);
+  const kinematics::Pose end = line_end_after_standoff_sees(n, about_z(-25.0));
+  const fsm::MachineParams p = Driver::params();
+  const Eigen::Vector3d valve(0.8, 0.3, 0.1);
+  EXPECT_LT((end.linear().col(2) + n).norm(), 1e-6);  // the gripper axis into the wheel
+  EXPECT_LT((end.translation() - (valve - (p.insertion_depth_m - p.approach_margin_m) * n)).norm(), 1e-6);
+}
+
+TEST(Machine, AtTheStandoffANormalFarFromStepFoursIsNotAveragedIn) {
+  // 12 deg off: beyond the gate, the planar ambiguity's other branch rather than a better look.
+  const kinematics::Pose end = line_end_after_standoff_sees(about_z(12.0), about_z(-30.0));
+  EXPECT_LT((end.linear().col(2) - Eigen::Vector3d(1, 0, 0)).norm(), 1e-6);
+}
+
 TEST(Machine, AReturnWhoseLookingPoseIsOutOfReachEndsTheTurnedJobWhereTheArmStands) {
   // Step 2 may find the LEDs before its looking pose: the pose may never be reachable.
   Driver d;

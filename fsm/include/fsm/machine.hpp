@@ -122,6 +122,8 @@ class Machine {
   int refine_left_ = 0;          ///< step 5: centre samples still to take at the standoff
   int refine_count_ = 0;
   Eigen::Vector3d refine_sum_ = Eigen::Vector3d::Zero();
+  int refine_normal_count_ = 0;  ///< ... and normals within kRefineNormalGate of step 4's
+  Eigen::Vector3d refine_normal_sum_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d approach_shift_ = Eigen::Vector3d::Zero();  ///< step 6a: lateral servo correction
   bool wrist_first_ = false;   ///< step 5 begins with a last-joint turn of wrist_roll_
   bool room_checked_ = false;  ///< step 5: the turn's room checked on the posture at the standoff

@@ -33,7 +33,7 @@ struct MachineParams {
   double filter_gate_rad = 1.3;  ///< drop |alpha| or |beta| above this (paper)
   double filter_sigmas = 2.0;    ///< drop samples beyond this many sigma (paper)
   // Steps 5-6.
-  int refine_samples = 5;             ///< step 5: centre re-measured this many frames at the standoff
+  int refine_samples = 5;             ///< step 5: centre and normal re-measured this many frames at the standoff
   double approach_standoff_m = 0.15;  ///< gripper endpoint to the wheel plane before the line
   double insertion_depth_m = 0.035;   ///< fingertips past the wheel plane at the end of the line
   double approach_margin_m = 0.01;    ///< security value subtracted from d_t (paper)

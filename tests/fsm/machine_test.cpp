@@ -129,6 +129,13 @@ class Driver {
     ASSERT_TRUE(until(State::kWait));
   }
 
+  /// Runs a job into step 5 until the arm is sent to the standoff pose (after any planned move).
+  bool to_standoff() {
+    run_to(State::kAlignment);
+    for (int i = 0; i < 500 && m.state() == State::kAlignment && out.arm.mode != ArmMode::kPose; ++i) tick();
+    return m.state() == State::kAlignment && out.arm.mode == ArmMode::kPose;
+  }
+
   Machine m;
   fsm::Inputs in;
   fsm::Outputs out;
@@ -375,10 +382,7 @@ TEST(Machine, AtTheStandoffALastJointWithoutRoomForTheTurnTakesAnotherGripByThat
   // The plan judged the room on its IK posture; the servo may hold the pose with the last joint
   // elsewhere. Here it stands 0.5 rad from its upper stop and the clockwise turn needs ~1.9 rad.
   Driver d;
-  d.run_to(State::kAlignment);
-  for (int i = 0; i < 500 && d.m.state() == State::kAlignment && d.out.arm.mode != ArmMode::kPose; ++i)
-    d.tick();
-  ASSERT_EQ(d.out.arm.mode, ArmMode::kPose);
+  ASSERT_TRUE(d.to_standoff());
   const Eigen::Matrix3d first = d.out.arm.target.linear();
   d.in.arms[0].gripper.linear() = first;
   d.in.arms[0].q[6] = d.m.params().wrist_upper_rad[0] - 0.5;
@@ -406,9 +410,7 @@ TEST(Machine, AtTheStandoffALastJointWithoutRoomForTheTurnTakesAnotherGripByThat
 
 TEST(Machine, AtTheStandoffALastJointWithRoomKeepsItsGrip) {
   Driver d;
-  d.run_to(State::kAlignment);
-  for (int i = 0; i < 500 && d.m.state() == State::kAlignment && d.out.arm.mode != ArmMode::kPose; ++i)
-    d.tick();
+  ASSERT_TRUE(d.to_standoff());
   const Eigen::Matrix3d first = d.out.arm.target.linear();
   d.in.arms[0].gripper.linear() = first;
   d.in.arms[0].q[6] = 0.0;
@@ -428,10 +430,7 @@ namespace {
 /// `mirror`), and returns the line's end pose.
 kinematics::Pose line_end_after_standoff_sees(const Eigen::Vector3d& seen, const Eigen::Vector3d& mirror) {
   Driver d;
-  d.run_to(State::kAlignment);
-  for (int i = 0; i < 500 && d.m.state() == State::kAlignment && d.out.arm.mode != ArmMode::kPose; ++i)
-    d.tick();
-  EXPECT_EQ(d.out.arm.mode, ArmMode::kPose);
+  EXPECT_TRUE(d.to_standoff());
   d.in.hands[0].n_base = seen;
   d.in.hands[0].n_mirror_base = mirror;
   EXPECT_TRUE(d.until(State::kApproach, 500));

@@ -18,6 +18,8 @@ control:                    # sec. 5.2, eqs. (11)-(15)
   overrun_fault_count: 5
   position_tolerance_m: 0.001
   orientation_tolerance_rad: 0.0035
+  min_speed_m_s: 0.01       # the regulation's floor above tolerance: eq. (11)'s exponential tail took
+  min_angular_speed_rad_s: 0.05  # seconds per pose (the orientation error decays at ko/2)
   joint_accel_limit: 6.0    # commands ramp (never jump) at most this fast [rad/s^2]
   stall_timeout_s: 4.0      # no progress toward a pose this long: unreachable
   vision_down_s: 2.0        # an active camera silent this long is reported as a fault

@@ -51,6 +51,9 @@ ControlConfig read_control(ConfigReader r) {
   c.position_tolerance_m = r.number("position_tolerance_m", c.position_tolerance_m, Range::positive());
   c.orientation_tolerance_rad =
       r.number("orientation_tolerance_rad", c.orientation_tolerance_rad, Range::positive());
+  c.min_speed_m_s = r.number("min_speed_m_s", c.min_speed_m_s, Range::closed(0.0, 0.05));
+  c.min_angular_speed_rad_s =
+      r.number("min_angular_speed_rad_s", c.min_angular_speed_rad_s, Range::closed(0.0, 0.3));
   c.joint_accel_limit = r.number("joint_accel_limit", c.joint_accel_limit, Range::positive());
   c.stall_timeout_s = r.number("stall_timeout_s", c.stall_timeout_s, Range::positive());
   c.vision_down_s = r.number("vision_down_s", c.vision_down_s, Range::positive());
@@ -342,6 +345,8 @@ std::string to_yaml(const Config& c) {
     << "\n  overrun_fault_count: " << ct.overrun_fault_count
     << "\n  position_tolerance_m: " << ct.position_tolerance_m
     << "\n  orientation_tolerance_rad: " << ct.orientation_tolerance_rad
+    << "\n  min_speed_m_s: " << ct.min_speed_m_s
+    << "\n  min_angular_speed_rad_s: " << ct.min_angular_speed_rad_s
     << "\n  joint_accel_limit: " << ct.joint_accel_limit << "\n  stall_timeout_s: " << ct.stall_timeout_s
     << "\n  vision_down_s: " << ct.vision_down_s << "\n";
   o << "cameras:\n";

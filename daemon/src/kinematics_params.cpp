@@ -14,6 +14,8 @@ kinematics::ControllerParams to_controller_params(const ControlConfig& c) noexce
   p.joint_limit_margin = c.joint_limit_margin;
   p.position_tolerance_m = c.position_tolerance_m;
   p.orientation_tolerance_rad = c.orientation_tolerance_rad;
+  p.min_speed_m_s = c.min_speed_m_s;
+  p.min_angular_speed_rad_s = c.min_angular_speed_rad_s;
   return p;
 }
 

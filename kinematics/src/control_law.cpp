@@ -33,6 +33,27 @@ double velocity_scale(const JointVector& qdot, const JointVector& caps) noexcept
   return s;
 }
 
+// The regulation's speed floors (ControllerParams::min_speed_m_s, min_angular_speed_rad_s). Each
+// part of K e slower than its floor is stretched to it, direction kept; inside the tolerance the
+// floor falls linearly to zero, so the command stays continuous as the pose converges. A part's
+// floor fades out while the other part is far from its own tail (over one tail's width), so a
+// target out of reach is still approached by eq. (11) alone and the arm comes to rest.
+void raise_to_floor(Twist& v, const ControlStep& s, const ControllerParams& p) noexcept {
+  if (!(p.min_speed_m_s > 0.0) && !(p.min_angular_speed_rad_s > 0.0)) return;
+  const double tail_p = p.min_speed_m_s / p.kp;                  // |e_p| where kp |e_p| = floor
+  const double tail_o = 2.0 * p.min_angular_speed_rad_s / p.ko;  // theta where ko sin(theta/2) ~ floor
+  auto fade = [](double e, double tail) { return tail > 0.0 ? std::clamp(2.0 - e / tail, 0.0, 1.0) : 1.0; };
+  auto stretch = [](auto part, double error, double tolerance, double floor) {
+    const double speed = part.norm();
+    const double want = floor * std::min(1.0, error / tolerance);
+    if (speed > 0.0 && speed < want) part *= want / speed;
+  };
+  stretch(v.head<3>(), s.position_error_m, p.position_tolerance_m,
+          p.min_speed_m_s * fade(s.orientation_error_rad, tail_o));
+  stretch(v.tail<3>(), s.orientation_error_rad, p.orientation_tolerance_rad,
+          p.min_angular_speed_rad_s * fade(s.position_error_m, tail_p));
+}
+
 // Manipulability from an already factored J J^T (see manipulability()).
 double manipulability_of(const Eigen::LLT<Matrix6d>& llt) noexcept {
   if (llt.info() != Eigen::Success) return 0.0;
@@ -95,9 +116,10 @@ ControlStep control_step(const Arm& arm, ArmData& data, const ControllerParams& 
   s.converged =
       s.position_error_m < p.position_tolerance_m && s.orientation_error_rad < p.orientation_tolerance_rad;
 
-  // eq. (11): the task velocity K e, plus the reference's own motion.
+  // eq. (11): the task velocity K e (with the tail's floors), plus the reference's own motion.
   Twist v;
   v << p.kp * e_p, p.ko * e_o;
+  raise_to_floor(v, s, p);
   v += feedforward;
   const JointVector mu = p.kj * joint_limit_gradient(arm, q);
 

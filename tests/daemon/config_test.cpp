@@ -1,5 +1,6 @@
 // Every class of bad configuration input gives a ConfigError naming file, line and key.
 #include "daemon/config.hpp"
+#include "daemon/kinematics_params.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -185,6 +186,16 @@ TEST_F(ConfigFixture, MappingWhereANumberBelongs) {
 TEST_F(ConfigFixture, OutOfRangeIsNamed) {
   const auto [p, line] = write_with("  min_solidity: 0.8", "  min_solidity: 1.5");
   expect_error(p, line, "vision.min_solidity", "must be in [0, 1], got 1.5");
+}
+
+TEST_F(ConfigFixture, SpeedFloorReachesTheController) {
+  const auto [p, line] = write_with("  min_speed_m_s: 0.01 ", "  min_speed_m_s: 0.2 ");
+  expect_error(p, line, "control.min_speed_m_s", "must be in [0, 0.05], got 0.2");
+  const auto c = valved::load_config(std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml");
+  const kinematics::ControllerParams k = valved::to_controller_params(c.control);
+  EXPECT_DOUBLE_EQ(k.min_speed_m_s, c.control.min_speed_m_s);
+  EXPECT_DOUBLE_EQ(k.min_angular_speed_rad_s, c.control.min_angular_speed_rad_s);
+  EXPECT_GT(k.min_angular_speed_rad_s, 0.0);
 }
 
 TEST_F(ConfigFixture, NanIsRefused) {

@@ -162,6 +162,63 @@ Smoothness run_near(const kinematics::Arm& a, const JointVector& q0, const Pose&
   return s;
 }
 
+TEST(SpeedFloor, EndsTheRegulationTailInFiniteTimeAndStaysContinuous) {
+  const kinematics::Arm& a = arm(Side::kLeft);
+  kinematics::ControllerParams paper = params();
+  paper.min_speed_m_s = 0.0;
+  paper.min_angular_speed_rad_s = 0.0;
+  kinematics::ControllerParams floored = paper;
+  floored.min_speed_m_s = 0.01;
+  floored.min_angular_speed_rad_s = 0.05;
+  JointVector q;
+  q << 0.3, -0.5, 0.1, 1.2, 0.2, 0.9, 0.1;
+  kinematics::ArmData data;
+  const Pose start = kinematics::forward(a, data, q, ToolFrame::kGripper);
+  Pose target = start;
+  target.translation() += Eigen::Vector3d(0.002, -0.002, 0.001);
+  target.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d(1, 1, 0).normalized()) * start.linear();
+  // eq. (11) alone: the 0.02 rad decays at ko/2 to the 0.0035 tolerance, ~5 s; at the floor,
+  // (0.02 - 0.0035) / 0.05 ~ 0.35 s.
+  const kinematics_test::LoopResult slow = kinematics_test::run_loop(a, paper, q, target, 20.0);
+  const kinematics_test::LoopResult fast = kinematics_test::run_loop(a, floored, q, target, 20.0);
+  ASSERT_TRUE(slow.converged);
+  ASSERT_TRUE(fast.converged);
+  EXPECT_GT(slow.time_s, 3.0);
+  EXPECT_LT(fast.time_s, 0.6);
+  EXPECT_FALSE(fast.velocity_limit_violated);
+  EXPECT_FALSE(fast.position_limit_violated);
+  // No overshoot: each error only shrinks on the way.
+  JointVector qk = q;
+  double last_p = 1e9, last_o = 1e9;
+  for (int k = 0; k < 100; ++k) {
+    const kinematics::ControlStep st = kinematics::control_step(a, data, floored, qk, target);
+    if (st.converged) break;
+    EXPECT_LE(st.position_error_m, last_p + 1e-9) << "step " << k;
+    EXPECT_LE(st.orientation_error_rad, last_o + 1e-9) << "step " << k;
+    last_p = st.position_error_m;
+    last_o = st.orientation_error_rad;
+    qk += st.qdot * floored.period_s;
+  }
+  // Continuous where an error crosses its tolerance (the floor falls linearly inside it): the
+  // command neither jumps as a pose converges nor chatters about it.
+  for (const bool angular : {false, true}) {
+    JointVector qdot[2];
+    for (int side = 0; side < 2; ++side) {
+      const double f = side == 0 ? 0.999 : 1.001;
+      Pose t = start;
+      if (angular) {
+        t.linear() = Eigen::AngleAxisd(f * floored.orientation_tolerance_rad, Eigen::Vector3d::UnitZ()) *
+                     start.linear();
+      } else {
+        t.translation() += f * floored.position_tolerance_m * Eigen::Vector3d::UnitX();
+      }
+      qdot[side] = kinematics::control_step(a, data, floored, q, t).qdot;
+    }
+    EXPECT_LT((qdot[1] - qdot[0]).norm(), 0.01 * qdot[1].norm()) << (angular ? "angular" : "linear");
+    EXPECT_GT(qdot[1].norm(), 0.0);
+  }
+}
+
 TEST(Singularity, StretchedArmGivesBoundedSmoothQdot) {
   const kinematics::Arm& a = arm(Side::kLeft);
   kinematics::ArmData data;

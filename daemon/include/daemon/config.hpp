@@ -27,9 +27,11 @@ struct ControlConfig {
   int overrun_fault_count = 5;          ///< consecutive overruns that raise a fault
   double position_tolerance_m = 0.001;  ///< "converged" position error
   double orientation_tolerance_rad = 0.0035;  ///< "converged" orientation error (0.2 deg)
-  double joint_accel_limit = 6.0;             ///< commands ramp at most this fast [rad/s^2]
-  double stall_timeout_s = 4.0;               ///< no progress toward a pose this long: unreachable
-  double vision_down_s = 2.0;                 ///< an active camera silent this long is reported as a fault
+  double min_speed_m_s = 0.0;            ///< regulation's speed floor above tolerance (0: eq. (11) alone)
+  double min_angular_speed_rad_s = 0.0;  ///< ... and its angular one
+  double joint_accel_limit = 6.0;        ///< commands ramp at most this fast [rad/s^2]
+  double stall_timeout_s = 4.0;          ///< no progress toward a pose this long: unreachable
+  double vision_down_s = 2.0;            ///< an active camera silent this long is reported as a fault
 };
 
 /// Pinhole intrinsics with OpenCV's radial/tangential distortion (k1 k2 p1 p2 k3).

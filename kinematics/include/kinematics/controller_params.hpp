@@ -15,6 +15,11 @@ struct ControllerParams {
   double joint_limit_margin = 0.02;           ///< keep this far inside the position limits [rad]
   double position_tolerance_m = 0.001;        ///< "converged" when |e_p| is below this [m]
   double orientation_tolerance_rad = 0.0035;  ///< ... and the rotation error below this [rad]
+  /// Floors on the regulated task speed while an error is above its tolerance (0: the paper's
+  /// pure eq. (11)). K e decays exponentially and spends seconds on the last millimetres and
+  /// tenths of a degree; at the floor the end comes in finite time.
+  double min_speed_m_s = 0.0;
+  double min_angular_speed_rad_s = 0.0;
 };
 
 }  // namespace kinematics

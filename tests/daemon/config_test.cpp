@@ -1,6 +1,5 @@
 // Every class of bad configuration input gives a ConfigError naming file, line and key.
 #include "daemon/config.hpp"
-#include "daemon/kinematics_params.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +12,7 @@
 #include <sys/wait.h>
 
 #include "daemon/config_error.hpp"
+#include "daemon/kinematics_params.hpp"
 #include "daemon/robot_loader.hpp"
 
 namespace fs = std::filesystem;

@@ -324,11 +324,15 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
   hv.lit_sets = hv.fresh ? h.lit_sets : 0;
   hv.in_roi = hv.fresh && h.in_roi;
   // The set's direction: its pixel's ray through the head camera at the pan of the capture time
-  // (Baxter's head camera is mounted upside down: image right is the robot's left).
-  const Eigen::Vector3d ray_cam((h.centre_u_px - params_.head_cx_px) / params_.head_fx_px,
-                                (h.centre_v_px - params_.head_cy_px) / params_.head_fy_px, 1.0);
-  const Eigen::Vector3d ray = head_->camera_pose(head_pan_at(h.capture_t)).linear() * ray_cam;
-  hv.bearing_rad = std::atan2(ray.y(), ray.x());
+  // (Baxter's head camera is mounted upside down: image right is the robot's left). Only with a
+  // set in view, the one case anything reads it: the arm steps skip the head's pose and atan2.
+  hv.bearing_rad = 0.0;
+  if (hv.lit_sets > 0) {
+    const Eigen::Vector3d ray_cam((h.centre_u_px - params_.head_cx_px) / params_.head_fx_px,
+                                  (h.centre_v_px - params_.head_cy_px) / params_.head_fy_px, 1.0);
+    const Eigen::Vector3d ray = head_->camera_pose(head_pan_at(h.capture_t)).linear() * ray_cam;
+    hv.bearing_rad = std::atan2(ray.y(), ray.x());
+  }
   machine_in_.hands[0] = hand_view(0, in.cameras[static_cast<int>(CameraId::kLeftHand)], in.t);
   machine_in_.hands[1] = hand_view(1, in.cameras[static_cast<int>(CameraId::kRightHand)], in.t);
   machine_in_.motion = feedback_;

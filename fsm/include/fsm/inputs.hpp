@@ -17,7 +17,8 @@ struct HeadView {
   std::uint64_t seq = 0;     ///< increments with every new frame result
   int lit_sets = 0;          ///< sets of four lit LEDs in view (A1: at most one)
   bool in_roi = false;       ///< the set lies in the region R of Fig. 8
-  double bearing_rad = 0.0;  ///< direction of the set about base z (head angle + offset in view)
+  double bearing_rad = 0.0;  ///< direction of the set about base z (head angle + offset in view),
+                             ///< 0 with no set in view
 };
 
 /// A hand camera's newest result, with the valve estimate moved into the base frame by the core

@@ -272,7 +272,11 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
 }
 
 void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
-  out = CoreOutputs{};
+  // Only what nothing below sets whole: Machine::step resets out.machine, out.status is assigned
+  // at the end (a whole CoreOutputs{} is a kilobyte built on the stack and copied each tick).
+  out.qdot[0].setZero();
+  out.qdot[1].setZero();
+  out.head_velocity = 0.0;
   ++status_.ticks;
   const double dt = params_.control.period_s;
   std::uint32_t faults = 0;
@@ -337,7 +341,9 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
   machine_in_.hands[1] = hand_view(1, in.cameras[static_cast<int>(CameraId::kRightHand)], in.t);
   machine_in_.motion = feedback_;
   machine_in_.faults = faults;
-  machine_in_.command = in.command;
+  // Its 400 bytes of jobs only when there is a command: the machine reads nothing else of a kNone.
+  machine_in_.command.kind = in.command.kind;
+  if (in.command.kind != CommandKind::kNone) machine_in_.command = in.command;
 
   machine_.step(machine_in_, out.machine);
   machine_in_.reach = {};

@@ -356,8 +356,14 @@ void Machine::head_search(const Inputs& in, Outputs& out) noexcept {
 }
 
 void Machine::step(const Inputs& in, Outputs& out) noexcept {
-  out = Outputs{};
+  // Field by field, not out = Outputs{}: that built 800 bytes on the stack and copied them every
+  // tick, clearing out.arm only to overwrite it below. A field added to Outputs is reset here.
   out.head = {false, in.head_angle, 0.0};
+  out.transition = {};
+  out.job_result = {};
+  out.ack = {};
+  out.notice = Reason::kNone;
+  out.reach = {};
   step_states(in, out);
   out.arm = arm_;
 }

@@ -5,6 +5,8 @@
 //       bench_core_ticks --save=/tmp/trial.bin        (record natively once; rendering is slow
 //       valgrind --tool=callgrind --instr-atstart=no    under valgrind)
 //         --toggle-collect='fsm::ControlCore::tick*' bench_core_ticks --load=/tmp/trial.bin
+//     and the distinct code lines, data lines and code pages a tick touches after --cold's
+//     eviction, the same way (bench/rt/core-tick-footprint);
 //   - the tick's own time: --repeat=N replays N times and keeps each tick's fastest pass, so the
 //     p50/p99 printed by state are the core's cost rather than the machine's noise; --cold
 //     evicts the caches before each tick, as 20 ms of other work does on the rt thread; --paced

@@ -407,10 +407,18 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
   status_.reason = machine_.last_reason();
   status_.stale_hold = machine_.holding_for_stale_data();
   if (status_.stale_hold) ++status_.stale_ticks;
+  // The active hand camera is watched from the moment it becomes the one the step needs: a camera
+  // that was not needed until now (the other arm's, before step 2) has not been silent.
+  const int watched = machine_.has_job() && paper_step(machine_.state()) >= 2
+                          ? 1 + static_cast<int>(machine_.active_arm())
+                          : -1;
+  if (watched != watched_camera_) {
+    watched_camera_ = watched;
+    watched_since_t_ = in.t;
+  }
   const bool active_cam_silent =
-      machine_.has_job() &&
-      in.t - in.cameras[1 + static_cast<int>(machine_.active_arm())].capture_t > params_.vision_down_s &&
-      paper_step(machine_.state()) >= 2;
+      watched >= 0 &&
+      in.t - std::max(in.cameras[watched].capture_t, watched_since_t_) > params_.vision_down_s;
   status_.faults = faults | (active_cam_silent ? Faults::kVisionDown : 0u);
   out.status = status_;
 }

@@ -151,6 +151,35 @@ TEST_F(CoreFixture, StaleHandDataNeverMovesTheArm) {
   EXPECT_EQ(out.qdot[1].norm(), 0.0);
 }
 
+TEST_F(CoreFixture, AHandCameraIsReportedDownOnlyAfterItsStepHasNeededItThatLong) {
+  target(1, 1);
+  // The head sweeps for 3 s (past vision_down_s) before the valve is in the ROI; no hand camera
+  // has delivered a frame: none was needed.
+  std::uint64_t seq = 0;
+  while (in.t < 3.0) {
+    in.cameras[0] = head_sees(in.t, ++seq, -200.0, false);
+    tick();
+    ASSERT_EQ(out.status.faults & fsm::Faults::kVisionDown, 0u) << "t " << in.t;
+  }
+  ASSERT_GT(in.t, params.vision_down_s);
+  for (int i = 0; i < 200 && core.machine().state() != fsm::State::kArmSearch; ++i) {
+    in.cameras[0] = head_sees(in.t, ++seq, -200.0, true);
+    tick();
+  }
+  ASSERT_EQ(core.machine().state(), fsm::State::kArmSearch);
+  const double needed_from = in.t;
+  // Step 2 now needs the hand camera, which stays silent: down once that lasts vision_down_s.
+  bool reported = false;
+  while (!reported && in.t < needed_from + params.vision_down_s + 1.0) {
+    tick();
+    reported = (out.status.faults & fsm::Faults::kVisionDown) != 0u;
+    if (reported) {
+      EXPECT_GT(in.t - needed_from, params.vision_down_s - 0.05);
+    }
+  }
+  EXPECT_TRUE(reported);
+}
+
 TEST_F(CoreFixture, TicksDoNotAllocate) {
   target(2, 3);
   tick();

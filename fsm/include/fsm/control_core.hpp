@@ -137,6 +137,8 @@ class ControlCore {
   std::array<kinematics::JointVector, 2> last_qdot_{kinematics::JointVector::Zero(),
                                                     kinematics::JointVector::Zero()};
   double last_head_velocity_ = 0.0;
+  int watched_camera_ = -1;       ///< the hand camera vision_down watches (-1: none)
+  double watched_since_t_ = 0.0;  ///< ... since this time
   double last_robot_t_ = -1e9;
   bool robot_seen_ = false;
   bool nonfinite_last_tick_ = false;

@@ -41,6 +41,7 @@ ControlConfig read_control(ConfigReader r) {
   require_order(r, "damping_min", c.damping_min, "damping_max", c.damping_max, false);
   c.line_damping_max = r.number("line_damping_max", c.line_damping_max, Range::positive());
   require_order(r, "damping_min", c.damping_min, "line_damping_max", c.line_damping_max, false);
+  c.line_kp = r.number("line_kp", c.line_kp, Range::open_closed(0.0, 10.0));
   c.plan_retreat_m = r.number("plan_retreat_m", c.plan_retreat_m, Range::closed(0.0, 0.5));
   c.plan_joint_speed = r.number("plan_joint_speed", c.plan_joint_speed, Range::open_closed(0.0, 2.0));
   c.joint_speed_limit = r.number("joint_speed_limit", c.joint_speed_limit, Range::open_closed(0.0, 4.0));
@@ -337,8 +338,9 @@ std::string to_yaml(const Config& c) {
   o << "# effective configuration of " << c.file << "\n"
     << "control:\n  period_s: " << ct.period_s << "\n  kp: " << ct.kp << "\n  ko: " << ct.ko
     << "\n  kj: " << ct.kj << "\n  damping_min: " << ct.damping_min << "\n  damping_max: " << ct.damping_max
-    << "\n  line_damping_max: " << ct.line_damping_max << "\n  plan_retreat_m: " << ct.plan_retreat_m
-    << "\n  plan_joint_speed: " << ct.plan_joint_speed << "\n  joint_speed_limit: " << ct.joint_speed_limit
+    << "\n  line_damping_max: " << ct.line_damping_max << "\n  line_kp: " << ct.line_kp
+    << "\n  plan_retreat_m: " << ct.plan_retreat_m << "\n  plan_joint_speed: " << ct.plan_joint_speed
+    << "\n  joint_speed_limit: " << ct.joint_speed_limit
     << "\n  joint_limit_margin: " << ct.joint_limit_margin
     << "\n  max_measurement_age_s: " << ct.max_measurement_age_s
     << "\n  robot_state_timeout_s: " << ct.robot_state_timeout_s

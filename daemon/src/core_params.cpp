@@ -15,6 +15,7 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   p.joint_accel_limit = c.control.joint_accel_limit;
   p.stall_timeout_s = c.control.stall_timeout_s;
   p.line_damping_max = c.control.line_damping_max;
+  p.line_kp = c.control.line_kp;
   p.plan_retreat_m = c.control.plan_retreat_m;
   p.plan_joint_speed = c.control.plan_joint_speed;
   p.head_fx_px = c.cameras.head.fx;

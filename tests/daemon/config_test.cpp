@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 
 #include "daemon/config_error.hpp"
+#include "daemon/core_params.hpp"
 #include "daemon/kinematics_params.hpp"
 #include "daemon/robot_loader.hpp"
 
@@ -196,6 +197,14 @@ TEST_F(ConfigFixture, SpeedFloorReachesTheController) {
   EXPECT_DOUBLE_EQ(k.min_speed_m_s, c.control.min_speed_m_s);
   EXPECT_DOUBLE_EQ(k.min_angular_speed_rad_s, c.control.min_angular_speed_rad_s);
   EXPECT_GT(k.min_angular_speed_rad_s, 0.0);
+}
+
+TEST_F(ConfigFixture, LineGainReachesTheCore) {
+  const auto [p, line] = write_with("  line_kp: 2.0 ", "  line_kp: 0 ");
+  expect_error(p, line, "control.line_kp", "must be in (0, 10], got 0");
+  const auto c = valved::load_config(std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml");
+  EXPECT_DOUBLE_EQ(valved::to_core_params(c).line_kp, c.control.line_kp);
+  EXPECT_GT(c.control.line_kp, c.control.kp);  // lines track tighter than the paper's regulation
 }
 
 TEST_F(ConfigFixture, NanIsRefused) {

@@ -18,6 +18,7 @@ struct ControlConfig {
   double damping_min = 1e-3;            ///< lower bound on lambda of eq. (12)
   double damping_max = 0.05;            ///< upper bound on lambda of eq. (12)
   double line_damping_max = 0.01;       ///< the same on straight lines (steps 6a, 6c)
+  double line_kp = 0.8;                 ///< position gain tracking a line [1/s]
   double plan_joint_speed = 1.0;        ///< fastest joint of a planned joint-space move [rad/s]
   double plan_retreat_m = 0.1;          ///< a planned joint-space move backs the gripper out this far first
   double joint_speed_limit = 1.0;       ///< |qdot| cap [rad/s], below the URDF limits

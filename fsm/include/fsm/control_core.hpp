@@ -32,6 +32,7 @@ struct CoreParams {
   double stall_timeout_s = 4.0;        ///< no progress this long toward a pose: unreachable
   double line_accel_m_s2 = 0.1;        ///< approach/retreat acceleration
   double line_damping_max = 0.01;      ///< damping cap on lines: the cap bends a tracked line sideways
+  double line_kp = 0.8;                ///< position gain tracking a line [1/s]
   double head_fx_px = 402.3;           ///< head camera intrinsics, for the bearing of a set
   double head_cx_px = 669.6;
   double head_fy_px = 402.3;

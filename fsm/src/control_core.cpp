@@ -46,8 +46,8 @@ ControlCore::ControlCore(const kinematics::Arm& left, const kinematics::Arm& rig
       machine_(with_wrists(params.machine, left, right, params.control)) {
   line_control_ = params.control;
   line_control_.damping_max = std::max(params.control.damping_min, params.line_damping_max);
-  // A line's reference moves: its small tracking error is lag, not a tail to hurry.
   line_control_.kp = params.line_kp;
+  // A line's reference moves: its small tracking error is lag, not a tail to hurry.
   line_control_.min_speed_m_s = 0.0;
   line_control_.min_angular_speed_rad_s = 0.0;
   history_t_.fill(-1.0);

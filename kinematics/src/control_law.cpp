@@ -43,7 +43,7 @@ void raise_to_floor(Twist& v, const ControlStep& s, const ControllerParams& p) n
   const double tail_p = p.min_speed_m_s / p.kp;                  // |e_p| where kp |e_p| = floor
   const double tail_o = 2.0 * p.min_angular_speed_rad_s / p.ko;  // theta where ko sin(theta/2) ~ floor
   auto fade = [](double e, double tail) { return tail > 0.0 ? std::clamp(2.0 - e / tail, 0.0, 1.0) : 1.0; };
-  auto stretch = [](auto part, double error, double tolerance, double floor) {
+  auto stretch = [](Eigen::Ref<Eigen::Vector3d> part, double error, double tolerance, double floor) {
     const double speed = part.norm();
     const double want = floor * std::min(1.0, error / tolerance);
     if (speed > 0.0 && speed < want) part *= want / speed;

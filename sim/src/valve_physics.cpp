@@ -7,6 +7,12 @@ namespace sim {
 
 namespace {
 
+// sqrt(x^2 + y^2) without std::hypot's overflow care, which these metre-scale distances do not
+// need and which costs several times a sqrt in the contact search's inner loops.
+inline double planar_norm(double x, double y) noexcept {
+  return std::sqrt(x * x + y * y);
+}
+
 constexpr double kSlack = 1e-5;  // touching within this is not penetrating [m]
 constexpr double kPanelThickness = 0.02;
 constexpr double kPushSlack = 0.002;  // a push may exceed the gripper's own roll by this per step [rad]
@@ -67,14 +73,6 @@ double min_along(const Eigen::Vector3d& a, const Eigen::Vector3d& b, F&& f) noex
   }
   return std::min(best_v, f(a + (b - a) * (0.5 * (lo + hi))));
 }
-
-// sqrt(x^2 + y^2) without std::hypot's overflow care, which these metre-scale distances do not
-// need and which costs several times a sqrt in the contact search's inner loops.
-namespace {
-inline double planar_norm(double x, double y) noexcept {
-  return std::sqrt(x * x + y * y);
-}
-}  // namespace
 
 // Signed distance from p to the rim torus (centre-line radius R, tube radius r) [m].
 double rim_distance(const Eigen::Vector3d& p, double R, double r) noexcept {

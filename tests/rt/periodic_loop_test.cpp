@@ -181,6 +181,37 @@ TEST(PeriodicLoop, SummaryPrintsAsOneStatusLine) {
       << text;
 }
 
+TEST(PeriodicLoop, APhaseSetsTheGridTheReleasesFallOn) {
+  // Started 3.7 periods in, phase 10 ms: the first grid instant at least a period later is 5.5.
+  rt::SimulatedClock clock(3 * kPeriod + 14'000'000);
+  rt::LoopConfig c = config();
+  c.phase_ns = kPeriod / 2;
+  rt::PeriodicLoop loop(clock, c);
+  loop.start();
+  for (int k = 0; k < 3; ++k) {
+    clock.inject_wake_latency(50'000);
+    EXPECT_EQ(cycle(loop, clock, 1'000'000).release_ns, (5 + k) * kPeriod + kPeriod / 2);
+  }
+}
+
+TEST(PeriodicLoop, AStartOnTheGridItselfReleasesOnePeriodLater) {
+  rt::SimulatedClock clock(7 * kPeriod + 250);
+  rt::LoopConfig c = config();
+  c.phase_ns = 250;
+  rt::PeriodicLoop loop(clock, c);
+  loop.start();
+  EXPECT_EQ(cycle(loop, clock, 0).release_ns, 8 * kPeriod + 250);
+}
+
+TEST(PeriodicLoop, RejectsAPhaseOutsideThePeriod) {
+  rt::SimulatedClock clock;
+  for (const std::int64_t phase : {std::int64_t{-2}, kPeriod, kPeriod + 1}) {
+    rt::LoopConfig c = config();
+    c.phase_ns = phase;
+    EXPECT_THROW((void)rt::PeriodicLoop<rt::SimulatedClock>(clock, c), std::invalid_argument) << phase;
+  }
+}
+
 TEST(PeriodicLoop, RejectsANonPositivePeriod) {
   rt::SimulatedClock clock;
   rt::LoopConfig c;

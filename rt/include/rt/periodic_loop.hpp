@@ -19,6 +19,10 @@ struct LoopConfig {
   std::int64_t period_ns = 20'000'000;     ///< release period (the paper's control rate: 20 ms)
   std::uint32_t max_consecutive_late = 3;  ///< late cycles in a row tolerated before overrun_fault
   std::uint32_t summary_every = 50;        ///< publish a LoopSummary every this many cycles (>= 1)
+  /// -1: the first release is one period after start(). Otherwise releases fall on the clock's
+  /// grid phase_ns + k * period_ns (0 <= phase_ns < period_ns), the first of them at least one
+  /// period after start(): two loops on one grid keep a known offset (see bench/rt).
+  std::int64_t phase_ns = -1;
 };
 
 /// Deadline bookkeeping of one loop on a Clock (see clock.hpp for the interface). Not thread-safe:
@@ -30,6 +34,8 @@ class PeriodicLoop {
   PeriodicLoop(Clock& clock, const LoopConfig& config) : clock_(&clock), config_(config) {
     if (config_.period_ns <= 0) throw std::invalid_argument("rt::LoopConfig: period_ns must be > 0");
     if (config_.summary_every == 0) throw std::invalid_argument("rt::LoopConfig: summary_every must be >= 1");
+    if (config_.phase_ns < -1 || config_.phase_ns >= config_.period_ns)
+      throw std::invalid_argument("rt::LoopConfig: phase_ns must be -1 or in [0, period_ns)");
   }
 
   /// Sets the first release time (absolute, clock ns). Call once before the first wait_next().
@@ -38,8 +44,15 @@ class PeriodicLoop {
     started_ = true;
   }
 
-  /// First release one period from now.
-  void start() noexcept { start_at(clock_->now_ns() + config_.period_ns); }
+  /// First release one period from now, or the first grid instant after that (LoopConfig::phase_ns).
+  void start() noexcept {
+    const std::int64_t earliest = clock_->now_ns() + config_.period_ns;
+    if (config_.phase_ns < 0) return start_at(earliest);
+    // The grid instant at or after `earliest`; the remainder is taken >= 0 for any clock origin.
+    std::int64_t into = (earliest - config_.phase_ns) % config_.period_ns;
+    if (into < 0) into += config_.period_ns;
+    start_at(into == 0 ? earliest : earliest + config_.period_ns - into);
+  }
 
   /// Sleeps until the next release and returns this cycle's timing. RT-safe.
   CycleInfo wait_next() noexcept {

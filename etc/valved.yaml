@@ -154,6 +154,8 @@ dds:
 rt:
   policy: try               # try: report what was refused and run; enforce: refuse to run
   priority: 80
-  cpu: -1
+  cpu: 1                    # the control thread's CPU (-1: not pinned); the robot PC has two
   lock_memory: true
   isolate: true             # with cpu >= 0: vision, status, DDS and backend threads kept off that CPU
+  idle_poll: true           # with cpu >= 0: a SCHED_IDLE spinner keeps that CPU from halting
+                            # between cycles (waking from a halt costs more than a cycle's work)

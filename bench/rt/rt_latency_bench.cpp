@@ -19,9 +19,14 @@
 //   core_states_visited, replay_mismatched_ticks (commands that differ from the recorded trial's,
 //   0 unless a missed period made the core hold), core_tick_p99_us.STATE (core.tick() alone, by the
 //   state it started in), and rt.trial_record_s (wall time of the recording).
-// --mode=full measures 5 minutes (150 s per phase), --mode=quick 30 s; --seconds=N sets each phase;
-// --config=FILE another valved.yaml, --cpu=N the CPU of both threads. Exits 1 when a phase's core made no
-// transition (it did not run the procedure) or cyclictest gave no result.
+// The two grids are half a period apart (--offset-us): on a VM whose idle vCPU halts, the second of
+// two wake-ups less than a few ms apart finds the CPU awake and is 2-4x faster than the first, so a
+// chance offset between them (they start a few ms apart) decided which of the two looked better.
+// cyclictest's --secaligned puts its releases on whole seconds + the offset, ours on whole seconds.
+// rt.idle_poll (etc/valved.yaml; --idle-poll=on|off overrides) keeps the shared CPU from halting
+// between cycles, for both threads alike; rt.idle_poll in the figures says which was measured.
+// Usage: see kUsage below. Exits 1 when a phase's core made no transition (it did not run the
+// procedure) or cyclictest gave no result, 2 on a bad option.
 #include <algorithm>
 #include <atomic>
 #include <bit>
@@ -48,6 +53,18 @@
 #include "trial_recording.hpp"
 
 namespace {
+
+constexpr const char* kUsage =
+    "usage: bench_rt_latency [--mode=full|quick] [--json=FILE] [--seconds=N] [--config=FILE] [--cpu=N]\n"
+    "                        [--offset-us=N] [--phase=idle|loaded] [--idle-poll=on|off]\n"
+    "  --mode=full      150 s per phase (idle, then both cores loaded): 5 minutes; quick: 15 s\n"
+    "  --seconds=N      N s per phase instead\n"
+    "  --config=FILE    the valved.yaml whose scene, core parameters and rt section are used\n"
+    "                   (default: the source tree's etc/valved.yaml)\n"
+    "  --cpu=N          the CPU both threads are pinned to (default: rt.cpu, or the last CPU)\n"
+    "  --offset-us=N    cyclictest's releases N us after ours, 0 <= N < period (default: half a period)\n"
+    "  --phase=P        only the idle or only the loaded phase (headline figures then from that one)\n"
+    "  --idle-poll=X    keep the CPU from halting between cycles, or not (default: rt.idle_poll)\n";
 
 constexpr int kHistogramUs = 20'000;  // cyclictest -h: one bucket per us up to a period
 
@@ -152,8 +169,8 @@ std::string run_capture(const std::string& command) {
 }
 
 // One phase: cyclictest and the control thread run together for `seconds`.
-Figures run_phase(int seconds, std::int64_t period_ns, int priority, int cpu, bool loaded,
-                  rt::CycleCallback callback) {
+Figures run_phase(int seconds, std::int64_t period_ns, std::int64_t offset_ns, int priority, int cpu,
+                  bool idle_poll, bool loaded, rt::CycleCallback callback) {
   Figures f;
   CpuLoad load;
   if (loaded) load.start(std::max(2u, std::thread::hardware_concurrency()));
@@ -162,16 +179,19 @@ Figures run_phase(int seconds, std::int64_t period_ns, int priority, int cpu, bo
   std::thread cyclictest([&] {
     const std::string cmd = "cyclictest -q -m -t1 -a" + std::to_string(cpu) + " -p" +
                             std::to_string(priority) + " -i" + std::to_string(period_ns / 1000) + " -h" +
-                            std::to_string(kHistogramUs) + " -D" + std::to_string(seconds) + " 2>&1";
+                            std::to_string(kHistogramUs) + " -D" + std::to_string(seconds) +
+                            " --secaligned=" + std::to_string(offset_ns / 1000) + " 2>&1";
     cyclictest_out = run_capture(cmd);
   });
 
   rt::ThreadConfig config;
   config.name = "valved-control";
   config.loop.period_ns = period_ns;
+  config.loop.phase_ns = 0;  // whole seconds, as cyclictest's --secaligned (1 s is a whole number of periods)
   config.rt.mode = rt::RtMode::kTry;
   config.rt.priority = priority;
   config.rt.cpu = cpu;
+  config.rt.idle_poll = idle_poll;
   config.rt.lock_memory = true;
   rt::PeriodicThread thread;
   f.rt_outcome = thread.start(config, callback).describe();
@@ -207,10 +227,42 @@ int main(int argc, char** argv) {
   int seconds = options.quick ? 15 : 150;
   std::string config_path = std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml";
   int cpu = -1;
+  long long offset_us = -1;
+  std::string only_phase;  // empty: both
+  int idle_poll = -1;      // -1: the config's
   for (int i = 1; i < argc; ++i) {
-    if (std::strncmp(argv[i], "--seconds=", 10) == 0) seconds = std::max(1, std::atoi(argv[i] + 10));
-    if (std::strncmp(argv[i], "--config=", 9) == 0) config_path = argv[i] + 9;
-    if (std::strncmp(argv[i], "--cpu=", 6) == 0) cpu = std::max(0, std::atoi(argv[i] + 6));
+    const std::string a = argv[i];
+    auto value = [&](const char* name, long long& out) {
+      const std::size_t n = std::strlen(name);
+      if (a.compare(0, n, name) != 0) return false;
+      char* end = nullptr;
+      out = std::strtoll(a.c_str() + n, &end, 10);
+      if (end == a.c_str() + n || *end != '\0' || out < 0) {
+        std::fprintf(stderr, "bench_rt_latency: %s needs a whole number >= 0\n%s", a.c_str(), kUsage);
+        std::exit(2);
+      }
+      return true;
+    };
+    long long n = 0;
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (value("--seconds=", n)) {
+      seconds = static_cast<int>(std::clamp(n, 1LL, 86'400LL));
+    } else if (value("--cpu=", n)) {
+      cpu = static_cast<int>(std::min(n, 1023LL));
+    } else if (value("--offset-us=", n)) {
+      offset_us = n;
+    } else if (a == "--idle-poll=on" || a == "--idle-poll=off") {
+      idle_poll = a == "--idle-poll=on" ? 1 : 0;
+    } else if (a == "--phase=idle" || a == "--phase=loaded") {
+      only_phase = a.substr(8);
+    } else if (a.rfind("--config=", 0) == 0) {
+      config_path = a.substr(9);
+    } else {
+      std::fprintf(stderr, "bench_rt_latency: unknown option %s\n%s", a.c_str(), kUsage);
+      return 2;
+    }
   }
   if (std::system("command -v cyclictest >/dev/null 2>&1") != 0) {
     std::fprintf(stderr, "bench_rt_latency: cyclictest not found (Debian package rt-tests)\n");
@@ -224,10 +276,22 @@ int main(int argc, char** argv) {
   const fsm::CoreParams params = valved::to_core_params(config);
   const double dt = config.control.period_s;
   const int priority = config.rt.priority;
+  const bool poll = idle_poll < 0 ? config.rt.idle_poll : idle_poll == 1;
   if (cpu < 0)
     cpu = config.rt.cpu >= 0 ? config.rt.cpu
                              : static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN))) - 1;
   const auto period_ns = static_cast<std::int64_t>(std::lround(dt * 1e9));
+  if (1'000'000'000 % period_ns != 0) {
+    std::fprintf(stderr,
+                 "bench_rt_latency: the period (%lld ns) must divide a second to share cyclictest's grid\n",
+                 static_cast<long long>(period_ns));
+    return 1;
+  }
+  const std::int64_t offset_ns = offset_us < 0 ? period_ns / 2 : offset_us * 1000;
+  if (offset_ns >= period_ns) {
+    std::fprintf(stderr, "bench_rt_latency: --offset-us=%lld is not below the period\n%s", offset_us, kUsage);
+    return 2;
+  }
   const auto lead_ticks = static_cast<std::int64_t>(std::lround(1.0 / dt));
   const auto phase_ticks = static_cast<std::int64_t>(std::lround((seconds + 5.0) / dt));
   std::printf("recording a lock-step trial of %s for the core to replay...\n", config.backend.scene.c_str());
@@ -255,15 +319,18 @@ int main(int argc, char** argv) {
   bool ok = true;
   for (const bool loaded : {false, true}) {
     const char* phase = loaded ? "loaded" : "idle";
+    if (!only_phase.empty() && only_phase != phase) continue;
     // A fresh core per phase, brought to the phase's start off the rt thread.
     auto replay = std::make_unique<bench_rt::CoreReplay>(trial, robot, params);
     replay->fast_forward(start);
     std::printf(
-        "rt latency, %s, %d s at %.0f ms, SCHED_FIFO %d on CPU %d, cyclictest alongside, control core from "
-        "%s...\n",
-        phase, seconds, dt * 1e3, priority, cpu, fsm::to_string(replay->core().machine().state()));
+        "rt latency, %s, %d s at %.0f ms, SCHED_FIFO %d on CPU %d, cyclictest alongside %.3f ms later, "
+        "control core from %s...\n",
+        phase, seconds, dt * 1e3, priority, cpu, static_cast<double>(offset_ns) / 1e6,
+        fsm::to_string(replay->core().machine().state()));
     std::fflush(stdout);
-    const Figures f = run_phase(seconds, period_ns, priority, cpu, loaded, rt::CycleCallback::bind(*replay));
+    const Figures f = run_phase(seconds, period_ns, offset_ns, priority, cpu, poll, loaded,
+                                rt::CycleCallback::bind(*replay));
     std::printf("  %s\n  %-22s %9s %9s %9s\n", f.rt_outcome.c_str(), "us", "p50", "p99", "max");
     print_row("valved wake-up", f.wake);
     print_row("cyclictest", f.cyclictest);
@@ -327,6 +394,8 @@ int main(int argc, char** argv) {
   report.set("rt.missed_periods", static_cast<double>(missed));
   report.set("rt.phase_seconds", seconds);
   report.set("rt.cpu", cpu);
+  report.set("rt.cyclictest_offset_us", static_cast<double>(offset_ns) / 1000.0);
+  report.set("rt.idle_poll", poll ? 1.0 : 0.0);
   if (ok) {
     report.set("rt.cyclictest_p99_us", worst_ct_p99);
     report.set("rt.cyclictest_max_us", worst_ct_max);

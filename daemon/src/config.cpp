@@ -291,6 +291,7 @@ Config load_config(const std::string& path) {
     c.rt.cpu = static_cast<int>(n->integer("cpu", c.rt.cpu, -1, 1023));
     c.rt.lock_memory = n->boolean("lock_memory", c.rt.lock_memory);
     c.rt.isolate = n->boolean("isolate", c.rt.isolate);
+    c.rt.idle_poll = n->boolean("idle_poll", c.rt.idle_poll);
     n->finish();
   }
   r.finish();
@@ -412,7 +413,8 @@ std::string to_yaml(const Config& c) {
   }
   o << "rt:\n  policy: " << c.rt.policy << "\n  priority: " << c.rt.priority << "\n  cpu: " << c.rt.cpu
     << "\n  lock_memory: " << (c.rt.lock_memory ? "true" : "false")
-    << "\n  isolate: " << (c.rt.isolate ? "true" : "false") << "\n";
+    << "\n  isolate: " << (c.rt.isolate ? "true" : "false")
+    << "\n  idle_poll: " << (c.rt.idle_poll ? "true" : "false") << "\n";
   return o.str();
 }
 

@@ -652,6 +652,7 @@ void Daemon::start() {
   tc.rt.priority = m.config.rt.priority;
   tc.rt.cpu = m.config.rt.cpu;
   tc.rt.lock_memory = m.config.rt.lock_memory;
+  tc.rt.idle_poll = m.config.rt.idle_poll;
   rt::RtOutcome outcome = m.control.start(tc, rt::CycleCallback{&Impl::cycle_entry, &m});
   if (m.cpu_exclusion) outcome.isolation = m.cpu_exclusion->item();
   m.report.rt_outcome = outcome.describe();

@@ -28,6 +28,8 @@ RtOutcome PeriodicThread::start(const ThreadConfig& config, CycleCallback callba
   stop_.store(false, std::memory_order_relaxed);
   phase_.store(0, std::memory_order_relaxed);
   running_.store(true, std::memory_order_release);
+  poller_.reset();
+  if (config_.rt.idle_poll) poller_ = std::make_unique<IdlePoller>(config_.rt.cpu);
 
   pthread_attr_t attr;
   pthread_attr_init(&attr);
@@ -36,6 +38,7 @@ RtOutcome PeriodicThread::start(const ThreadConfig& config, CycleCallback callba
   pthread_attr_destroy(&attr);
   if (rc != 0) {
     running_.store(false, std::memory_order_release);
+    poller_.reset();
     throw std::system_error(rc, std::generic_category(), "rt::PeriodicThread: pthread_create");
   }
   joinable_ = true;
@@ -65,6 +68,7 @@ void PeriodicThread::body() noexcept {
     outcome_.scheduling.request = "rt set-up";
     outcome_.scheduling.reason = "out of memory";
   }
+  if (poller_) outcome_.idle_poll = poller_->item();
   const bool accepted = outcome_.accepted();
   phase_.store(1, std::memory_order_release);
   phase_.notify_all();
@@ -79,6 +83,7 @@ void PeriodicThread::join() {
   if (!joinable_) return;
   pthread_join(thread_, nullptr);
   joinable_ = false;
+  poller_.reset();  // nothing left to keep awake for
 }
 
 void PeriodicThread::stop() {

@@ -9,22 +9,13 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include "refusal.hpp"
+
 namespace rt {
 
 namespace {
 
-std::string errno_text(int error) {
-  char buffer[128];
-  // GNU strerror_r returns the message (maybe not in buffer); thread-safe unlike strerror.
-  return std::string(strerror_r(error, buffer, sizeof buffer));
-}
-
-void refuse(RtItem& item, int error, const char* hint) {
-  item.state = RtState::kRefused;
-  item.error = error;
-  item.reason = errno_text(error);
-  if (hint != nullptr && *hint != '\0') item.reason += std::string(" (") + hint + ")";
-}
+using detail::refuse;
 
 // Writes `bytes` of stack below the caller so those pages are mapped (and, after mlockall, locked)
 // before the first cycle; the asm barrier keeps the compiler from dropping the dead writes.
@@ -65,7 +56,7 @@ const char* to_string(RtMode mode) noexcept {
 
 bool RtOutcome::complete() const noexcept {
   return !scheduling.refused() && !affinity.refused() && !memory_lock.refused() &&
-         !stack_prefault.refused() && !isolation.refused();
+         !stack_prefault.refused() && !isolation.refused() && !idle_poll.refused();
 }
 
 std::string RtOutcome::describe() const {
@@ -75,6 +66,7 @@ std::string RtOutcome::describe() const {
   append(items, memory_lock);
   append(items, stack_prefault);
   append(items, isolation);
+  append(items, idle_poll);
   if (items.empty()) items = "nothing requested";
   return std::string("rt(") + to_string(mode) + "): " + items;
 }

@@ -257,6 +257,11 @@ TEST_F(ConfigFixture, RtIsolateIsABoolean) {
   expect_error(p, line, "rt.isolate", "expected true or false, got 'yes'");
 }
 
+TEST_F(ConfigFixture, RtIdlePollIsABoolean) {
+  const auto [p, line] = write_with("  idle_poll: true", "  idle_poll: 1");
+  expect_error(p, line, "rt.idle_poll", "expected true or false, got '1'");
+}
+
 TEST_F(ConfigFixture, WholeNumberRequired) {
   const auto [p, line] = write_with("  samples_per_estimate: 20", "  samples_per_estimate: 2.5");
   expect_error(p, line, "procedure.samples_per_estimate", "expected a whole number");

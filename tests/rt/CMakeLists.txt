@@ -3,7 +3,7 @@ valved_add_test(NAME rt_queue_test
   SOURCES spsc_queue_test.cpp latest_value_test.cpp latency_histogram_test.cpp
   LIBS valved::rt TIMEOUT 60 LABELS rt)
 valved_add_test(NAME rt_loop_test
-  SOURCES periodic_loop_test.cpp rt_setup_test.cpp periodic_thread_test.cpp
+  SOURCES periodic_loop_test.cpp rt_setup_test.cpp periodic_thread_test.cpp idle_poller_test.cpp
   LIBS valved::rt valved_test_alloc TIMEOUT 120 LABELS rt)
 valved_add_test(NAME rt_queue_stress_test SOURCES queue_stress_test.cpp LIBS valved::rt TIMEOUT 120 LABELS rt)
 

@@ -167,6 +167,7 @@ struct RtConfig {
   int cpu = -1;                ///< CPU to pin the control thread to; -1: none
   bool lock_memory = true;     ///< mlockall
   bool isolate = true;         ///< with cpu >= 0: the daemon's other threads kept off that CPU
+  bool idle_poll = false;      ///< with cpu >= 0: that CPU kept from halting between cycles (rt::IdlePoller)
 };
 
 struct Config {

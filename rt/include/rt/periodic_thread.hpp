@@ -1,6 +1,7 @@
 #pragma once
 /// The real-time thread: applies RtSetup on itself, then runs a PeriodicLoop on CLOCK_MONOTONIC,
-/// calling a CycleCallback every period until stopped. Publishes a LoopSummary for status.
+/// calling a CycleCallback every period until stopped. Publishes a LoopSummary for status. With
+/// rt.idle_poll an IdlePoller keeps its CPU awake from start() until the thread is joined.
 
 #include <atomic>
 #include <cstddef>
@@ -11,6 +12,7 @@
 
 #include "rt/clock.hpp"
 #include "rt/cycle_info.hpp"
+#include "rt/idle_poller.hpp"
 #include "rt/latest_value.hpp"
 #include "rt/loop_stats.hpp"
 #include "rt/periodic_loop.hpp"
@@ -73,6 +75,7 @@ class PeriodicThread {
   CycleCallback callback_;
   MonotonicClock clock_;
   std::unique_ptr<PeriodicLoop<MonotonicClock>> loop_;
+  std::unique_ptr<IdlePoller> poller_;  // made before the thread, ended after it
   LatestValue<LoopSummary> summaries_;
   RtOutcome outcome_;
   pthread_t thread_{};

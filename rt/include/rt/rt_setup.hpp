@@ -28,6 +28,7 @@ struct RtPolicy {
   int cpu = -1;                                  ///< CPU to pin to; -1: no pinning
   bool lock_memory = true;                       ///< mlockall(MCL_CURRENT | MCL_FUTURE), whole process
   std::size_t prefault_stack_bytes = 64 * 1024;  ///< stack touched up front so a cycle never faults
+  bool idle_poll = false;                        ///< keep `cpu` from halting between cycles (IdlePoller)
 };
 
 /// The fate of one request.
@@ -51,6 +52,7 @@ struct RtOutcome {
   RtItem memory_lock;     ///< mlockall
   RtItem stack_prefault;  ///< stack touched
   RtItem isolation;       ///< the process's other threads kept off the CPU (CpuExclusion), if asked
+  RtItem idle_poll;       ///< the CPU kept from halting between cycles (IdlePoller), if asked
 
   /// Nothing requested was refused.
   bool complete() const noexcept;

@@ -72,13 +72,33 @@ struct LockstepRunner::Impl {
     o.base_position_error_mm = 1000.0 * (e.p_base - truth.T_base_wheel.translation()).norm();
   }
 
+  /// The active gripper in the wheel's frame (truth).
+  Eigen::Isometry3d gripper_in_wheel(int valve) const {
+    const kinematics::Side side = core.machine().active_arm();
+    return world.valve_truth(valve, sim::hand_camera(side)).T_base_wheel.inverse() *
+           world.true_pose(side, kinematics::ToolFrame::kGripper);
+  }
+
+  /// Where the gripper went in: its axis against the wheel's, as Turn begins (the fingers at depth).
+  void record_entry(CommandOutcome& o, int valve) const {
+    const Eigen::Isometry3d T_wg = gripper_in_wheel(valve);
+    const Eigen::Vector3d axis = T_wg.linear().col(2);  // points into the wheel: -z of the wheel
+    // The axis line's closest approach to the wheel axis, taken in the wheel plane (z = 0).
+    const Eigen::Vector3d p = T_wg.translation();
+    const Eigen::Vector2d at_plane = std::abs(axis.z()) > 1e-6
+                                         ? Eigen::Vector2d(p.head<2>() - axis.head<2>() * (p.z() / axis.z()))
+                                         : Eigen::Vector2d(p.head<2>());
+    o.entered = true;
+    o.entry_offset_mm = 1000.0 * at_plane.norm();
+    o.entry_tilt_deg = kRad2Deg * std::acos(std::clamp(-axis.z(), -1.0, 1.0));
+  }
+
   /// One line of ground truth about the active gripper and the job's wheel.
   std::string diagnose(int valve, double start_angle) const {
     const fsm::Machine& m = core.machine();
     const kinematics::Side side = m.active_arm();
     const sim::ValveTruth truth = world.valve_truth(valve, sim::hand_camera(side));
-    const Eigen::Isometry3d T_wg =
-        truth.T_base_wheel.inverse() * world.true_pose(side, kinematics::ToolFrame::kGripper);
+    const Eigen::Isometry3d T_wg = gripper_in_wheel(valve);
     const fsm::ValveId id = valve_id(valve);
     const sim::Valve& v = scene.panels[id.panel - 1].valves[id.valve - 1];
     const Eigen::Vector3d y = T_wg.linear().col(1);
@@ -267,6 +287,8 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
       }
       if (options.on_transition) options.on_transition(t, mo.transition, m.core);
       const fsm::State to = mo.transition.to;
+      if (to == fsm::State::kTurn && !jobs.empty() && !outcomes[jobs.front()].entered)
+        m.record_entry(outcomes[jobs.front()], valve_of[jobs.front()]);
       if (options.on_diagnostic && !jobs.empty() &&
           (to == fsm::State::kApproach || to == fsm::State::kTurn || to == fsm::State::kRetract ||
            mo.transition.reason == fsm::Reason::kUnreachable ||

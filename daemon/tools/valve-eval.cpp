@@ -262,7 +262,7 @@ int main(int argc, char** argv) {
   long successes = 0;
   double sim_time = 0.0;
   std::map<std::string, long> failures;
-  std::vector<double> pos, nrm, base_pos;
+  std::vector<double> pos, nrm, base_pos, entry_offset, entry_tilt;
   for (const Row& r : rows) {
     sim_time += r.result.sim_time_s;
     bool ok = true;
@@ -274,6 +274,10 @@ int main(int argc, char** argv) {
         nrm.push_back(o.normal_error_deg);
         base_pos.push_back(o.base_position_error_mm);
       }
+      if (o.entered) {
+        entry_offset.push_back(o.entry_offset_mm);
+        entry_tilt.push_back(o.entry_tilt_deg);
+      }
     }
     successes += ok ? 1 : 0;
   }
@@ -282,7 +286,7 @@ int main(int argc, char** argv) {
   {
     std::ofstream f(dir / "trials.csv");
     f << "trial,seed,target,direction,angle_deg,outcome,reason,arm,position_error_mm,normal_error_deg,"
-         "base_position_error_mm,turned_deg,collisions,sim_time_s\n";
+         "base_position_error_mm,turned_deg,collisions,sim_time_s,entry_offset_mm,entry_tilt_deg\n";
     for (const Row& r : rows) {
       for (const auto& o : r.result.commands) {
         f << r.trial + 1 << ',' << r.seed << ',' << csv_field(o.valve) << ',' << o.direction << ','
@@ -290,7 +294,9 @@ int main(int argc, char** argv) {
           << o.arm << ',' << (o.estimated ? std::to_string(o.position_error_mm) : "") << ','
           << (o.estimated ? std::to_string(o.normal_error_deg) : "") << ','
           << (o.estimated ? std::to_string(o.base_position_error_mm) : "") << ',' << o.turned_deg << ','
-          << o.collisions << ',' << r.result.sim_time_s << '\n';
+          << o.collisions << ',' << r.result.sim_time_s << ','
+          << (o.entered ? std::to_string(o.entry_offset_mm) : "") << ','
+          << (o.entered ? std::to_string(o.entry_tilt_deg) : "") << '\n';
       }
     }
     if (!f) {
@@ -317,7 +323,9 @@ int main(int argc, char** argv) {
       first = false;
     }
     f << "},\n  \"position_error_mm\": " << stats(pos) << ",\n  \"normal_error_deg\": " << stats(nrm)
-      << ",\n  \"base_position_error_mm\": " << stats(base_pos) << ",\n  \"sim_time_s\": " << sim_time
+      << ",\n  \"base_position_error_mm\": " << stats(base_pos)
+      << ",\n  \"entry_offset_mm\": " << stats(entry_offset)
+      << ",\n  \"entry_tilt_deg\": " << stats(entry_tilt) << ",\n  \"sim_time_s\": " << sim_time
       << ",\n  \"wall_time_s\": " << wall
       << ",\n  \"speedup_vs_real_time\": " << (wall > 0 ? sim_time / wall : 0.0)
       << ",\n  \"jobs\": " << args.jobs << "\n}\n";

@@ -69,5 +69,9 @@ TEST(LockstepTrial, TurnsTheScheduledValveAndReturns) {
   EXPECT_LT(o.position_error_mm, 10.0);
   EXPECT_NEAR(std::abs(o.turned_deg), o.angle_deg, 10.0);
   EXPECT_EQ(o.collisions, 0);
+  // Where the fingers went in (truth): the fingers clear hub and spokes by about 7 mm when centred.
+  EXPECT_TRUE(o.entered);
+  EXPECT_LT(o.entry_offset_mm, 5.0);
+  EXPECT_LT(o.entry_tilt_deg, 3.0);
   EXPECT_GT(r.sim_time_s / r.wall_time_s, 1.0);  // lock-step: faster than real time even on a busy machine
 }

@@ -12,6 +12,8 @@ namespace {
 
 const std::string kBin = std::string(VALVED_BINARY_DIR) + "/bin/";
 const std::string kScene = std::string(VALVED_SOURCE_DIR) + "/etc/scenes/paper.yaml";
+// Named, so the tests run from any directory (the tools' default is ./etc/valved.yaml).
+const std::string kConfig = " --config " + std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml";
 
 }  // namespace
 
@@ -21,9 +23,10 @@ TEST(ValveVision, JudgesTheHeadFramesOfATrialAsTheDaemonDid) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(VALVED_BINARY_DIR) / "tools_test_frames";
   fs::remove_all(dir);
-  const auto eval = testing_support::run_command(
-      kBin + "valve-eval --scene " + kScene + " --trials 1 --first-trial 51 --seed 1 --max-sim-s 3 --out " +
-      (dir / "out").string() + " --frames " + (dir / "f").string());
+  const auto eval =
+      testing_support::run_command(kBin + "valve-eval" + kConfig + " --scene " + kScene +
+                                   " --trials 1 --first-trial 51 --seed 1 --max-sim-s 3 --out " +
+                                   (dir / "out").string() + " --frames " + (dir / "f").string());
   ASSERT_NE(eval.exit_code, 2) << eval.output;
   std::vector<fs::path> head;
   for (const auto& e : fs::directory_iterator(dir / "f")) {
@@ -33,7 +36,8 @@ TEST(ValveVision, JudgesTheHeadFramesOfATrialAsTheDaemonDid) {
   int found = 0;
   for (const fs::path& p : head) {
     const bool daemon_found = p.filename().string().find("_found") != std::string::npos;
-    const auto r = testing_support::run_command(kBin + "valve-vision detect --camera head " + p.string());
+    const auto r =
+        testing_support::run_command(kBin + "valve-vision detect" + kConfig + " --camera head " + p.string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const bool tool_found = r.output.find("\"found\": true") != std::string::npos;
     EXPECT_EQ(tool_found, daemon_found) << p << ": " << r.output;
@@ -43,19 +47,20 @@ TEST(ValveVision, JudgesTheHeadFramesOfATrialAsTheDaemonDid) {
 }
 
 TEST(ValveVision, AnUnreadableImageIsAClearErrorAndExitTwo) {
-  const auto r = testing_support::run_command(kBin + "valve-vision detect --camera head " +
+  const auto r = testing_support::run_command(kBin + "valve-vision detect" + kConfig + " --camera head " +
                                               std::string(VALVED_SOURCE_DIR) + "/README.md");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("cannot read the image"), std::string::npos) << r.output;
 }
 
 TEST(ValveEval, BadArgumentsAreAClearErrorAndExitTwo) {
-  const auto no_out =
-      testing_support::run_command(kBin + "valve-eval --scene " + kScene + " --trials 1 --seed 1");
+  const auto no_out = testing_support::run_command(kBin + "valve-eval" + kConfig + " --scene " + kScene +
+                                                   " --trials 1 --seed 1");
   EXPECT_EQ(no_out.exit_code, 2);
   EXPECT_NE(no_out.output.find("--out"), std::string::npos) << no_out.output;
-  const auto bad_targets = testing_support::run_command(
-      kBin + "valve-eval --scene " + kScene + " --trials 1 --seed 1 --out /nonexistent --targets some");
+  const auto bad_targets =
+      testing_support::run_command(kBin + "valve-eval" + kConfig + " --scene " + kScene +
+                                   " --trials 1 --seed 1 --out /nonexistent --targets some");
   EXPECT_EQ(bad_targets.exit_code, 2);
   EXPECT_NE(bad_targets.output.find("--targets"), std::string::npos) << bad_targets.output;
 }

@@ -18,12 +18,12 @@
 
 namespace {
 
+constexpr const char* kUsage =
+    "usage: valve-vision detect [--mode fast|paper] [--pose ippe|posit]\n"
+    "                           [--camera head|left_hand|right_hand] [--config FILE] IMAGE...\n";
+
 int usage(const char* why) {
-  std::fprintf(stderr,
-               "valve-vision: %s\n"
-               "usage: valve-vision detect [--mode fast|paper] [--pose ippe|posit]\n"
-               "                           [--camera head|left_hand|right_hand] [--config FILE] IMAGE...\n",
-               why);
+  std::fprintf(stderr, "valve-vision: %s\n%s", why, kUsage);
   return 2;
 }
 
@@ -40,6 +40,10 @@ std::string json_escape(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    std::printf("%sLED detection (sec. 3.1) and pose (sec. 3.2) on each image, as JSON on stdout.\n", kUsage);
+    return 0;
+  }
   if (argc < 2 || std::strcmp(argv[1], "detect") != 0) return usage("the only command is 'detect'");
   std::string mode, pose, camera = "left_hand", config_path = "etc/valved.yaml";
   std::vector<std::string> images;

@@ -48,6 +48,7 @@ void Machine::go(State to, Reason why, const Inputs& in, Outputs& out) noexcept 
   last_reason_ = why;
   if (to == State::kArmSearch) {
     search_shift_ = 0;
+    plan_looking_ = false;
     retreat_ = Retreat::kUndecided;
   }
   entered_t_ = in.t;
@@ -71,6 +72,7 @@ void Machine::request(ArmMode mode, ToolFrame frame, const Pose& target, double 
   // Only the alignment is planned (request_alignment): a joint-space move from afar can swing
   // the hand through a panel, one from the zoom pose stays short.
   arm_.plan = false;
+  arm_.joint_space = false;
   arm_.has_line_end = false;
   const bool fine = frame == ToolFrame::kGripper;  // alignment, lines: the gripper frame
   arm_.position_tolerance_m = fine ? params_.fine_position_tolerance_m : params_.coarse_position_tolerance_m;
@@ -171,6 +173,13 @@ void Machine::ask_reach(const Inputs& in, Side side, Outputs& out) const noexcep
   q.roll_step_rad = 2.0 * M_PI / params_.spoke_count;
 }
 
+void Machine::request_looking(bool new_motion) noexcept {
+  request(ArmMode::kPose, ToolFrame::kCamera, shifted_looking_pose(), 0.0, 0.0, new_motion);
+  // The looks from beside it are short moves from a posture that reached the looking pose.
+  arm_.plan = plan_looking_ && search_shift_ == 0;
+  arm_.joint_space = arm_.plan;
+}
+
 kinematics::Pose Machine::shifted_looking_pose() const noexcept {
   if (search_shift_ == 0) return looking_;
   // Beside (horizontally, across the bearing) and above or below the looking position.
@@ -229,7 +238,8 @@ void Machine::try_other_arm(const Inputs& in, Outputs& out) noexcept {
     looking_ =
         looking_pose(theta_, params_.looking_radius_m, params_.looking_height_m, params_.looking_pitch_rad);
     go(State::kArmSearch, Reason::kUnreachable, in, out);
-    request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
+    plan_looking_ = true;
+    request_looking(true);
   } else {
     abort_reason_ = Reason::kNoArmCanReach;
     abort_phase_ = inside_wheel_ ? 0 : 1;
@@ -438,12 +448,12 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
           request(ArmMode::kPose, ToolFrame::kCamera, p, 0.0, 0.0, true);
           return;
         }
-        request(ArmMode::kPose, ToolFrame::kCamera, shifted_looking_pose(), 0.0, 0.0, true);
+        request_looking(true);
       }
       if (retreat_ == Retreat::kGoing) {
         if (!motion_reached(in) && !motion_unreachable(in)) return;
         retreat_ = Retreat::kDone;
-        request(ArmMode::kPose, ToolFrame::kCamera, shifted_looking_pose(), 0.0, 0.0, true);
+        request_looking(true);
         return;
       }
       // Nothing seen from the looking pose for a while: look again from beside it (glare on the
@@ -451,12 +461,17 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       if (reached_t_ >= 0.0 && search_shift_ < kSearchShifts && in.t - reached_t_ > params_.search_shift_s &&
           !(new_hand && valve_in_view(hand))) {
         ++search_shift_;
-        request(ArmMode::kPose, ToolFrame::kCamera, shifted_looking_pose(), 0.0, 0.0, true);
+        request_looking(true);
         return;
       }
-      request(ArmMode::kPose, ToolFrame::kCamera, shifted_looking_pose(), 0.0, 0.0, false);
+      request_looking(false);
       // Short of the looking pose but the valve in view is as good: the camera only has to see.
       if (motion_unreachable(in) && !(new_hand && valve_in_view(hand))) {
+        if (!plan_looking_) {
+          plan_looking_ = true;
+          request_looking(true);
+          return;
+        }
         try_other_arm(in, out);
         return;
       }
@@ -481,6 +496,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         }
         reach_check_ = tried_other_arm_ ? 3 : 0;  // an arm already swapped is not swapped back
         zoom_via_done_ = params_.zoom_via_m <= 0.0;
+        plan_zoom_ = false;
         go(State::kZoom, Reason::kLedsFound, in, out);
         request(ArmMode::kPose, ToolFrame::kCamera, zoom_target(in), 0.0, 0.0, true);
         return;
@@ -537,6 +553,13 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
           filter_.clear();
           go(State::kPoseEstimation, Reason::kZoomLimited, in, out);
           hold();
+          return;
+        }
+        if (!plan_zoom_) {
+          plan_zoom_ = true;
+          request(ArmMode::kPose, ToolFrame::kCamera, zoom_target(in), 0.0, 0.0, true);
+          arm_.plan = true;
+          arm_.joint_space = true;
           return;
         }
         try_other_arm(in, out);

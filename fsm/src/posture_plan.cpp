@@ -12,7 +12,7 @@ PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
                          const kinematics::ControllerParams& params, const kinematics::Pose& target,
                          const kinematics::Pose* line_end, kinematics::ToolFrame frame,
                          const kinematics::JointVector& q, double good_margin, double turn_after_rad,
-                         double backoff_m) noexcept {
+                         double backoff_m, bool joint_space) noexcept {
   PosturePlan plan;
   constexpr int kLast = kinematics::kArmJoints - 1;
   const double axis_sign = kinematics::last_joint_sense(arm, frame);
@@ -45,7 +45,9 @@ PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
     if (plan.margin >= good_margin) break;
   }
   plan.found = best_seed >= 0;
-  plan.joint_move = best_seed > 0;
+  // IK from the current posture converging says nothing of the servo's path there: the LM steps
+  // jump where the servo may bounce off a singularity into a shoulder or elbow limit.
+  plan.joint_move = best_seed > 0 || (plan.found && joint_space);
   if (plan.joint_move && backoff_m > 0.0) {
     kinematics::Pose back = target;
     back.translation() -= backoff_m * target.linear().col(2);

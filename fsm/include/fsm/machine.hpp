@@ -59,6 +59,7 @@ class Machine {
   WristRoom wrist_room(const ArmState& arm, kinematics::Side side) const noexcept;
   /// Step 2's looking pose, moved aside by the current search shift.
   kinematics::Pose shifted_looking_pose() const noexcept;
+  void request_looking(bool new_motion) noexcept;
   static constexpr int kSearchShifts = 4;
   /// Asks the core whether `side`'s arm could make step 5 and 6 on the estimate so far.
   void ask_reach(const Inputs& in, kinematics::Side side, Outputs& out) const noexcept;
@@ -142,6 +143,8 @@ class Machine {
   int return_phase_ = 2;         ///< return: 0 backing off, 1 joint space to q_back_, 2 the looking pose
   NormalVote normal_vote_;       ///< steps 2-4: which of the mirror normals is the wheel's
   double wrist_roll_ = 0.0;
+  bool plan_looking_ = false;
+  bool plan_zoom_ = false;
 };
 
 }  // namespace fsm

@@ -32,6 +32,10 @@ struct ArmRequest {
   /// flipped, the elbow swung) and go there in joint space when the servo's own way would run
   /// into a limit. No posture at all: unreachable at once, without the stall wait.
   bool plan = false;
+  /// With plan: go to the posture found in joint space even when the servo's own way seems to
+  /// have room: it has just stalled, or the arm comes from a posture on the robot's other side,
+  /// where the damped servo's way across passes near the wrist's singularity.
+  bool joint_space = false;
   /// With plan: the straight line that follows must end at `line_end` inside the limits too.
   bool has_line_end = false;
   kinematics::Pose line_end = kinematics::Pose::Identity();

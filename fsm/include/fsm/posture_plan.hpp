@@ -27,10 +27,12 @@ struct PosturePlan {
 /// limit, 1 at mid-range) ends the search; otherwise the roomiest is returned. `backoff_m` > 0:
 /// also the posture `backoff_m` behind the target along its z (same branch), where a joint-space
 /// move should end, so that it swings the hand far from what the target is close to.
+/// `joint_space`: the servo's own way is not to be trusted (it stalled on the way there): any
+/// posture found, the current posture's own included, is gone to in joint space.
 PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
                          const kinematics::ControllerParams& params, const kinematics::Pose& target,
                          const kinematics::Pose* line_end, kinematics::ToolFrame frame,
                          const kinematics::JointVector& q, double good_margin, double turn_after_rad = 0.0,
-                         double backoff_m = 0.0) noexcept;
+                         double backoff_m = 0.0, bool joint_space = false) noexcept;
 
 }  // namespace fsm

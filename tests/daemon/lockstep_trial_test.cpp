@@ -75,3 +75,30 @@ TEST(LockstepTrial, TurnsTheScheduledValveAndReturns) {
   EXPECT_LT(o.entry_tilt_deg, 3.0);
   EXPECT_GT(r.sim_time_s / r.wall_time_s, 1.0);  // lock-step: faster than real time even on a busy machine
 }
+
+TEST(LockstepTrial, TheOperatorsScheduleTurnsEveryValveWhereTheArmsSwapSides) {
+  // The demo's schedule on the placements of seeds 1 and 3: left/d's standoff is out of the left
+  // arm's reach there, so the right arm takes it from right/c's looking posture, and right/a then
+  // goes to the left arm. Both swapped arms used to stall on the way to the other panel.
+  const std::string root = VALVED_SOURCE_DIR;
+  const valved::Config config = valved::load_config(root + "/etc/valved.yaml");
+  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
+  const sim::Scene scene = valved::load_scene(root + "/etc/scenes/paper.yaml", robot);
+  for (const std::uint64_t seed : {1u, 3u}) {
+    const sim::Scene trial = sim::randomize_scene(scene, seed);
+    ASSERT_EQ(trial.schedule.size(), 4u);
+    valved::RunOptions options;
+    options.max_sim_time_s = 300.0;  // the demo's allowance
+    std::vector<std::string> arms_swapped;
+    options.on_transition = [&](double, const fsm::Transition& t, const fsm::ControlCore&) {
+      if (t.to == fsm::State::kArmSearch && t.reason == fsm::Reason::kUnreachable) arms_swapped.push_back("x");
+    };
+    valved::LockstepRunner runner(config, robot, trial, seed);
+    const valved::TrialResult r = runner.run(options);
+    ASSERT_EQ(r.commands.size(), 4u);
+    for (const valved::CommandOutcome& o : r.commands) {
+      EXPECT_TRUE(o.success) << "seed " << seed << " " << o.valve << ": " << o.reason;
+    }
+    EXPECT_GE(arms_swapped.size(), 2u) << "seed " << seed << ": the placements no longer swap arms";
+  }
+}

@@ -647,7 +647,7 @@ TEST(Machine, ZoomShortOfItsDistanceEstimatesWhenCloseEnoughElseTriesTheOtherArm
     d.run_to(State::kZoom);
     d.in.hands[0].p_cam = Eigen::Vector3d(0.02, 0.01, distance);  // where the arm stopped
     d.unreachable = true;
-    d.tick(10);
+    d.tick(distance < 0.6 ? 10 : 20);  // far: a second stall, in joint space, before the other arm
     if (distance < d.m.params().zoom_limit_factor * d.m.params().zoom_distance_m) {
       EXPECT_EQ(d.m.state(), State::kPoseEstimation) << distance;
       EXPECT_EQ(d.last_transition.reason, Reason::kZoomLimited);
@@ -693,6 +693,75 @@ TEST(Machine, ZoomAsksWhetherTheArmCanAlignAndSwapsToTheOtherWhenOnlyItCan) {
   EXPECT_EQ(d.m.state(), State::kArmSearch);
   EXPECT_EQ(d.m.active_arm(), Side::kRight);
   EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+}
+
+TEST(Machine, AnArmSwappedInGoesToItsLookingPoseInJointSpace) {
+  // The arm swapped in stands where its last job left it, often at a looking pose on its own
+  // side: its servo's way across passed the wrist's singularity and stalled against s1 and e0
+  // (schedule seeds 1 and 3, left/d by the right arm).
+  Driver d;
+  d.run_to(State::kZoom);
+  d.reach_after = 1000000;
+  for (int i = 0; i < 100 && !d.out.reach.ask; ++i) d.tick();
+  ASSERT_TRUE(d.out.reach.ask);
+  d.in.reach = {true, Side::kLeft, false};
+  d.tick();
+  d.in.reach = {true, Side::kRight, true};
+  d.hand_sees_nothing(Side::kRight);
+  d.tick();
+  d.in.reach = {};
+  ASSERT_EQ(d.m.state(), State::kArmSearch);
+  ASSERT_EQ(d.m.active_arm(), Side::kRight);
+  d.tick(2);
+  EXPECT_EQ(d.out.arm.side, Side::kRight);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kPose);
+  EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
+  EXPECT_TRUE(d.out.arm.plan);
+  EXPECT_TRUE(d.out.arm.joint_space);
+  // From the looking pose the zoom is the servo's again: a short move the camera watches.
+  d.reach_after = 3;
+  d.hand_sees(Side::kRight);
+  ASSERT_TRUE(d.until(State::kZoom, 200));
+  d.tick();
+  EXPECT_FALSE(d.out.arm.joint_space);
+}
+
+TEST(Machine, AStalledLookingPoseIsRetriedOnceInJointSpaceBeforeTheOtherArm) {
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(1, true, 0.3);
+  d.hand_sees_nothing(Side::kLeft);
+  d.hand_sees_nothing(Side::kRight);
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  d.tick();
+  EXPECT_FALSE(d.out.arm.plan);  // the servo's own way first
+  d.unreachable = true;
+  for (int i = 0; i < 50 && !d.out.arm.joint_space; ++i) d.tick();
+  EXPECT_EQ(d.m.state(), State::kArmSearch);
+  EXPECT_EQ(d.m.active_arm(), Side::kLeft);
+  EXPECT_TRUE(d.out.arm.plan);
+  EXPECT_TRUE(d.out.arm.joint_space);
+  EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
+  // Stalled that way too: now the other arm.
+  for (int i = 0; i < 50 && d.m.active_arm() == Side::kLeft; ++i) d.tick();
+  EXPECT_EQ(d.m.active_arm(), Side::kRight);
+  EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+}
+
+TEST(Machine, AZoomStalledFarFromTheWheelIsRetriedOnceInJointSpaceBeforeTheOtherArm) {
+  Driver d;
+  d.run_to(State::kZoom);
+  d.in.hands[0].p_cam = Eigen::Vector3d(0.02, 0.01, 0.9);  // too far to estimate from
+  d.unreachable = true;
+  for (int i = 0; i < 50 && !d.out.arm.joint_space; ++i) d.tick();
+  EXPECT_EQ(d.m.state(), State::kZoom);
+  EXPECT_EQ(d.m.active_arm(), Side::kLeft);
+  EXPECT_TRUE(d.out.arm.plan);
+  EXPECT_TRUE(d.out.arm.joint_space);
+  for (int i = 0; i < 50 && d.m.state() == State::kZoom; ++i) d.tick();
+  EXPECT_EQ(d.m.state(), State::kArmSearch);
+  EXPECT_EQ(d.m.active_arm(), Side::kRight);
 }
 
 TEST(Machine, ZoomKeepsItsArmWhenItCanAlign) {

@@ -80,6 +80,26 @@ TEST_F(Fixture, RoomyCurrentPostureIsKept) {
   EXPECT_LT((plan.q - q).cwiseAbs().maxCoeff(), 0.2);
 }
 
+TEST_F(Fixture, AfterAStallThePostureFromTheCurrentOneIsGoneToInJointSpace) {
+  // IK from the current posture converging says nothing of the servo's way there; once the servo
+  // has stalled (joint_space), even that posture is gone to in joint space.
+  JointVector q;
+  q << -0.3, -0.4, 0.2, 1.2, -0.3, 0.8, 0.4;
+  Pose target = kinematics::forward(arm, data, q, ToolFrame::kGripper);
+  target.translation() += Eigen::Vector3d(0.02, -0.01, 0.01);
+  const fsm::PosturePlan servo = fsm::plan_posture(arm, data, params, target, nullptr, ToolFrame::kGripper, q, 0.05);
+  const fsm::PosturePlan joint =
+      fsm::plan_posture(arm, data, params, target, nullptr, ToolFrame::kGripper, q, 0.05, 0.0, 0.1, true);
+  ASSERT_TRUE(servo.found);
+  ASSERT_TRUE(joint.found);
+  EXPECT_FALSE(servo.joint_move);
+  EXPECT_TRUE(joint.joint_move);
+  EXPECT_LT((joint.q - servo.q).cwiseAbs().maxCoeff(), 1e-9);  // the same posture, another way there
+  EXPECT_TRUE(joint.has_backoff);
+  const Pose at = kinematics::forward(arm, data, joint.q, ToolFrame::kGripper);
+  EXPECT_LT((at.translation() - target.translation()).norm(), 2e-4);
+}
+
 TEST_F(Fixture, NothingReachesAPoseTwoMetresAwayOrALineBeyondReach) {
   JointVector q;
   q << -0.3, -0.4, 0.2, 1.2, -0.3, 0.8, 0.4;

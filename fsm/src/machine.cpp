@@ -69,8 +69,9 @@ void Machine::request(ArmMode mode, ToolFrame frame, const Pose& target, double 
   arm_.target = target;
   arm_.speed = speed;
   arm_.turn_rad = turn_rad;
-  // Only the alignment is planned (request_alignment): a joint-space move from afar can swing
-  // the hand through a panel, one from the zoom pose stays short.
+  // Planned only where the servo's own way is known not to do or may not (request_alignment,
+  // request_looking, a stalled zoom, the return): a joint-space move from afar can swing the hand
+  // through a panel, one from the zoom pose stays short.
   arm_.plan = false;
   arm_.joint_space = false;
   arm_.has_line_end = false;
@@ -238,6 +239,9 @@ void Machine::try_other_arm(const Inputs& in, Outputs& out) noexcept {
     looking_ =
         looking_pose(theta_, params_.looking_radius_m, params_.looking_height_m, params_.looking_pitch_rad);
     go(State::kArmSearch, Reason::kUnreachable, in, out);
+    // This arm stands where its own last job left it, often at a looking pose on its own side:
+    // the servo's way across to the other panel passes near the wrist's singularity, where the
+    // damped law bounced and ran s1 and e0 into their limits (the schedule, seeds 1 and 3).
     plan_looking_ = true;
     request_looking(true);
   } else {
@@ -468,6 +472,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       // Short of the looking pose but the valve in view is as good: the camera only has to see.
       if (motion_unreachable(in) && !(new_hand && valve_in_view(hand))) {
         if (!plan_looking_) {
+          // Stalled on the servo's own way: once more, in joint space to an IK posture.
           plan_looking_ = true;
           request_looking(true);
           return;

@@ -174,10 +174,9 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
     feedback_ = {req.id, false, false};
     joint_move_ = false;
     if (req.mode == ArmMode::kPose && req.plan) {
-      const PosturePlan plan =
-          plan_posture(arm, data_[side], cp, req.target, req.has_line_end ? &req.line_end : nullptr,
-                       req.frame, q, params_.plan_min_margin, req.turn_after_rad, params_.plan_backoff_m,
-                       req.joint_space);
+      const PosturePlan plan = plan_posture(
+          arm, data_[side], cp, req.target, req.has_line_end ? &req.line_end : nullptr, req.frame, q,
+          params_.plan_min_margin, req.turn_after_rad, params_.plan_backoff_m, req.joint_space);
       no_posture = !plan.found;
       joint_move_ = plan.found && plan.joint_move;
       retreat_ = joint_move_ && params_.plan_retreat_m > 0.0;

@@ -91,7 +91,8 @@ TEST(LockstepTrial, TheOperatorsScheduleTurnsEveryValveWhereTheArmsSwapSides) {
     options.max_sim_time_s = 300.0;  // the demo's allowance
     std::vector<std::string> arms_swapped;
     options.on_transition = [&](double, const fsm::Transition& t, const fsm::ControlCore&) {
-      if (t.to == fsm::State::kArmSearch && t.reason == fsm::Reason::kUnreachable) arms_swapped.push_back("x");
+      if (t.to == fsm::State::kArmSearch && t.reason == fsm::Reason::kUnreachable)
+        arms_swapped.push_back("x");
     };
     valved::LockstepRunner runner(config, robot, trial, seed);
     const valved::TrialResult r = runner.run(options);

@@ -87,7 +87,8 @@ TEST_F(Fixture, AfterAStallThePostureFromTheCurrentOneIsGoneToInJointSpace) {
   q << -0.3, -0.4, 0.2, 1.2, -0.3, 0.8, 0.4;
   Pose target = kinematics::forward(arm, data, q, ToolFrame::kGripper);
   target.translation() += Eigen::Vector3d(0.02, -0.01, 0.01);
-  const fsm::PosturePlan servo = fsm::plan_posture(arm, data, params, target, nullptr, ToolFrame::kGripper, q, 0.05);
+  const fsm::PosturePlan servo =
+      fsm::plan_posture(arm, data, params, target, nullptr, ToolFrame::kGripper, q, 0.05);
   const fsm::PosturePlan joint =
       fsm::plan_posture(arm, data, params, target, nullptr, ToolFrame::kGripper, q, 0.05, 0.0, 0.1, true);
   ASSERT_TRUE(servo.found);

@@ -285,20 +285,30 @@ void CameraRenderer::collect_surfaces(const RenderScene& scene, const Eigen::Iso
     surfaces_.push_back(s);
   }
 
-  // Far-to-near order for planar, non-intersecting surfaces: j goes before i when i lies on the
-  // camera's side of j's plane and j does not lie on the camera's side of i's plane; when the
-  // rule cannot decide (or is cyclic) the farther centre goes first.
+  // Far-to-near order of planar surfaces (Newell's test): j goes before i when all of j lies on
+  // the far side of i's plane, or all of i on the camera's side of j's plane. Judging by the
+  // centres alone put a panel far aside, whose centre lay in front of a steeply tilted wheel's
+  // plane, over that wheel. When neither holds (the two cross) the farther centre goes first.
   const int n = static_cast<int>(surfaces_.size());
-  auto in_front = [&](int i, int j) {  // i on the camera side of j's plane
+  // The range of signed distances of surface i's points from j's plane, + on the camera's side.
+  auto extent = [&](int i, int j) {
+    const auto& si = surfaces_[static_cast<std::size_t>(i)];
     const auto& sj = surfaces_[static_cast<std::size_t>(j)];
-    const double cam_side = -sj.normal_cam.dot(sj.centre_cam);
-    const double side = sj.normal_cam.dot(surfaces_[static_cast<std::size_t>(i)].centre_cam - sj.centre_cam);
-    return cam_side * side > 1e-9;
+    const double sign = -sj.normal_cam.dot(sj.centre_cam) >= 0.0 ? 1.0 : -1.0;
+    const Eigen::Vector3d m = sign * sj.normal_cam;
+    const double mid = m.dot(si.centre_cam - sj.centre_cam);
+    const Eigen::Matrix3d& R = si.T_cam_obj.linear();
+    const double spread = si.kind == Surface::kPanel
+                              ? si.a * std::abs(m.dot(R.col(0))) + si.b * std::abs(m.dot(R.col(1)))
+                              : si.b * std::sqrt(std::max(0.0, 1.0 - m.dot(R.col(2)) * m.dot(R.col(2))));
+    return std::pair<double, double>(mid - spread, mid + spread);
   };
+  constexpr double kEps = 1e-6;  // [m]: touching is not crossing
+  auto behind = [&](int j, int i) { return extent(j, i).second <= kEps || extent(i, j).first >= -kEps; };
   before_.assign(static_cast<std::size_t>(n * n), 0);
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
-      if (i != j && in_front(i, j) && !in_front(j, i)) before_[static_cast<std::size_t>(i * n + j)] = 1;
+      if (i != j && behind(j, i) && !behind(i, j)) before_[static_cast<std::size_t>(i * n + j)] = 1;
     }
   }
   order_.clear();

@@ -9,5 +9,5 @@ target_link_libraries(valved_sim_loaders PUBLIC valved::sim PRIVATE PkgConfig::Y
 
 valved_add_test(NAME sim_test
                 SOURCES world_test.cpp valve_physics_test.cpp operator_test.cpp render_truth_test.cpp
-                        scene_loader_test.cpp
+                        scene_loader_test.cpp render_order_test.cpp
                 LIBS valved::sim valved_sim_loaders valved_test_alloc TIMEOUT 120 LABELS sim)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <limits>
 
 #include "daemon/camera_pipeline.hpp"
 #include "daemon/core_params.hpp"
@@ -202,6 +203,7 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
   fsm::CoreInputs in;
   fsm::CoreOutputs out;
   double t = 0.0;
+  double least_clearance = std::numeric_limits<double>::infinity();
   while (t <= options.max_sim_time_s) {
     // The operator.
     sim::OperatorEvent ev;
@@ -356,6 +358,7 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
     }
 
     m.world.step(dt);
+    least_clearance = std::min(least_clearance, m.world.arm_clearance());
     t += dt;
     if (options.on_diagnostic) {
       // Every contact as it happens, with what the machine was doing.
@@ -395,6 +398,7 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
   }
   result.commands = outcomes;
   result.sim_time_s = t;
+  result.arm_clearance_m = least_clearance;
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   result.all_succeeded = true;
   for (const auto& o : outcomes) result.all_succeeded = result.all_succeeded && o.success;

@@ -262,9 +262,10 @@ int main(int argc, char** argv) {
   long successes = 0;
   double sim_time = 0.0;
   std::map<std::string, long> failures;
-  std::vector<double> pos, nrm, base_pos, entry_offset, entry_tilt;
+  std::vector<double> pos, nrm, base_pos, entry_offset, entry_tilt, clearance;
   for (const Row& r : rows) {
     sim_time += r.result.sim_time_s;
+    clearance.push_back(1000.0 * r.result.arm_clearance_m);
     bool ok = true;
     for (const auto& o : r.result.commands) {
       ok = ok && o.success;
@@ -286,7 +287,8 @@ int main(int argc, char** argv) {
   {
     std::ofstream f(dir / "trials.csv");
     f << "trial,seed,target,direction,angle_deg,outcome,reason,arm,position_error_mm,normal_error_deg,"
-         "base_position_error_mm,turned_deg,collisions,sim_time_s,entry_offset_mm,entry_tilt_deg\n";
+         "base_position_error_mm,turned_deg,collisions,sim_time_s,entry_offset_mm,entry_tilt_deg,"
+         "arm_clearance_mm\n";
     for (const Row& r : rows) {
       for (const auto& o : r.result.commands) {
         f << r.trial + 1 << ',' << r.seed << ',' << csv_field(o.valve) << ',' << o.direction << ','
@@ -296,7 +298,8 @@ int main(int argc, char** argv) {
           << (o.estimated ? std::to_string(o.base_position_error_mm) : "") << ',' << o.turned_deg << ','
           << o.collisions << ',' << r.result.sim_time_s << ','
           << (o.entered ? std::to_string(o.entry_offset_mm) : "") << ','
-          << (o.entered ? std::to_string(o.entry_tilt_deg) : "") << '\n';
+          << (o.entered ? std::to_string(o.entry_tilt_deg) : "") << ',' << 1000.0 * r.result.arm_clearance_m
+          << '\n';
       }
     }
     if (!f) {
@@ -325,8 +328,8 @@ int main(int argc, char** argv) {
     f << "},\n  \"position_error_mm\": " << stats(pos) << ",\n  \"normal_error_deg\": " << stats(nrm)
       << ",\n  \"base_position_error_mm\": " << stats(base_pos)
       << ",\n  \"entry_offset_mm\": " << stats(entry_offset)
-      << ",\n  \"entry_tilt_deg\": " << stats(entry_tilt) << ",\n  \"sim_time_s\": " << sim_time
-      << ",\n  \"wall_time_s\": " << wall
+      << ",\n  \"entry_tilt_deg\": " << stats(entry_tilt) << ",\n  \"arm_clearance_mm\": " << stats(clearance)
+      << ",\n  \"sim_time_s\": " << sim_time << ",\n  \"wall_time_s\": " << wall
       << ",\n  \"speedup_vs_real_time\": " << (wall > 0 ? sim_time / wall : 0.0)
       << ",\n  \"jobs\": " << args.jobs << "\n}\n";
     if (!f) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -56,6 +57,36 @@ TEST(World, ZeroModelErrorsGiveTheNominalForwardKinematics) {
                 .cwiseAbs()
                 .maxCoeff(),
             1e-12);
+}
+
+TEST(World, ArmClearanceIsTheLeastDistanceBetweenTheTwoArmsCentreLines) {
+  // Against a dense sampling of the same lines (s1 -> e1 -> w1 -> fingertips), from the
+  // kinematics the world runs on, for random postures of both arms.
+  const std::uint64_t seed = 5;
+  sim::World world(sim_test::robot(), quiet_paper(), seed);
+  std::mt19937_64 rng(seed);
+  const kinematics::Arm left(sim_test::robot().arm(Side::kLeft)), right(sim_test::robot().arm(Side::kRight));
+  auto line = [](const kinematics::Arm& arm, const JointVector& q) {
+    kinematics::ArmData data;
+    const Eigen::Vector3d tip = kinematics::forward(arm, data, q, ToolFrame::kGripper).translation();
+    std::vector<Eigen::Vector3d> pts;
+    const std::array<Eigen::Vector3d, 4> v = {data.joint_position[1], data.joint_position[3],
+                                              data.joint_position[5], tip};
+    for (int s = 0; s < 3; ++s)
+      for (int k = 0; k <= 400; ++k) pts.push_back(v[s] + (v[s + 1] - v[s]) * (k / 400.0));
+    return pts;
+  };
+  for (int trial = 0; trial < 40; ++trial) {
+    const JointVector ql = random_q(left, rng), qr = random_q(right, rng);
+    world.set_arm_position(Side::kLeft, ql);
+    world.set_arm_position(Side::kRight, qr);
+    double sampled = 1e9;
+    for (const auto& p : line(left, ql))
+      for (const auto& q : line(right, qr)) sampled = std::min(sampled, (p - q).norm());
+    const double exact = world.arm_clearance();
+    EXPECT_LE(exact, sampled + 1e-9) << trial;
+    EXPECT_GT(exact, sampled - 0.004) << trial;  // samples every ~1 mm along links under 0.4 m
+  }
 }
 
 TEST(World, PaperModelErrorsAreAboutFiveMillimetresAtTheGripper) {

@@ -49,6 +49,7 @@ struct TrialResult {
   bool all_succeeded = false;
   std::uint64_t ticks = 0;
   std::uint64_t frames = 0;
+  double arm_clearance_m = 0.0;  ///< the least distance between the arms' centre lines (sim::World)
 };
 
 struct RunOptions {

@@ -147,6 +147,10 @@ class World {
   Eigen::Isometry3d true_pose(Side side, kinematics::ToolFrame frame) const noexcept;
   /// True base -> camera optical frame.
   Eigen::Isometry3d true_camera(CameraId c) const noexcept;
+  /// The least distance between the two arms' centre lines (s1 -> e1 -> w1 -> fingertips) [m].
+  /// The links are about 0.1 m thick, so below that the arms of a real robot touch. Not modelled
+  /// as a collision: a measure for the evaluation.
+  double arm_clearance() const noexcept;
   int valve_count() const noexcept { return static_cast<int>(valves_.size()); }
   const ValveState& valve(int v) const noexcept { return valve_state_[v]; }
   ValveTruth valve_truth(int v, CameraId c) const noexcept;

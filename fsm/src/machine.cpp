@@ -223,6 +223,7 @@ void Machine::start_next_job(const Inputs& in, Outputs& out, State first) noexce
   tried_other_arm_ = false;
   zoom_lost_ = false;
   regrip_ = false;
+  swap_after_retract_ = false;
   inside_wheel_ = false;
   has_q_back_ = false;
   normal_vote_.reset();
@@ -750,6 +751,14 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         request(ArmMode::kLine, ToolFrame::kGripper, pre_approach_, params_.approach_speed_m_s, 0.0, true);
         return;
       }
+      if (motion_unreachable(in) && !tried_other_arm_) {
+        // Every grip of this arm ran its line into a limit (an arm that passed step 3's reach
+        // check with little room, schedule seed 13): back out along the line, then the other arm.
+        swap_after_retract_ = true;
+        go(State::kRetract, Reason::kUnreachable, in, out);
+        request(ArmMode::kLine, ToolFrame::kGripper, pre_approach_, params_.approach_speed_m_s, 0.0, true);
+        return;
+      }
       if (motion_unreachable(in)) {
         abort_reason_ = Reason::kUnreachable;
         abort_phase_ = 0;
@@ -814,6 +823,18 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
 
     case State::kRetract:
       request(ArmMode::kLine, ToolFrame::kGripper, pre_approach_, params_.approach_speed_m_s, 0.0, false);
+      if (swap_after_retract_ && (motion_reached(in) || motion_unreachable(in))) {
+        swap_after_retract_ = false;
+        if (motion_unreachable(in)) {  // stuck in the wheel: nothing turned, the job fails
+          abort_reason_ = Reason::kUnreachable;
+          abort_phase_ = 0;
+          go(State::kAborting, Reason::kUnreachable, in, out);
+          return;
+        }
+        inside_wheel_ = false;
+        try_other_arm(in, out);
+        return;
+      }
       if (regrip_ && motion_reached(in)) {
         regrip_ = false;
         inside_wheel_ = false;

@@ -361,18 +361,41 @@ TEST(Machine, ALineThatRunsIntoALimitBacksOutAndAlignsWithTheNextGrip) {
   EXPECT_FALSE(d.last_result.happened);  // the job goes on
 }
 
-TEST(Machine, ALineThatRunsIntoALimitWithEveryGripFailsTheJob) {
+// Runs every grip's line of the active arm into a limit; false if a grip's approach never came
+// or the machine stayed on a line that could not go on.
+bool exhaust_grips(Driver& d) {
+  for (int k = 0; k < d.m.params().spoke_count; ++k) {
+    d.unreachable = false;
+    if (!d.until(State::kApproach, 3000)) return false;
+    d.unreachable = true;
+    for (int i = 0; i < 200 && d.m.state() == State::kApproach; ++i) d.tick();
+    d.unreachable = false;
+    if (d.m.state() != State::kRetract && d.m.state() != State::kAborting) return false;
+    if (k + 1 < d.m.params().spoke_count && !d.until(State::kAlignment, 3000)) return false;
+  }
+  return true;
+}
+
+TEST(Machine, ALineThatRunsIntoALimitWithEveryGripBacksOutForTheOtherArm) {
   Driver d;
   d.run_to(State::kAlignment);
-  for (int k = 0; k < d.m.params().spoke_count && d.m.state() != State::kAborting; ++k) {
-    d.unreachable = false;
-    if (!d.until(State::kApproach, 500)) break;
-    d.unreachable = true;
-    d.tick(10);
-    d.unreachable = false;
-    d.tick(10);
-  }
-  d.unreachable = false;
+  const kinematics::Side first = d.m.active_arm();
+  ASSERT_TRUE(exhaust_grips(d));
+  ASSERT_TRUE(d.until(State::kArmSearch, 500));
+  EXPECT_EQ(d.last_transition.from, State::kRetract);  // out of the wheel first
+  EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+  EXPECT_NE(d.m.active_arm(), first);
+  EXPECT_FALSE(d.last_result.happened);  // the job goes on with the other arm
+}
+
+TEST(Machine, ALineThatRunsIntoALimitWithEveryGripOfBothArmsFailsTheJob) {
+  Driver d;
+  d.run_to(State::kAlignment);
+  ASSERT_TRUE(exhaust_grips(d));
+  ASSERT_TRUE(d.until(State::kArmSearch, 500));
+  d.hand_sees(d.m.active_arm());  // the other arm's camera finds the wheel: search, zoom, estimate
+  ASSERT_TRUE(d.until(State::kAlignment, 3000));
+  ASSERT_TRUE(exhaust_grips(d));
   ASSERT_TRUE(d.until(State::kIdle, 3000));
   EXPECT_TRUE(d.last_result.happened);
   EXPECT_FALSE(d.last_result.success);

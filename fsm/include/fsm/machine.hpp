@@ -131,8 +131,9 @@ class Machine {
   kinematics::JointVector q_back_ = kinematics::JointVector::Zero();  ///< posture when step 5 began
   bool has_q_back_ = false;
   int grips_tried_ = 0;
-  bool regrip_ = false;   ///< retracting from a line that ran into a limit, to align with the next grip
-  int search_shift_ = 0;  ///< step 2: 0 the looking pose itself, k the k-th pose beside it
+  bool regrip_ = false;  ///< retracting from a line that ran into a limit, to align with the next grip
+  bool swap_after_retract_ = false;  ///< retracting from this arm's last grip, for the other arm
+  int search_shift_ = 0;             ///< step 2: 0 the looking pose itself, k the k-th pose beside it
   /// Step 2 from afar (an arm at rest out beside a panel): first straight in to the looking
   /// radius with the orientation kept, so the hand neither swings nor slides along a panel.
   enum class Retreat { kUndecided, kGoing, kDone };

@@ -9,7 +9,8 @@ control:                    # sec. 5.2, eqs. (11)-(15)
   damping_min: 0.001        # bounds on the DLS damping lambda = |e|/w(q) of eq. (12)
   damping_max: 0.05         # 0.2 stalls near-singular targets: lambda = |e|/w hits the cap long before |e| is small
   line_damping_max: 0.01    # on the straight lines: lambda = |e|/w sits at the cap there and would bend them
-  line_kp: 2.0              # position gain tracking a line: at kp's 0.8 the arm lagged 4 mm sideways over 15 cm
+  line_kp: 3.0              # position gain tracking a line: at kp's 0.8 the arm lagged 4 mm sideways over 15 cm,
+                            # at 2.0 the tips still went in 8 mm off the axis from 4.4 at the standoff (trial 51)
   plan_retreat_m: 0.1       # a planned joint-space move first backs the gripper straight out this far
   plan_joint_speed: 1.0     # fastest joint of a planned joint-space move [rad/s] (within joint_speed_limit)
   joint_speed_limit: 1.0    # |qdot| cap [rad/s], below Baxter's 1.5 / 4.0 rad/s

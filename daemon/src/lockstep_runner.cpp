@@ -80,18 +80,17 @@ struct LockstepRunner::Impl {
            world.true_pose(side, kinematics::ToolFrame::kGripper);
   }
 
-  /// Where the gripper went in: its axis against the wheel's, as Turn begins (the fingers at depth).
-  void record_entry(CommandOutcome& o, int valve) const {
+  /// Where the fingers went in (truth): the fingertips' largest distance from the wheel axis, and
+  /// the largest angle between the two axes, while the tips are past the front of the wheel
+  /// (spokes and hub start 1 cm in front of its plane), over the approach line and at Turn's start.
+  void track_entry(CommandOutcome& o, int valve) const {
     const Eigen::Isometry3d T_wg = gripper_in_wheel(valve);
-    const Eigen::Vector3d axis = T_wg.linear().col(2);  // points into the wheel: -z of the wheel
-    // The axis line's closest approach to the wheel axis, taken in the wheel plane (z = 0).
-    const Eigen::Vector3d p = T_wg.translation();
-    const Eigen::Vector2d at_plane = std::abs(axis.z()) > 1e-6
-                                         ? Eigen::Vector2d(p.head<2>() - axis.head<2>() * (p.z() / axis.z()))
-                                         : Eigen::Vector2d(p.head<2>());
+    const Eigen::Vector3d tip = T_wg.translation();
+    if (tip.z() > 0.01) return;
     o.entered = true;
-    o.entry_offset_mm = 1000.0 * at_plane.norm();
-    o.entry_tilt_deg = kRad2Deg * std::acos(std::clamp(-axis.z(), -1.0, 1.0));
+    o.entry_offset_mm = std::max(o.entry_offset_mm, 1000.0 * tip.head<2>().norm());
+    o.entry_tilt_deg =
+        std::max(o.entry_tilt_deg, kRad2Deg * std::acos(std::clamp(-T_wg.linear()(2, 2), -1.0, 1.0)));
   }
 
   /// One line of ground truth about the active gripper and the job's wheel.
@@ -289,8 +288,8 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
       }
       if (options.on_transition) options.on_transition(t, mo.transition, m.core);
       const fsm::State to = mo.transition.to;
-      if (to == fsm::State::kTurn && !jobs.empty() && !outcomes[jobs.front()].entered)
-        m.record_entry(outcomes[jobs.front()], valve_of[jobs.front()]);
+      if (to == fsm::State::kTurn && !jobs.empty())
+        m.track_entry(outcomes[jobs.front()], valve_of[jobs.front()]);
       if (options.on_diagnostic && !jobs.empty() &&
           (to == fsm::State::kApproach || to == fsm::State::kTurn || to == fsm::State::kRetract ||
            mo.transition.reason == fsm::Reason::kUnreachable ||
@@ -359,6 +358,8 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
 
     m.world.step(dt);
     least_clearance = std::min(least_clearance, m.world.arm_clearance());
+    if (m.core.machine().state() == fsm::State::kApproach && !jobs.empty())
+      m.track_entry(outcomes[jobs.front()], valve_of[jobs.front()]);
     t += dt;
     if (options.on_diagnostic) {
       // Every contact as it happens, with what the machine was doing.

@@ -314,6 +314,14 @@ int main(int argc, char** argv) {
                   v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()), v.size());
     return std::string(b);
   };
+  // A clearance's tail is its low end.
+  auto low_stats = [](const std::vector<double>& v) {
+    char b[160];
+    std::snprintf(b, sizeof b, "{\"min\": %.4f, \"p05\": %.4f, \"median\": %.4f, \"count\": %zu}",
+                  v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()), quantile(v, 0.05),
+                  quantile(v, 0.5), v.size());
+    return std::string(b);
+  };
   {
     std::ofstream f(dir / "summary.json");
     f << "{\n  \"scene\": \"" << json_escape(args.scene) << "\",\n  \"seed\": " << args.seed
@@ -328,8 +336,9 @@ int main(int argc, char** argv) {
     f << "},\n  \"position_error_mm\": " << stats(pos) << ",\n  \"normal_error_deg\": " << stats(nrm)
       << ",\n  \"base_position_error_mm\": " << stats(base_pos)
       << ",\n  \"entry_offset_mm\": " << stats(entry_offset)
-      << ",\n  \"entry_tilt_deg\": " << stats(entry_tilt) << ",\n  \"arm_clearance_mm\": " << stats(clearance)
-      << ",\n  \"sim_time_s\": " << sim_time << ",\n  \"wall_time_s\": " << wall
+      << ",\n  \"entry_tilt_deg\": " << stats(entry_tilt)
+      << ",\n  \"arm_clearance_mm\": " << low_stats(clearance) << ",\n  \"sim_time_s\": " << sim_time
+      << ",\n  \"wall_time_s\": " << wall
       << ",\n  \"speedup_vs_real_time\": " << (wall > 0 ? sim_time / wall : 0.0)
       << ",\n  \"jobs\": " << args.jobs << "\n}\n";
     if (!f) {

@@ -200,7 +200,7 @@ TEST_F(ConfigFixture, SpeedFloorReachesTheController) {
 }
 
 TEST_F(ConfigFixture, LineGainReachesTheCore) {
-  const auto [p, line] = write_with("  line_kp: 2.0 ", "  line_kp: 0 ");
+  const auto [p, line] = write_with("  line_kp: 3.0 ", "  line_kp: 0 ");
   expect_error(p, line, "control.line_kp", "must be in (0, 10], got 0");
   const auto c = valved::load_config(std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml");
   EXPECT_DOUBLE_EQ(valved::to_core_params(c).line_kp, c.control.line_kp);

@@ -34,9 +34,10 @@ struct CommandOutcome {
   double normal_error_deg = 0.0;
   double base_position_error_mm = 0.0;  ///< the same in the base frame (includes model errors)
   double turned_deg = 0.0;
-  bool entered = false;          ///< the gripper reached the wheel (Turn began; the entry_ figures are set)
-  double entry_offset_mm = 0.0;  ///< truth at Turn's start: the gripper axis's distance from the wheel's
-  double entry_tilt_deg = 0.0;   ///< and the angle between the two axes
+  bool entered = false;  ///< the fingertips went past the wheel's front (the entry_ figures are set)
+  double entry_offset_mm =
+      0.0;  ///< truth, from there to Turn's start: the tips' largest distance off the axis
+  double entry_tilt_deg = 0.0;  ///< and the largest angle between the gripper's axis and the wheel's
   int collisions = 0;
   std::string first_collision;  ///< "t=.. left_finger/spoke" when there was one
   double finished_s = 0.0;      ///< simulated time when it was judged

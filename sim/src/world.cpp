@@ -196,39 +196,6 @@ Eigen::Isometry3d World::true_pose(Side side, kinematics::ToolFrame frame) const
   return kinematics::forward(arms_[idx(side)], data_[idx(side)], arm_[idx(side)].q, frame);
 }
 
-namespace {
-
-// The least distance between segments [p0, p1] and [q0, q1] (clamped closest points).
-double segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
-                        const Eigen::Vector3d& q1) noexcept {
-  const Eigen::Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
-  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-  double s = 0.0, t = 0.0;
-  if (a <= 1e-18 && e <= 1e-18) return r.norm();
-  if (a <= 1e-18) {
-    t = std::clamp(f / e, 0.0, 1.0);
-  } else {
-    const double c = d1.dot(r);
-    if (e <= 1e-18) {
-      s = std::clamp(-c / a, 0.0, 1.0);
-    } else {
-      const double b = d1.dot(d2), den = a * e - b * b;
-      s = den > 1e-18 ? std::clamp((b * f - c * e) / den, 0.0, 1.0) : 0.0;
-      t = (b * s + f) / e;
-      if (t < 0.0) {
-        t = 0.0;
-        s = std::clamp(-c / a, 0.0, 1.0);
-      } else if (t > 1.0) {
-        t = 1.0;
-        s = std::clamp((b - c) / a, 0.0, 1.0);
-      }
-    }
-  }
-  return ((p0 + s * d1) - (q0 + t * d2)).norm();
-}
-
-}  // namespace
-
 double World::arm_clearance() const noexcept {
   std::array<std::array<Eigen::Vector3d, 4>, 2> line;
   for (int a = 0; a < 2; ++a) {

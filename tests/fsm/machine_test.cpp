@@ -129,6 +129,14 @@ class Driver {
     ASSERT_TRUE(until(State::kWait));
   }
 
+  /// Runs a job into step 3 until it asks whether its arm can make steps 5-6 (no answer yet).
+  bool zoom_until_reach_asked() {
+    run_to(State::kZoom);
+    reach_after = 1000000;
+    for (int i = 0; i < 100 && !out.reach.ask; ++i) tick();
+    return out.reach.ask;
+  }
+
   /// Runs a job into step 5 until the arm is sent to the standoff pose (after any planned move).
   bool to_standoff() {
     run_to(State::kAlignment);
@@ -723,10 +731,7 @@ TEST(Machine, AnArmSwappedInGoesToItsLookingPoseInJointSpace) {
   // side: its servo's way across passed the wrist's singularity and stalled against s1 and e0
   // (schedule seeds 1 and 3, left/d by the right arm).
   Driver d;
-  d.run_to(State::kZoom);
-  d.reach_after = 1000000;
-  for (int i = 0; i < 100 && !d.out.reach.ask; ++i) d.tick();
-  ASSERT_TRUE(d.out.reach.ask);
+  ASSERT_TRUE(d.zoom_until_reach_asked());
   d.in.reach = {true, Side::kLeft, false};
   d.tick();
   d.in.reach = {true, Side::kRight, true};
@@ -789,10 +794,7 @@ TEST(Machine, AZoomStalledFarFromTheWheelIsRetriedOnceInJointSpaceBeforeTheOther
 
 TEST(Machine, ZoomKeepsItsArmWhenItCanAlign) {
   Driver d;
-  d.run_to(State::kZoom);
-  d.reach_after = 1000000;
-  for (int i = 0; i < 100 && !d.out.reach.ask; ++i) d.tick();
-  ASSERT_TRUE(d.out.reach.ask);
+  ASSERT_TRUE(d.zoom_until_reach_asked());
   d.in.reach = {true, Side::kLeft, true};
   d.tick();
   d.in.reach = {};

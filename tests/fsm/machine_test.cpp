@@ -129,6 +129,15 @@ class Driver {
     ASSERT_TRUE(until(State::kWait));
   }
 
+  /// A job on panel 1's valve 1 that the head camera finds and neither hand camera sees yet.
+  void head_finds_valve_hands_see_nothing() {
+    target(1, 1);
+    tick();
+    head_sees(1, true, 0.3);
+    hand_sees_nothing(Side::kLeft);
+    hand_sees_nothing(Side::kRight);
+  }
+
   /// Runs a job into step 3 until it asks whether its arm can make steps 5-6 (no answer yet).
   bool zoom_until_reach_asked() {
     run_to(State::kZoom);
@@ -756,11 +765,7 @@ TEST(Machine, AnArmSwappedInGoesToItsLookingPoseInJointSpace) {
 
 TEST(Machine, AStalledLookingPoseIsRetriedOnceInJointSpaceBeforeTheOtherArm) {
   Driver d;
-  d.target(1, 1);
-  d.tick();
-  d.head_sees(1, true, 0.3);
-  d.hand_sees_nothing(Side::kLeft);
-  d.hand_sees_nothing(Side::kRight);
+  d.head_finds_valve_hands_see_nothing();
   ASSERT_TRUE(d.until(State::kArmSearch));
   d.tick();
   EXPECT_FALSE(d.out.arm.plan);  // the servo's own way first
@@ -922,11 +927,7 @@ TEST(Machine, StaleHeadDataHoldsTheHead) {
 
 TEST(Machine, UnreachableValveTriesTheOtherArmThenFails) {
   Driver d;
-  d.target(1, 1);
-  d.tick();
-  d.head_sees(1, true, 0.3);
-  d.hand_sees_nothing(Side::kLeft);
-  d.hand_sees_nothing(Side::kRight);
+  d.head_finds_valve_hands_see_nothing();
   d.unreachable = true;
   ASSERT_TRUE(d.until(State::kArmSearch));
   EXPECT_EQ(d.m.active_arm(), Side::kLeft);

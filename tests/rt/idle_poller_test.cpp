@@ -14,6 +14,7 @@
 #include <sched.h>
 #include <unistd.h>
 
+#include "count_cycles.hpp"
 #include "rt/periodic_thread.hpp"
 
 namespace {
@@ -110,13 +111,7 @@ TEST(IdlePoller, WithoutAUsableCpuIsRefusedWithTheReason) {
   EXPECT_NE(o.describe().find("idle poll on cpu 1000 refused: "), std::string::npos) << o.describe();
 }
 
-struct CountCycles {
-  std::atomic<int> cycles{0};
-  rt::CycleAction on_cycle(const rt::CycleInfo&) noexcept {
-    cycles.fetch_add(1);
-    return rt::CycleAction::kContinue;
-  }
-};
+using rt_test::CountCycles;
 
 rt::ThreadConfig polled(int cpu, rt::RtMode mode) {
   rt::ThreadConfig c;

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <sched.h>
 
+#include "count_cycles.hpp"
 #include "rt/periodic_thread.hpp"
 
 namespace {
@@ -118,13 +119,7 @@ TEST(CpuExclusion, ACpuTheThreadMayNotUseIsRefusedWithTheReason) {
   EXPECT_NE(o.describe().find("other threads off cpu 1000 refused: "), std::string::npos) << o.describe();
 }
 
-struct CountCycles {
-  std::atomic<int> cycles{0};
-  rt::CycleAction on_cycle(const rt::CycleInfo&) noexcept {
-    cycles.fetch_add(1);
-    return rt::CycleAction::kContinue;
-  }
-};
+using rt_test::CountCycles;
 
 TEST(PeriodicThread, EnforceModeRefusesToRunWithoutWhatItAsked) {
   rt::ThreadConfig c;

@@ -231,6 +231,13 @@ void Machine::start_next_job(const Inputs& in, Outputs& out, State first) noexce
   go(first, first == State::kHeadSearch ? Reason::kNewJob : Reason::kValveOnSamePanel, in, out);
 }
 
+void Machine::abort_job(Reason why, bool leave_along_line, const Inputs& in, Outputs& out,
+                        Reason transition) noexcept {
+  abort_reason_ = why;
+  abort_phase_ = leave_along_line ? 0 : 1;
+  go(State::kAborting, transition == Reason::kNone ? why : transition, in, out);
+}
+
 void Machine::try_other_arm(const Inputs& in, Outputs& out) noexcept {
   if (!tried_other_arm_) {
     tried_other_arm_ = true;
@@ -246,9 +253,7 @@ void Machine::try_other_arm(const Inputs& in, Outputs& out) noexcept {
     plan_looking_ = true;
     request_looking(true);
   } else {
-    abort_reason_ = Reason::kNoArmCanReach;
-    abort_phase_ = inside_wheel_ ? 0 : 1;
-    go(State::kAborting, Reason::kNoArmCanReach, in, out);
+    abort_job(Reason::kNoArmCanReach, inside_wheel_, in, out);
   }
 }
 
@@ -306,9 +311,7 @@ void Machine::handle_command(const Inputs& in, Outputs& out) noexcept {
           return;
         }
         ack.accepted = true;
-        abort_reason_ = Reason::kFault;
-        abort_phase_ = inside_wheel_ ? 0 : 1;
-        go(State::kAborting, Reason::kFaultCleared, in, out);
+        abort_job(Reason::kFault, inside_wheel_, in, out, Reason::kFaultCleared);
         return;
       }
       ack.why = "not paused";
@@ -319,9 +322,7 @@ void Machine::handle_command(const Inputs& in, Outputs& out) noexcept {
         return;
       }
       ack.accepted = true;
-      abort_reason_ = Reason::kAbortCommand;
-      abort_phase_ = inside_wheel_ ? 0 : 1;
-      go(State::kAborting, Reason::kAbortCommand, in, out);
+      abort_job(Reason::kAbortCommand, inside_wheel_, in, out);
       return;
     case CommandKind::kStop:
       ack.accepted = true;
@@ -424,9 +425,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
   const bool timed = state_ != State::kIdle && state_ != State::kHeadSearch && state_ != State::kWait &&
                      state_ != State::kPaused && state_ != State::kFault && state_ != State::kAborting;
   if (timed && in_state(in) > params_.step_timeout_s) {
-    abort_reason_ = Reason::kStepTimeout;
-    abort_phase_ = inside_wheel_ ? 0 : 1;
-    go(State::kAborting, Reason::kStepTimeout, in, out);
+    abort_job(Reason::kStepTimeout, inside_wheel_, in, out);
   }
 
   switch (state_) {
@@ -509,9 +508,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       }
       if (reached_t_ >= 0.0 && in.t - reached_t_ > params_.occlusion_timeout_s) {
         if (++search_attempts_ >= params_.max_search_attempts) {
-          abort_reason_ = Reason::kLedsLost;
-          abort_phase_ = 1;
-          go(State::kAborting, Reason::kLedsLost, in, out);
+          abort_job(Reason::kLedsLost, false, in, out);
         } else {
           go(State::kHeadSearch, Reason::kLedsLost, in, out);
         }
@@ -644,9 +641,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       // the way may turn it away).
       if (motion_reached(in) && hand.fresh && hand.lit_sets == 0 &&
           in.t - last_leds_t_ > params_.switched_off_s) {
-        abort_reason_ = Reason::kValveSwitchedOff;
-        abort_phase_ = 1;
-        go(State::kAborting, Reason::kValveSwitchedOff, in, out);
+        abort_job(Reason::kValveSwitchedOff, false, in, out);
         return;
       }
       if (wrist_first_) {
@@ -760,9 +755,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         return;
       }
       if (motion_unreachable(in)) {
-        abort_reason_ = Reason::kUnreachable;
-        abort_phase_ = 0;
-        go(State::kAborting, Reason::kUnreachable, in, out);
+        abort_job(Reason::kUnreachable, true, in, out);
         return;
       }
       if (motion_reached(in)) {
@@ -826,9 +819,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       if (swap_after_retract_ && (motion_reached(in) || motion_unreachable(in))) {
         swap_after_retract_ = false;
         if (motion_unreachable(in)) {  // stuck in the wheel: nothing turned, the job fails
-          abort_reason_ = Reason::kUnreachable;
-          abort_phase_ = 0;
-          go(State::kAborting, Reason::kUnreachable, in, out);
+          abort_job(Reason::kUnreachable, true, in, out);
           return;
         }
         inside_wheel_ = false;
@@ -845,9 +836,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       }
       if (regrip_ && motion_unreachable(in)) {
         regrip_ = false;  // nothing turned: the job fails, it is not done
-        abort_reason_ = Reason::kUnreachable;
-        abort_phase_ = 1;
-        go(State::kAborting, Reason::kUnreachable, in, out);
+        abort_job(Reason::kUnreachable, false, in, out);
         return;
       }
       if (motion_reached(in) || motion_unreachable(in)) {

@@ -70,6 +70,10 @@ class Machine {
   bool motion_unreachable(const Inputs& in) const noexcept;
   void head_search(const Inputs& in, Outputs& out) noexcept;
   void try_other_arm(const Inputs& in, Outputs& out) noexcept;
+  /// Ends the job as failed for `why` through Aborting (first back out along the approach line when
+  /// `leave_along_line`); the transition's reason is `transition`, or `why` when kNone.
+  void abort_job(Reason why, bool leave_along_line, const Inputs& in, Outputs& out,
+                 Reason transition = Reason::kNone) noexcept;
   bool valve_in_view(const HandView& v) const noexcept { return v.fresh && v.lit_sets == 1 && v.has_pose; }
   double in_state(const Inputs& in) const noexcept { return in.t - entered_t_; }
 

@@ -121,6 +121,8 @@ procedure:                  # sec. 4
                                 # rest of the play's spread (a larger shortfall is a bad view)
   switched_off_s: 1.0           # steps 5-6: no LEDs this long means the valve was switched off
   max_search_attempts: 3
+  park_left_rad: [1.5, -0.6, 0.0, 2.0, 0.0, 1.0, 0.0]    # the idle arm waits here, folded and swung back
+  park_right_rad: [-1.5, -0.6, 0.0, 2.0, 0.0, 1.0, 0.0]  # beside its shoulder, while the other works across
   spoke_count: 4                # the wheel type: spokes, and the LEDs' angle from the first spoke
   led_spoke_offset_rad: 0.0
   panels: 2                     # operator names PANEL/VALVE: 1..panels, 1..valves_per_panel

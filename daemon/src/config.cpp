@@ -187,6 +187,8 @@ ProcedureConfig read_procedure(ConfigReader r) {
   c.max_turn_extra_deg = r.number("max_turn_extra_deg", c.max_turn_extra_deg, Range::closed(0.0, 90.0));
   c.switched_off_s = r.number("switched_off_s", c.switched_off_s, Range::positive());
   c.max_search_attempts = static_cast<int>(r.integer("max_search_attempts", c.max_search_attempts, 1, 100));
+  c.park_left_rad = r.numbers<7>("park_left_rad", c.park_left_rad, Range::closed(-3.2, 3.2));
+  c.park_right_rad = r.numbers<7>("park_right_rad", c.park_right_rad, Range::closed(-3.2, 3.2));
   c.spoke_count = static_cast<int>(r.integer("spoke_count", c.spoke_count, 2, 12));
   c.led_spoke_offset_rad =
       r.number("led_spoke_offset_rad", c.led_spoke_offset_rad, Range::closed(-3.1416, 3.1416));
@@ -326,6 +328,13 @@ Config load_config(const std::string& path) {
 std::string to_yaml(const Config& c) {
   std::ostringstream o;
   o.precision(10);
+  auto list = [](const std::array<double, 7>& v) {
+    std::ostringstream l;
+    l.precision(10);
+    l << "[";
+    for (std::size_t i = 0; i < v.size(); ++i) l << (i ? ", " : "") << v[i];
+    return l.str() + "]";
+  };
   auto cam = [&](const char* name, const CameraConfig& k) {
     o << "  " << name << ":\n"
       << "    enabled: " << (k.enabled ? "true" : "false") << "\n"
@@ -391,7 +400,8 @@ std::string to_yaml(const Config& c) {
     << "\n  approach_servo_max_m: " << p.approach_servo_max_m
     << "\n  turn_speed_rad_s: " << p.turn_speed_rad_s << "\n  turn_play_deg: " << p.turn_play_deg
     << "\n  max_turn_extra_deg: " << p.max_turn_extra_deg << "\n  switched_off_s: " << p.switched_off_s
-    << "\n  max_search_attempts: " << p.max_search_attempts << "\n  spoke_count: " << p.spoke_count
+    << "\n  max_search_attempts: " << p.max_search_attempts << "\n  park_left_rad: " << list(p.park_left_rad)
+    << "\n  park_right_rad: " << list(p.park_right_rad) << "\n  spoke_count: " << p.spoke_count
     << "\n  led_spoke_offset_rad: " << p.led_spoke_offset_rad << "\n  panels: " << p.panels
     << "\n  valves_per_panel: " << p.valves_per_panel << "\n  max_turn_deg: " << p.max_turn_deg << "\n";
   o << "robot:\n  model: " << c.robot.model << "\n";

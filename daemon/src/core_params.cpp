@@ -57,6 +57,10 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   m.spoke_count = s.spoke_count;
   m.led_spoke_offset_rad = s.led_spoke_offset_rad;
   m.max_search_attempts = s.max_search_attempts;
+  for (int i = 0; i < 7; ++i) {
+    m.park_q[0][i] = s.park_left_rad[static_cast<std::size_t>(i)];
+    m.park_q[1][i] = s.park_right_rad[static_cast<std::size_t>(i)];
+  }
   m.t_wait_s = s.t_wait_s;
   m.occlusion_timeout_s = s.occlusion_timeout_s;
   m.switched_off_s = s.switched_off_s;

@@ -382,6 +382,16 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
                         1000.0 * T_wg.translation().z(), T_wg.linear()(0, 2), T_wg.linear()(1, 2),
                         T_wg.linear()(2, 2));
           line += buf;
+        } else if (c.obstacle == sim::Obstacle::kOtherArm) {
+          // Where both arms were: which of them came into the other's way.
+          for (const kinematics::Side s : {kinematics::Side::kLeft, kinematics::Side::kRight}) {
+            const Eigen::Vector3d g = m.world.true_pose(s, kinematics::ToolFrame::kGripper).translation();
+            const kinematics::JointVector& q = m.world.true_arm(s);
+            std::snprintf(buf, sizeof buf, "; %s gripper %.2f %.2f %.2f q %.2f %.2f %.2f %.2f %.2f %.2f %.2f",
+                          s == kinematics::Side::kLeft ? "left" : "right", g.x(), g.y(), g.z(), q[0], q[1],
+                          q[2], q[3], q[4], q[5], q[6]);
+            line += buf;
+          }
         }
         options.on_diagnostic(t, line);
       }

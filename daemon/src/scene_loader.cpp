@@ -248,6 +248,7 @@ sim::Scene load_scene(const std::string& path, const kinematics::RobotDescriptio
     k.internal_step_s = b->number("internal_step_s", k.internal_step_s, Range::open_closed(0.0, 0.01));
     k.finger_length = b->number("finger_length", k.finger_length, Range::open_closed(0.0, 0.3));
     k.palm_radius = b->number("palm_radius", k.palm_radius, Range::open_closed(0.0, 0.1));
+    k.arm_radius = b->number("arm_radius", k.arm_radius, Range::closed(0.0, 0.2));
     k.start_q = robot.neutral;
     if (b->has("start_q")) k.start_q = b->numbers<7>("start_q", Range::closed(-3.2, 3.2));
     k.start_head_pan = b->number("start_head_pan_deg", 0.0, Range::closed(-90.0, 90.0)) * kDeg;

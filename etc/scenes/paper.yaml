@@ -84,6 +84,7 @@ robot:
   internal_step_s: 0.001
   finger_length: 0.11
   palm_radius: 0.015
+  arm_radius: 0.05         # links as 10 cm thick capsules: centre lines closer than 0.1 m touch
   start_head_pan_deg: 0
   start_q: [0.6, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0]   # neutral turned 34 deg outward: clear of the panels
   errors:                  # true robot vs nominal model: about 5 mm at the gripper (paper sec. 5.1)

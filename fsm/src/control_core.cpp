@@ -23,15 +23,18 @@ bool finite(const JointVector& v) {
 
 namespace {
 
-/// The machine's parameters with the last joints' limits and sense taken from the arm model.
-MachineParams with_wrists(MachineParams m, const kinematics::Arm& left, const kinematics::Arm& right,
-                          const kinematics::ControllerParams& c) noexcept {
+/// The machine's parameters with the last joints' limits and sense taken from the arm model, and
+/// the park postures kept inside the limits less the margin (a joint move never ends at a stop).
+MachineParams with_arm_model(MachineParams m, const kinematics::Arm& left, const kinematics::Arm& right,
+                             const kinematics::ControllerParams& c) noexcept {
   const kinematics::Arm* arms[2] = {&left, &right};
   for (int s = 0; s < 2; ++s) {
     const int last = kinematics::kArmJoints - 1;
     m.wrist_lower_rad[s] = arms[s]->lower()[last] + c.joint_limit_margin;
     m.wrist_upper_rad[s] = arms[s]->upper()[last] - c.joint_limit_margin;
     m.wrist_axis_sign[s] = kinematics::last_joint_sense(*arms[s], kinematics::ToolFrame::kGripper);
+    const kinematics::JointVector margin = kinematics::JointVector::Constant(c.joint_limit_margin);
+    m.park_q[s] = m.park_q[s].cwiseMax(arms[s]->lower() + margin).cwiseMin(arms[s]->upper() - margin);
   }
   return m;
 }
@@ -43,7 +46,7 @@ ControlCore::ControlCore(const kinematics::Arm& left, const kinematics::Arm& rig
     : arms_{&left, &right},
       head_(&head),
       params_(params),
-      machine_(with_wrists(params.machine, left, right, params.control)) {
+      machine_(with_arm_model(params.machine, left, right, params.control)) {
   line_control_ = params.control;
   line_control_.damping_max = std::max(params.control.damping_min, params.line_damping_max);
   line_control_.kp = params.line_kp;

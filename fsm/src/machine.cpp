@@ -47,6 +47,9 @@ void Machine::go(State to, Reason why, const Inputs& in, Outputs& out) noexcept 
   state_ = to;
   last_reason_ = why;
   if (to == State::kArmSearch) {
+    // This arm leaves where it stood for a panel: no longer parked, across if not its own side's.
+    parked_[idx(side_)] = false;
+    worked_across_[idx(side_)] = valve_side() != side_;
     search_shift_ = 0;
     plan_looking_ = false;
     retreat_ = Retreat::kUndecided;
@@ -57,13 +60,13 @@ void Machine::go(State to, Reason why, const Inputs& in, Outputs& out) noexcept 
   stale_hold_ = false;
 }
 
-void Machine::request(ArmMode mode, ToolFrame frame, const Pose& target, double speed, double turn_rad,
-                      bool new_motion) noexcept {
-  if (new_motion || arm_.mode != mode || arm_.frame != frame || arm_.side != side_) {
+void Machine::request_for(Side side, ArmMode mode, ToolFrame frame, const Pose& target, double speed,
+                          double turn_rad, bool new_motion) noexcept {
+  if (new_motion || arm_.mode != mode || arm_.frame != frame || arm_.side != side) {
     arm_.id = next_request_id_++;
     reached_t_ = -1.0;
   }
-  arm_.side = side_;
+  arm_.side = side;
   arm_.mode = mode;
   arm_.frame = frame;
   arm_.target = target;
@@ -241,20 +244,73 @@ void Machine::abort_job(Reason why, bool leave_along_line, const Inputs& in, Out
 void Machine::try_other_arm(const Inputs& in, Outputs& out) noexcept {
   if (!tried_other_arm_) {
     tried_other_arm_ = true;
-    side_ = other(side_);
-    zoom_lost_ = false;   // that arm's own zoom gets its own second chance
-    has_q_back_ = false;  // that posture was the other arm's
-    looking_ =
-        looking_pose(theta_, params_.looking_radius_m, params_.looking_height_m, params_.looking_pitch_rad);
-    go(State::kArmSearch, Reason::kUnreachable, in, out);
-    // This arm stands where its own last job left it, often at a looking pose on its own side:
-    // the servo's way across to the other panel passes near the wrist's singularity, where the
-    // damped law bounced and ran s1 and e0 into their limits (the schedule, seeds 1 and 3).
-    plan_looking_ = true;
-    request_looking(true);
+    zoom_lost_ = false;  // that arm's own zoom gets its own second chance
+    // This arm's hand may be near the wheel (zoom, alignment, after a retract): when it is parked
+    // for the other, it backs out along its own axis before any joint-space swing.
+    park_backoff_ = state_ != State::kArmSearch;
+    // The arm swapped in stands where its own last job left it, often at a looking pose on its own
+    // side: the servo's way across to the other panel passes near the wrist's singularity, where
+    // the damped law bounced and ran s1 and e0 into their limits (the schedule, seeds 1 and 3).
+    start_arm_search(in, out, other(side_), Reason::kUnreachable, true);
   } else {
     abort_job(Reason::kNoArmCanReach, inside_wheel_, in, out);
   }
+}
+
+void Machine::start_arm_search(const Inputs& in, Outputs& out, Side side, Reason why,
+                               bool joint_space) noexcept {
+  const Side o = other(side);
+  const bool across = valve_side() != side;
+  // Across, the arm works where the other rests; on its own side, only an arm that worked across
+  // still stands there.
+  if (across ? !parked_[idx(o)] : worked_across_[idx(o)]) {
+    side_ = o;
+    park_next_side_ = side;
+    park_then_joint_space_ = joint_space;
+    go(State::kPark, why, in, out);
+    request_park(in, true);
+    return;
+  }
+  side_ = side;
+  has_q_back_ = false;  // a posture of step 5, of the arm that worked before, if any
+  looking_ =
+      looking_pose(theta_, params_.looking_radius_m, params_.looking_height_m, params_.looking_pitch_rad);
+  go(State::kArmSearch, why, in, out);
+  plan_looking_ = joint_space;
+  request_looking(true);
+}
+
+bool Machine::request_park(const Inputs& in, bool start) noexcept {
+  if (start) {
+    park_phase_ = park_backoff_ ? 0 : has_q_back_ ? 1 : 2;
+  } else if (motion_reached(in) || motion_unreachable(in)) {
+    // A phase that stalls is left for the next: the joint-space moves end at known postures.
+    if (park_phase_ == 3) return motion_reached(in);
+    park_phase_ = park_phase_ == 0 && has_q_back_ ? 1 : park_phase_ < 2 ? 2 : 3;
+  } else {
+    return false;
+  }
+  const ArmState& a = in.arms[idx(side_)];
+  const kinematics::JointVector& park = params_.park_q[idx(side_)];
+  if (park_phase_ == 0) {
+    park_backoff_pose_ = a.gripper;
+    park_backoff_pose_.translation() -= params_.return_backoff_m * a.gripper.linear().col(2);
+    request(ArmMode::kLine, ToolFrame::kGripper, park_backoff_pose_, params_.approach_speed_m_s * 2.0, 0.0,
+            true);
+    return false;
+  }
+  if (park_phase_ == 1) {
+    arm_.joint_target = q_back_;
+  } else if (park_phase_ == 2) {
+    // The park posture's shape where the arm stands, then the swing about the first joint: swung
+    // while reaching out, the hand would sweep along the panel in front of it.
+    arm_.joint_target = park;
+    arm_.joint_target[0] = a.q[0];
+  } else {
+    arm_.joint_target = park;
+  }
+  request(ArmMode::kJoint, ToolFrame::kGripper, a.gripper, 0.0, 0.0, true);
+  return false;
 }
 
 void Machine::handle_command(const Inputs& in, Outputs& out) noexcept {
@@ -355,13 +411,10 @@ void Machine::head_search(const Inputs& in, Outputs& out) noexcept {
   multiple_lit_ = false;
   if (h.lit_sets == 1 && h.in_roi) {
     theta_ = h.bearing_rad;
-    side_ = theta_ >= 0.0 ? Side::kLeft : Side::kRight;
     tried_other_arm_ = false;
-    looking_ =
-        looking_pose(theta_, params_.looking_radius_m, params_.looking_height_m, params_.looking_pitch_rad);
     out.head = {true, in.head_angle, 0.0};
-    go(State::kArmSearch, Reason::kValveFoundInRoi, in, out);
-    request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
+    park_backoff_ = false;
+    start_arm_search(in, out, valve_side(), Reason::kValveFoundInRoi, false);
     return;
   }
   // Sweep back and forth over the configured range (the paper: pi to -pi and back).
@@ -873,6 +926,23 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         }
       }
       return;
+
+    case State::kPark: {
+      const bool parked = request_park(in, false);
+      if (park_phase_ == 3 && motion_unreachable(in)) {
+        // Not out of the way: the working arm must not start. Nothing was turned; the parked arm
+        // holds where it stalled.
+        finish_job(false, Reason::kUnreachable, out);
+        hold();
+        go(State::kIdle, Reason::kUnreachable, in, out);
+        return;
+      }
+      if (!parked) return;
+      parked_[idx(side_)] = true;
+      worked_across_[idx(side_)] = false;
+      start_arm_search(in, out, park_next_side_, Reason::kArmParked, park_then_joint_space_);
+      return;
+    }
 
     case State::kPaused:
     case State::kFault:

@@ -32,6 +32,8 @@ const char* to_string(State s) noexcept {
       return "aborting";
     case State::kFault:
       return "fault";
+    case State::kPark:
+      return "park";
   }
   return "unknown";
 }
@@ -102,6 +104,8 @@ const char* to_string(Reason r) noexcept {
       return "job_done";
     case Reason::kZoomLimited:
       return "zoom_limited";
+    case Reason::kArmParked:
+      return "arm_parked";
     case Reason::kNoMoreJobs:
       return "no_more_jobs";
   }

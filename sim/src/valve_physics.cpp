@@ -164,6 +164,8 @@ const char* to_string(GripperPart p) noexcept {
       return "right finger";
     case GripperPart::kPalm:
       return "palm";
+    case GripperPart::kLink:
+      return "link";
   }
   return "?";
 }
@@ -178,6 +180,8 @@ const char* to_string(Obstacle o) noexcept {
       return "hub";
     case Obstacle::kPanel:
       return "panel";
+    case Obstacle::kOtherArm:
+      return "other arm";
   }
   return "?";
 }

@@ -115,6 +115,7 @@ void World::set_arm_position(Side side, const JointVector& q) noexcept {
   j.v.setZero();
   j.cmd.setZero();
   for (auto& t : touch_) t[idx(side)] = TouchState{};
+  arms_touching_ = false;
 }
 
 void World::set_head_position(double pan) noexcept {
@@ -138,6 +139,7 @@ void World::substep(double h) noexcept {
   integrate_head(h);
   touch(0);
   touch(1);
+  touch_arms();
   run_operator();
 }
 
@@ -288,6 +290,16 @@ void World::touch(int a) noexcept {
     }
     for (int part = 0; part < kGripperParts; ++part) panel_contact_[p][a * kGripperParts + part] = now[part];
   }
+}
+
+void World::touch_arms() noexcept {
+  const double gap = arm_clearance();
+  const bool touching = gap < 2.0 * scene_.robot.arm_radius;
+  if (touching && !arms_touching_) {
+    const int faster = arm_[1].v.norm() > arm_[0].v.norm() ? 1 : 0;
+    record(faster, GripperPart::kLink, Obstacle::kOtherArm, -1, -1, 2.0 * scene_.robot.arm_radius - gap);
+  }
+  arms_touching_ = touching;
 }
 
 void World::push_event(OperatorEvent::Kind kind, int command) noexcept {

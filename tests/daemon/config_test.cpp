@@ -247,6 +247,23 @@ TEST_F(ConfigFixture, WrongLengthVector) {
   expect_error(p, line, "hand_camera.r_ec_rpy", "expected 3 numbers, got 2");
 }
 
+TEST_F(ConfigFixture, ParkPosturesAreSevenJointAnglesInRadians) {
+  {
+    const auto [p, line] = write_with("  park_left_rad: [1.5, -0.6, 0.0, 2.0, 0.0, 1.0, 0.0]",
+                                      "  park_left_rad: [1.5, -0.6, 0.0, 2.0, 0.0, 1.0]");
+    expect_error(p, line, "procedure.park_left_rad", "expected 7 numbers, got 6");
+  }
+  {
+    const auto [p, line] = write_with("  park_right_rad: [-1.5, -0.6, 0.0, 2.0, 0.0, 1.0, 0.0]",
+                                      "  park_right_rad: [-1.5, -0.6, 0.0, 115, 0.0, 1.0, 0.0]");  // degrees
+    expect_error(p, line, "procedure.park_right_rad[3]", "must be in [-3.2, 3.2], got 115");
+  }
+  const valved::Config c =
+      valved::load_config(write_with("  park_right_rad: [-1.5,", "  park_right_rad: [-1.25,").first);
+  EXPECT_DOUBLE_EQ(valved::to_core_params(c).machine.park_q[1][0], -1.25);
+  EXPECT_DOUBLE_EQ(valved::to_core_params(c).machine.park_q[0][3], 2.0);
+}
+
 TEST_F(ConfigFixture, BadChoice) {
   const auto [p, line] = write_with("  detector: fast", "  detector: fastest");
   expect_error(p, line, "vision.detector", "expected one of fast, paper, got 'fastest'");

@@ -398,9 +398,11 @@ TEST(Machine, ALineThatRunsIntoALimitWithEveryGripBacksOutForTheOtherArm) {
   d.run_to(State::kAlignment);
   const kinematics::Side first = d.m.active_arm();
   ASSERT_TRUE(exhaust_grips(d));
-  ASSERT_TRUE(d.until(State::kArmSearch, 500));
-  EXPECT_EQ(d.last_transition.from, State::kRetract);  // out of the wheel first
+  ASSERT_TRUE(d.until(State::kPark, 500));
+  EXPECT_EQ(d.last_transition.from, State::kRetract);  // out of the wheel first, then parked
   EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+  ASSERT_TRUE(d.until(State::kArmSearch, 500));
+  EXPECT_EQ(d.last_transition.reason, Reason::kArmParked);
   EXPECT_NE(d.m.active_arm(), first);
   EXPECT_FALSE(d.last_result.happened);  // the job goes on with the other arm
 }
@@ -692,8 +694,11 @@ TEST(Machine, ZoomShortOfItsDistanceEstimatesWhenCloseEnoughElseTriesTheOtherArm
       EXPECT_EQ(d.m.state(), State::kPoseEstimation) << distance;
       EXPECT_EQ(d.last_transition.reason, Reason::kZoomLimited);
     } else {
-      EXPECT_EQ(d.m.state(), State::kArmSearch) << distance;
+      // This arm is parked out of the way, then the other works across.
+      EXPECT_EQ(d.m.state(), State::kPark) << distance;
       EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+      d.unreachable = false;
+      ASSERT_TRUE(d.until(State::kArmSearch, 500));
       EXPECT_EQ(d.m.active_arm(), Side::kRight);
     }
   }
@@ -730,9 +735,11 @@ TEST(Machine, ZoomAsksWhetherTheArmCanAlignAndSwapsToTheOtherWhenOnlyItCan) {
   d.in.reach = {true, Side::kRight, true};
   d.tick();
   d.in.reach = {};
-  EXPECT_EQ(d.m.state(), State::kArmSearch);
-  EXPECT_EQ(d.m.active_arm(), Side::kRight);
+  EXPECT_EQ(d.m.state(), State::kPark);
   EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+  d.reach_after = 3;
+  ASSERT_TRUE(d.until(State::kArmSearch, 500));
+  EXPECT_EQ(d.m.active_arm(), Side::kRight);
 }
 
 TEST(Machine, AnArmSwappedInGoesToItsLookingPoseInJointSpace) {
@@ -747,7 +754,8 @@ TEST(Machine, AnArmSwappedInGoesToItsLookingPoseInJointSpace) {
   d.hand_sees_nothing(Side::kRight);
   d.tick();
   d.in.reach = {};
-  ASSERT_EQ(d.m.state(), State::kArmSearch);
+  d.reach_after = 3;
+  ASSERT_TRUE(d.until(State::kArmSearch, 500));
   ASSERT_EQ(d.m.active_arm(), Side::kRight);
   d.tick(2);
   EXPECT_EQ(d.out.arm.side, Side::kRight);
@@ -763,6 +771,109 @@ TEST(Machine, AnArmSwappedInGoesToItsLookingPoseInJointSpace) {
   EXPECT_FALSE(d.out.arm.joint_space);
 }
 
+namespace {
+
+/// Step 3 of a job on the left, with the reach check answering: only the right arm can.
+void swap_to_the_right_arm(Driver& d) {
+  ASSERT_TRUE(d.zoom_until_reach_asked());
+  d.in.reach = {true, Side::kLeft, false};
+  d.tick();
+  d.in.reach = {true, Side::kRight, true};
+  d.tick();
+  d.in.reach = {};
+}
+
+}  // namespace
+
+TEST(Machine, BeforeAnArmWorksAcrossTheOtherBacksOutFoldsAndSwingsToItsParkPosture) {
+  // The idle arm would stand in front of the panel the other reaches across to: the arms met in
+  // every such trial (70 of 200) before it was parked.
+  Driver d;
+  d.in.arms[0].q[0] = 0.3;
+  d.in.arms[0].gripper.translation() << 0.5, 0.4, 0.3;  // its axis along base z
+  swap_to_the_right_arm(d);
+  ASSERT_EQ(d.m.state(), State::kPark);
+  EXPECT_EQ(d.m.active_arm(), Side::kLeft);
+  // Near the wheel: first straight back along its own axis.
+  EXPECT_EQ(d.out.arm.side, Side::kLeft);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
+  EXPECT_LT((d.out.arm.target.translation() - Eigen::Vector3d(0.5, 0.4, 0.3 - d.m.params().return_backoff_m))
+                .norm(),
+            1e-12);
+  d.reach_after = 3;
+  const kinematics::JointVector& park = d.m.params().park_q[0];
+  for (int i = 0; i < 50 && d.out.arm.mode != ArmMode::kJoint; ++i) d.tick();
+  // Then the park posture's shape where it stands, the first joint kept,
+  ASSERT_EQ(d.out.arm.mode, ArmMode::kJoint);
+  EXPECT_EQ(d.out.arm.side, Side::kLeft);
+  EXPECT_DOUBLE_EQ(d.out.arm.joint_target[0], 0.3);
+  EXPECT_TRUE(d.out.arm.joint_target.tail<6>().isApprox(park.tail<6>()));
+  // then the swing to the park posture itself.
+  const std::uint32_t fold = d.out.arm.id;
+  for (int i = 0; i < 50 && d.out.arm.id == fold; ++i) d.tick();
+  EXPECT_EQ(d.m.state(), State::kPark);
+  EXPECT_EQ(d.out.arm.side, Side::kLeft);
+  EXPECT_TRUE(d.out.arm.joint_target.isApprox(park));
+  // Only then does the other arm move, in joint space, across to its looking pose.
+  for (int i = 0; i < 50 && d.m.state() == State::kPark; ++i) {
+    d.tick();
+    if (d.m.state() == State::kPark) {
+      EXPECT_EQ(d.out.arm.side, Side::kLeft);
+    }
+  }
+  ASSERT_EQ(d.m.state(), State::kArmSearch);
+  EXPECT_EQ(d.last_transition.reason, Reason::kArmParked);
+  EXPECT_EQ(d.out.arm.side, Side::kRight);
+  EXPECT_TRUE(d.out.arm.joint_space);
+}
+
+TEST(Machine, AnArmThatCannotBeParkedFailsTheJobAndTheOtherNeverMoves) {
+  Driver d;
+  swap_to_the_right_arm(d);
+  ASSERT_EQ(d.m.state(), State::kPark);
+  d.reach_after = 3;
+  d.unreachable = true;  // every phase stalls: the last leaves the arm short of its park posture
+  for (int i = 0; i < 100 && d.m.state() == State::kPark; ++i) {
+    d.tick();
+    EXPECT_EQ(d.out.arm.side, Side::kLeft);
+  }
+  EXPECT_EQ(d.m.state(), State::kIdle);
+  ASSERT_TRUE(d.last_result.happened);
+  EXPECT_FALSE(d.last_result.success);
+  EXPECT_EQ(d.last_result.reason, Reason::kUnreachable);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kHold);
+}
+
+TEST(Machine, AnArmThatWorkedAcrossIsParkedBeforeTheOtherWorksOnItsOwnSide) {
+  Driver d;
+  swap_to_the_right_arm(d);
+  d.reach_after = 3;
+  ASSERT_TRUE(d.until(State::kArmSearch, 500));
+  d.hand_sees(Side::kRight);
+  ASSERT_TRUE(d.until(State::kIdle, 20000));  // the right arm turned the left panel's valve
+  ASSERT_TRUE(d.last_result.success);
+  // Next valve on the left: the right arm still stands at that panel's looking pose.
+  d.target(1, 3);
+  ASSERT_TRUE(d.until(State::kHeadSearch));
+  d.head_sees(1, true, 0.4);
+  d.tick();
+  ASSERT_EQ(d.m.state(), State::kPark);
+  EXPECT_EQ(d.out.arm.side, Side::kRight);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kJoint);  // at a looking pose: no backing out
+  ASSERT_TRUE(d.until(State::kArmSearch, 500));
+  EXPECT_EQ(d.m.active_arm(), Side::kLeft);
+  EXPECT_EQ(d.out.arm.side, Side::kLeft);
+  ASSERT_TRUE(d.until(State::kIdle, 20000));
+  // A valve on the right: each arm on its own side, nothing is in the way and nothing parks.
+  d.target(2, 1);
+  ASSERT_TRUE(d.until(State::kHeadSearch));
+  d.head_sees(1, true, -0.4);
+  d.hand_sees(Side::kRight);
+  d.tick();
+  EXPECT_EQ(d.m.state(), State::kArmSearch);
+  EXPECT_EQ(d.m.active_arm(), Side::kRight);
+}
+
 TEST(Machine, AStalledLookingPoseIsRetriedOnceInJointSpaceBeforeTheOtherArm) {
   Driver d;
   d.head_finds_valve_hands_see_nothing();
@@ -776,10 +887,12 @@ TEST(Machine, AStalledLookingPoseIsRetriedOnceInJointSpaceBeforeTheOtherArm) {
   EXPECT_TRUE(d.out.arm.plan);
   EXPECT_TRUE(d.out.arm.joint_space);
   EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
-  // Stalled that way too: now the other arm.
-  for (int i = 0; i < 50 && d.m.active_arm() == Side::kLeft; ++i) d.tick();
-  EXPECT_EQ(d.m.active_arm(), Side::kRight);
+  // Stalled that way too: now the other arm, once this one is parked.
+  ASSERT_TRUE(d.until(State::kPark, 50));
   EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+  d.unreachable = false;
+  ASSERT_TRUE(d.until(State::kArmSearch, 500));
+  EXPECT_EQ(d.m.active_arm(), Side::kRight);
 }
 
 TEST(Machine, AZoomStalledFarFromTheWheelIsRetriedOnceInJointSpaceBeforeTheOtherArm) {
@@ -793,7 +906,9 @@ TEST(Machine, AZoomStalledFarFromTheWheelIsRetriedOnceInJointSpaceBeforeTheOther
   EXPECT_TRUE(d.out.arm.plan);
   EXPECT_TRUE(d.out.arm.joint_space);
   for (int i = 0; i < 50 && d.m.state() == State::kZoom; ++i) d.tick();
-  EXPECT_EQ(d.m.state(), State::kArmSearch);
+  EXPECT_EQ(d.m.state(), State::kPark);
+  d.unreachable = false;
+  ASSERT_TRUE(d.until(State::kArmSearch, 500));
   EXPECT_EQ(d.m.active_arm(), Side::kRight);
 }
 
@@ -931,11 +1046,13 @@ TEST(Machine, UnreachableValveTriesTheOtherArmThenFails) {
   d.unreachable = true;
   ASSERT_TRUE(d.until(State::kArmSearch));
   EXPECT_EQ(d.m.active_arm(), Side::kLeft);
-  for (int i = 0; i < 50 && d.m.active_arm() == Side::kLeft; ++i) d.tick();
+  ASSERT_TRUE(d.until(State::kPark, 50));
   EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
-  EXPECT_EQ(d.m.state(), State::kArmSearch);
+  d.unreachable = false;  // the left arm parks
+  ASSERT_TRUE(d.until(State::kArmSearch, 500));
   EXPECT_EQ(d.m.active_arm(), Side::kRight);
   EXPECT_EQ(d.out.arm.side, Side::kRight);
+  d.unreachable = true;
   ASSERT_TRUE(d.until(State::kAborting, 50));
   EXPECT_EQ(d.last_transition.reason, Reason::kNoArmCanReach);
   d.unreachable = false;

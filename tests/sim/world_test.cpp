@@ -89,6 +89,57 @@ TEST(World, ArmClearanceIsTheLeastDistanceBetweenTheTwoArmsCentreLines) {
   }
 }
 
+TEST(World, ArmsCloserThanTwiceTheirRadiusAreACollisionAtEachOnset) {
+  sim::World world(sim_test::robot(), quiet_paper(), 3);
+  const double touch = 2.0 * world.scene().robot.arm_radius;
+  ASSERT_GT(touch, 0.0);
+  // Random postures of both arms, until one pair touches and one pair is well apart.
+  std::mt19937_64 rng(3);
+  const kinematics::Arm left(sim_test::robot().arm(Side::kLeft)), right(sim_test::robot().arm(Side::kRight));
+  JointVector near_l, near_r, far_l, far_r;
+  bool have_near = false, have_far = false;
+  for (int k = 0; k < 2000 && !(have_near && have_far); ++k) {
+    const JointVector ql = random_q(left, rng), qr = random_q(right, rng);
+    world.set_arm_position(Side::kLeft, ql);
+    world.set_arm_position(Side::kRight, qr);
+    const double gap = world.arm_clearance();
+    if (!have_near && gap < 0.5 * touch) {
+      near_l = ql, near_r = qr, have_near = true;
+    } else if (!have_far && gap > 2.0 * touch) {
+      far_l = ql, far_r = qr, have_far = true;
+    }
+  }
+  ASSERT_TRUE(have_near && have_far);
+  auto arm_contacts = [&] {
+    int n = 0;
+    for (const sim::Collision& c : world.collisions()) {
+      if (c.obstacle != sim::Obstacle::kOtherArm) continue;
+      EXPECT_EQ(c.part, sim::GripperPart::kLink);
+      EXPECT_EQ(c.valve, -1);
+      EXPECT_GT(c.depth, 0.0);
+      EXPECT_LE(c.depth, touch);
+      ++n;
+    }
+    return n;
+  };
+  const int before = arm_contacts();
+  world.set_arm_position(Side::kLeft, far_l);
+  world.set_arm_position(Side::kRight, far_r);
+  world.step(0.1);
+  EXPECT_EQ(arm_contacts(), before);
+  world.set_arm_position(Side::kLeft, near_l);
+  world.set_arm_position(Side::kRight, near_r);
+  world.step(0.1);  // a hundred internal steps touching: one onset
+  EXPECT_EQ(arm_contacts(), before + 1);
+  world.set_arm_position(Side::kLeft, far_l);
+  world.set_arm_position(Side::kRight, far_r);
+  world.step(0.01);
+  world.set_arm_position(Side::kLeft, near_l);
+  world.set_arm_position(Side::kRight, near_r);
+  world.step(0.01);
+  EXPECT_EQ(arm_contacts(), before + 2);
+}
+
 TEST(World, PaperModelErrorsAreAboutFiveMillimetresAtTheGripper) {
   // Baxter's quoted accuracy is about 5 mm (paper sec. 5.1); the paper scene's errors aim there.
   const sim::Scene scene = sim_test::paper();

@@ -121,7 +121,10 @@ struct ProcedureConfig {
   double max_turn_extra_deg = 9.0;  ///< at most this much more turn when the LEDs say the wheel fell short
   double switched_off_s = 1.0;      ///< steps 5-6: no LEDs this long = the valve was switched off
   int max_search_attempts = 3;      ///< Head Search restarts before a job fails
-  int spoke_count = 4;              ///< the wheel type: spokes, and the LEDs' angle from them
+  /// Where the idle arm waits, out of the working arm's way [rad] (left, right arm).
+  std::array<double, 7> park_left_rad{0.6, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0};
+  std::array<double, 7> park_right_rad{-0.6, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0};
+  int spoke_count = 4;  ///< the wheel type: spokes, and the LEDs' angle from them
   double led_spoke_offset_rad = 0.0;
   int panels = 2;  ///< valid operator names are PANEL/VALVE in 1..panels, 1..valves
   int valves_per_panel = 4;

@@ -46,7 +46,11 @@ class Machine {
   void start_next_job(const Inputs& in, Outputs& out, State first) noexcept;
   void finish_job(bool success, Reason why, Outputs& out) noexcept;
   void request(ArmMode mode, kinematics::ToolFrame frame, const kinematics::Pose& target, double speed,
-               double turn_rad, bool new_motion) noexcept;
+               double turn_rad, bool new_motion) noexcept {
+    request_for(side_, mode, frame, target, speed, turn_rad, new_motion);
+  }
+  void request_for(kinematics::Side side, ArmMode mode, kinematics::ToolFrame frame,
+                   const kinematics::Pose& target, double speed, double turn_rad, bool new_motion) noexcept;
   void hold() noexcept;
   void request_alignment(bool new_motion) noexcept;
   /// The last joint's whole turn for the job: angle, play and slip allowance (signed, cw > 0).
@@ -70,6 +74,17 @@ class Machine {
   bool motion_unreachable(const Inputs& in) const noexcept;
   void head_search(const Inputs& in, Outputs& out) noexcept;
   void try_other_arm(const Inputs& in, Outputs& out) noexcept;
+  /// Step 2 for `side`'s arm on the valve at theta_, once the other arm is out of its way: when
+  /// the other is not (it is not parked and `side` works across, or it worked across itself), Park
+  /// takes it to its park posture first. `joint_space`: the looking pose is gone to in joint space.
+  void start_arm_search(const Inputs& in, Outputs& out, kinematics::Side side, Reason why,
+                        bool joint_space) noexcept;
+  /// Park's motions for side_'s arm, phase by phase; true once it stands at its park posture.
+  bool request_park(const Inputs& in, bool start) noexcept;
+  /// The side of the robot the valve at theta_ is on (its arm's own side).
+  kinematics::Side valve_side() const noexcept {
+    return theta_ >= 0.0 ? kinematics::Side::kLeft : kinematics::Side::kRight;
+  }
   /// Ends the job as failed for `why` through Aborting (first back out along the approach line when
   /// `leave_along_line`); the transition's reason is `transition`, or `why` when kNone.
   void abort_job(Reason why, bool leave_along_line, const Inputs& in, Outputs& out,
@@ -150,6 +165,18 @@ class Machine {
   double wrist_roll_ = 0.0;
   bool plan_looking_ = false;
   bool plan_zoom_ = false;
+  // Two arms, one working at a time (sec. 4): where the idle one stands, so the other never
+  // reaches through it.
+  bool parked_[2] = {false, false};         ///< at its park posture since it last moved
+  bool worked_across_[2] = {false, false};  ///< it last worked on the other side's panel
+  /// Park moves side_'s arm (the one in the way); this arm works once it is parked.
+  kinematics::Side park_next_side_ = kinematics::Side::kLeft;
+  /// 0 backing the gripper out, 1 joint space to q_back_, 2 folding to the park posture's shape,
+  /// 3 swinging to the park posture
+  int park_phase_ = 2;
+  bool park_backoff_ = false;           ///< the parked arm was near a wheel: back out along its axis first
+  bool park_then_joint_space_ = false;  ///< how the working arm then goes to its looking pose
+  kinematics::Pose park_backoff_pose_ = kinematics::Pose::Identity();
 };
 
 }  // namespace fsm

@@ -2,6 +2,8 @@
 /// Parameters of the operating procedure (sec. 4). Plain data: the daemon fills it from the
 /// `procedure:` section of its config.
 
+#include "kinematics/types.hpp"
+
 namespace fsm {
 
 struct MachineParams {
@@ -33,7 +35,7 @@ struct MachineParams {
   double filter_gate_rad = 1.3;  ///< drop |alpha| or |beta| above this (paper)
   double filter_sigmas = 2.0;    ///< drop samples beyond this many sigma (paper)
   // Steps 5-6.
-  int refine_samples = 5;             ///< step 5: centre and normal re-measured this many frames at the standoff
+  int refine_samples = 5;  ///< step 5: centre and normal re-measured this many frames at the standoff
   double approach_standoff_m = 0.15;  ///< gripper endpoint to the wheel plane before the line
   double insertion_depth_m = 0.035;   ///< fingertips past the wheel plane at the end of the line
   double approach_margin_m = 0.01;    ///< security value subtracted from d_t (paper)
@@ -58,6 +60,12 @@ struct MachineParams {
   double wrist_upper_rad[2] = {3.059, 3.059};
   double wrist_axis_sign[2] = {1.0, 1.0};
   int max_search_attempts = 3;  ///< Head Search restarts before a job fails
+  /// Where an arm waits out of the other's way (per side: left, right) [rad]: before an arm works
+  /// on the other side's panel, or on its own while the other still stands at it. The control
+  /// core keeps it inside the joint limits less the margin.
+  kinematics::JointVector park_q[2] = {
+      (kinematics::JointVector() << 0.6, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0).finished(),
+      (kinematics::JointVector() << -0.6, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0).finished()};
   // When a motion counts as reached: coarse for the looking and zoom poses (the camera only
   // needs to see; the servo refines), fine for the alignment the straight line starts from.
   double coarse_position_tolerance_m = 0.01;

@@ -21,8 +21,9 @@ enum class State : std::uint8_t {
   kPaused,          ///< operator pause: everything holds
   kAborting,        ///< retract along the approach line (if inside), then return
   kFault,           ///< a fault holds the arms until it clears and the operator resumes
+  kPark,            ///< the other arm to its park posture first, out of the way of the one to work
 };
-inline constexpr int kStateCount = 14;
+inline constexpr int kStateCount = 15;
 
 enum class Reason : std::uint8_t {
   kNone = 0,
@@ -58,6 +59,7 @@ enum class Reason : std::uint8_t {
   kJobDone,
   kNoMoreJobs,
   kZoomLimited,  ///< step 3 stopped short of d by the arm's reach; the view is close enough
+  kArmParked,    ///< the other arm is out of the way: the working arm may start
 };
 
 const char* to_string(State s) noexcept;

@@ -105,13 +105,16 @@ struct Randomization {
 
 /// The simulated robot's truth: actuators, encoders, model errors, gripper geometry.
 struct RobotSim {
-  double actuator_lag_s = 0.05;     ///< first-order lag from commanded to actual joint velocity
-  double command_timeout_s = 0.2;   ///< no velocity command for this long: the joints stop
-  double encoder_noise = 2e-4;      ///< joint reading noise sigma [rad]
-  double internal_step_s = 0.001;   ///< integration step [s]
-  ModelErrors errors;               ///< true robot vs nominal description
-  double finger_length = 0.11;      ///< fingers extend back from the gripper endpoint [m]
-  double palm_radius = 0.015;       ///< the gripper body at the finger roots, as a capsule [m]
+  double actuator_lag_s = 0.05;    ///< first-order lag from commanded to actual joint velocity
+  double command_timeout_s = 0.2;  ///< no velocity command for this long: the joints stop
+  double encoder_noise = 2e-4;     ///< joint reading noise sigma [rad]
+  double internal_step_s = 0.001;  ///< integration step [s]
+  ModelErrors errors;              ///< true robot vs nominal description
+  double finger_length = 0.11;     ///< fingers extend back from the gripper endpoint [m]
+  double palm_radius = 0.015;      ///< the gripper body at the finger roots, as a capsule [m]
+  /// The arms' links as capsules of this radius about their centre lines (s1, e1, w1, fingertips):
+  /// closer than twice it, the two arms touch [m].
+  double arm_radius = 0.05;
   std::array<double, 7> start_q{};  ///< both arms' start posture (the right arm mirrored) [rad]
   double start_head_pan = 0.0;      ///< [rad]
 };

@@ -29,10 +29,12 @@ struct GripperGeometry {
   static GripperGeometry from(const kinematics::RobotDescription& robot, const RobotSim& sim) noexcept;
 };
 
-enum class GripperPart { kLeftFinger = 0, kRightFinger = 1, kPalm = 2 };
+/// kLink (an arm's links, in a contact of the two arms) is not one of the gripper's kGripperParts.
+enum class GripperPart { kLeftFinger = 0, kRightFinger = 1, kPalm = 2, kLink = 3 };
 inline constexpr int kGripperParts = 3;
 
-enum class Obstacle { kRim = 0, kSpoke = 1, kHub = 2, kPanel = 3 };
+/// kOtherArm (the two arms touching) is not one of the scene's kObstacles.
+enum class Obstacle { kRim = 0, kSpoke = 1, kHub = 2, kPanel = 3, kOtherArm = 4 };
 inline constexpr int kObstacles = 4;
 
 const char* to_string(GripperPart p) noexcept;

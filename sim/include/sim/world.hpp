@@ -148,8 +148,8 @@ class World {
   /// True base -> camera optical frame.
   Eigen::Isometry3d true_camera(CameraId c) const noexcept;
   /// The least distance between the two arms' centre lines (s1 -> e1 -> w1 -> fingertips) [m].
-  /// The links are about 0.1 m thick, so below that the arms of a real robot touch. Not modelled
-  /// as a collision: a measure for the evaluation.
+  /// Below twice RobotSim::arm_radius the arms touch: a Collision (kLink on kOtherArm, the side the
+  /// faster moving arm's) at each onset. The arms pass through each other; nothing is pushed.
   double arm_clearance() const noexcept;
   int valve_count() const noexcept { return static_cast<int>(valves_.size()); }
   const ValveState& valve(int v) const noexcept { return valve_state_[v]; }
@@ -187,6 +187,7 @@ class World {
   void integrate_arm(int a, double h) noexcept;
   void integrate_head(double h) noexcept;
   void touch(int a) noexcept;
+  void touch_arms() noexcept;
   void record(int a, GripperPart part, Obstacle o, int panel, int valve, double depth) noexcept;
   void run_operator() noexcept;
   void push_event(OperatorEvent::Kind kind, int command) noexcept;
@@ -212,7 +213,8 @@ class World {
   std::vector<std::array<bool, 2 * kGripperParts * kObstacles>> valve_contact_;
   std::vector<std::array<bool, 2 * kGripperParts>> panel_contact_;
   std::vector<Eigen::Isometry3d> panel_inverse_;  ///< T_panel_base per panel
-  double reach_ = 0.0;                            ///< gripper endpoint -> farthest gripper point [m]
+  bool arms_touching_ = false;
+  double reach_ = 0.0;  ///< gripper endpoint -> farthest gripper point [m]
   std::vector<Collision> collisions_;
   int collision_count_ = 0;
 

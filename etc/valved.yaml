@@ -12,6 +12,8 @@ control:                    # sec. 5.2, eqs. (11)-(15)
   line_kp: 3.0              # position gain tracking a line: at kp's 0.8 the arm lagged 4 mm sideways over 15 cm,
                             # at 2.0 the tips still went in 8 mm off the axis from 4.4 at the standoff (trial 51)
   plan_retreat_m: 0.1       # a planned joint-space move first backs the gripper straight out this far
+  arm_keep_out_m: 0.15      # ... and keeps its centre line this far from the other arm's (links ~0.1 m thick)
+  arm_guard_m: 0.11         # no command brings the two arms' centre lines closer than this (0: off)
   plan_joint_speed: 1.0     # fastest joint of a planned joint-space move [rad/s] (within joint_speed_limit)
   joint_speed_limit: 1.0    # |qdot| cap [rad/s], below Baxter's 1.5 / 4.0 rad/s
   joint_limit_margin: 0.02  # keep this far inside the position limits [rad]
@@ -121,6 +123,7 @@ procedure:                  # sec. 4
                                 # rest of the play's spread (a larger shortfall is a bad view)
   switched_off_s: 1.0           # steps 5-6: no LEDs this long means the valve was switched off
   max_search_attempts: 3
+  park_backoff_m: 0.2           # an arm parked from near a wheel backs out this far along its axis first
   park_left_rad: [1.5, -0.6, 0.0, 2.0, 0.0, 1.0, 0.0]    # the idle arm waits here, folded and swung back
   park_right_rad: [-1.5, -0.6, 0.0, 2.0, 0.0, 1.0, 0.0]  # beside its shoulder, while the other works across
   spoke_count: 4                # the wheel type: spokes, and the LEDs' angle from the first spoke

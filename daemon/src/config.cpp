@@ -43,6 +43,8 @@ ControlConfig read_control(ConfigReader r) {
   require_order(r, "damping_min", c.damping_min, "line_damping_max", c.line_damping_max, false);
   c.line_kp = r.number("line_kp", c.line_kp, Range::open_closed(0.0, 10.0));
   c.plan_retreat_m = r.number("plan_retreat_m", c.plan_retreat_m, Range::closed(0.0, 0.5));
+  c.arm_keep_out_m = r.number("arm_keep_out_m", c.arm_keep_out_m, Range::closed(0.0, 0.5));
+  c.arm_guard_m = r.number("arm_guard_m", c.arm_guard_m, Range::closed(0.0, 0.5));
   c.plan_joint_speed = r.number("plan_joint_speed", c.plan_joint_speed, Range::open_closed(0.0, 2.0));
   c.joint_speed_limit = r.number("joint_speed_limit", c.joint_speed_limit, Range::open_closed(0.0, 4.0));
   c.joint_limit_margin = r.number("joint_limit_margin", c.joint_limit_margin, Range::closed(0.0, 0.3));
@@ -187,6 +189,7 @@ ProcedureConfig read_procedure(ConfigReader r) {
   c.max_turn_extra_deg = r.number("max_turn_extra_deg", c.max_turn_extra_deg, Range::closed(0.0, 90.0));
   c.switched_off_s = r.number("switched_off_s", c.switched_off_s, Range::positive());
   c.max_search_attempts = static_cast<int>(r.integer("max_search_attempts", c.max_search_attempts, 1, 100));
+  c.park_backoff_m = r.number("park_backoff_m", c.park_backoff_m, Range::closed(0.0, 0.5));
   c.park_left_rad = r.numbers<7>("park_left_rad", c.park_left_rad, Range::closed(-3.2, 3.2));
   c.park_right_rad = r.numbers<7>("park_right_rad", c.park_right_rad, Range::closed(-3.2, 3.2));
   c.spoke_count = static_cast<int>(r.integer("spoke_count", c.spoke_count, 2, 12));
@@ -349,7 +352,8 @@ std::string to_yaml(const Config& c) {
     << "control:\n  period_s: " << ct.period_s << "\n  kp: " << ct.kp << "\n  ko: " << ct.ko
     << "\n  kj: " << ct.kj << "\n  damping_min: " << ct.damping_min << "\n  damping_max: " << ct.damping_max
     << "\n  line_damping_max: " << ct.line_damping_max << "\n  line_kp: " << ct.line_kp
-    << "\n  plan_retreat_m: " << ct.plan_retreat_m << "\n  plan_joint_speed: " << ct.plan_joint_speed
+    << "\n  plan_retreat_m: " << ct.plan_retreat_m << "\n  arm_keep_out_m: " << ct.arm_keep_out_m
+    << "\n  arm_guard_m: " << ct.arm_guard_m << "\n  plan_joint_speed: " << ct.plan_joint_speed
     << "\n  joint_speed_limit: " << ct.joint_speed_limit
     << "\n  joint_limit_margin: " << ct.joint_limit_margin
     << "\n  max_measurement_age_s: " << ct.max_measurement_age_s
@@ -400,7 +404,8 @@ std::string to_yaml(const Config& c) {
     << "\n  approach_servo_max_m: " << p.approach_servo_max_m
     << "\n  turn_speed_rad_s: " << p.turn_speed_rad_s << "\n  turn_play_deg: " << p.turn_play_deg
     << "\n  max_turn_extra_deg: " << p.max_turn_extra_deg << "\n  switched_off_s: " << p.switched_off_s
-    << "\n  max_search_attempts: " << p.max_search_attempts << "\n  park_left_rad: " << list(p.park_left_rad)
+    << "\n  max_search_attempts: " << p.max_search_attempts << "\n  park_backoff_m: " << p.park_backoff_m
+    << "\n  park_left_rad: " << list(p.park_left_rad)
     << "\n  park_right_rad: " << list(p.park_right_rad) << "\n  spoke_count: " << p.spoke_count
     << "\n  led_spoke_offset_rad: " << p.led_spoke_offset_rad << "\n  panels: " << p.panels
     << "\n  valves_per_panel: " << p.valves_per_panel << "\n  max_turn_deg: " << p.max_turn_deg << "\n";

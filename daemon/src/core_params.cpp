@@ -17,6 +17,8 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   p.line_damping_max = c.control.line_damping_max;
   p.line_kp = c.control.line_kp;
   p.plan_retreat_m = c.control.plan_retreat_m;
+  p.arm_keep_out_m = c.control.arm_keep_out_m;
+  p.arm_guard_m = c.control.arm_guard_m;
   p.plan_joint_speed = c.control.plan_joint_speed;
   p.head_fx_px = c.cameras.head.fx;
   p.head_cx_px = c.cameras.head.cx;
@@ -57,6 +59,7 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   m.spoke_count = s.spoke_count;
   m.led_spoke_offset_rad = s.led_spoke_offset_rad;
   m.max_search_attempts = s.max_search_attempts;
+  m.park_backoff_m = s.park_backoff_m;
   for (int i = 0; i < 7; ++i) {
     m.park_q[0][i] = s.park_left_rad[static_cast<std::size_t>(i)];
     m.park_q[1][i] = s.park_right_rad[static_cast<std::size_t>(i)];

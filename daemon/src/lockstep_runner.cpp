@@ -140,6 +140,7 @@ struct LockstepRunner::Impl {
   double meas_sq = 0.0, meas_dist = 0.0, meas_normal_sum = 0.0, meas_mirror_sum = 0.0;
   int meas_n = 0;
   std::size_t collisions_seen = 0;
+  std::uint32_t last_request = 0;  ///< the machine's last arm request, for on_diagnostic
 
   Config config;
   sim::Scene scene;
@@ -281,6 +282,18 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
     m.world.set_head_velocity(out.head_velocity);
 
     const fsm::Outputs& mo = out.machine;
+    if (options.on_diagnostic && mo.arm.id != m.last_request) {
+      // Each new motion, with how long the one before it took: where a step spends its time.
+      static constexpr const char* kModes[] = {"hold", "pose", "line", "turn", "joint"};
+      char buf[120];
+      std::snprintf(buf, sizeof buf, "arm request %u: %s %s (%s frame) in %s", mo.arm.id,
+                    mo.arm.side == kinematics::Side::kLeft ? "left" : "right",
+                    kModes[static_cast<int>(mo.arm.mode)],
+                    mo.arm.frame == kinematics::ToolFrame::kCamera ? "camera" : "gripper",
+                    fsm::to_string(m.core.machine().state()));
+      options.on_diagnostic(t, buf);
+    }
+    m.last_request = mo.arm.id;
     if (mo.transition.happened) {
       if (mo.transition.to == fsm::State::kAlignment && mo.transition.reason == fsm::Reason::kEstimateReady &&
           !jobs.empty()) {

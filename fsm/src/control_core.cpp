@@ -15,6 +15,12 @@ using kinematics::Pose;
 
 namespace {
 
+// A joint-space path is checked against the other arm every tenth of a radian of its widest joint.
+constexpr double kJointPathStepRad = 0.1;
+// The arm guard looks this far ahead along the command: a joint at the speed limit brakes to rest
+// within it at the acceleration limit (1 rad/s at 6 rad/s^2: 0.17 s).
+constexpr double kGuardLookaheadS = 0.25;
+
 bool finite(const JointVector& v) {
   return v.allFinite();
 }
@@ -151,6 +157,11 @@ bool ControlCore::joint_step(const CoreInputs& in, const JointVector& q, const J
   return false;
 }
 
+kinematics::CentreLine ControlCore::centre_line_now(int side) const noexcept {
+  const auto& j = data_[side].joint_position;
+  return {j[1], j[3], j[5], machine_in_.arms[side].gripper.translation()};
+}
+
 void ControlCore::note_progress(double err, double t, bool moving) noexcept {
   if (err < best_error_ - 1e-3 || moving) {
     best_error_ = std::min(best_error_, err);
@@ -169,6 +180,11 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
   const JointVector& q = machine_in_.arms[side].q;
   const auto& cp = params_.control;
 
+  // The other arm holds where it stands while this one moves. Both lines from this tick's
+  // reading, whose forward kinematics left the joints' positions in data_.
+  const int o = 1 - side;
+  const kinematics::CentreLine other = centre_line_now(o);
+  const kinematics::CentreLine moving = centre_line_now(side);
   bool no_posture = false;
   if (req.id != active_id_) {
     active_id_ = req.id;
@@ -176,10 +192,16 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
     restart_progress(in.t);
     feedback_ = {req.id, false, false};
     joint_move_ = false;
+    if (req.mode == ArmMode::kJoint) {
+      // A joint-space move that would pass through the other arm is not made: unreachable at once.
+      joint_refused_ = kinematics::joint_path_clearance(arm, data_[side], q, req.joint_target, other,
+                                                        kJointPathStepRad) < params_.arm_keep_out_m;
+    }
     if (req.mode == ArmMode::kPose && req.plan) {
-      const PosturePlan plan = plan_posture(
-          arm, data_[side], cp, req.target, req.has_line_end ? &req.line_end : nullptr, req.frame, q,
-          params_.plan_min_margin, req.turn_after_rad, params_.plan_backoff_m, req.joint_space);
+      const PosturePlan plan =
+          plan_posture(arm, data_[side], cp, req.target, req.has_line_end ? &req.line_end : nullptr,
+                       req.frame, q, params_.plan_min_margin, req.turn_after_rad, params_.plan_backoff_m,
+                       req.joint_space, &other, params_.arm_keep_out_m);
       no_posture = !plan.found;
       joint_move_ = plan.found && plan.joint_move;
       retreat_ = joint_move_ && params_.plan_retreat_m > 0.0;
@@ -262,6 +284,10 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       break;
     }
     case ArmMode::kJoint:
+      if (joint_refused_) {
+        unreachable = true;
+        break;
+      }
       reached = joint_step(in, q, req.joint_target, desired, unreachable);
       break;
     case ArmMode::kTurn:
@@ -269,6 +295,19 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       desired = kinematics::turn_step(arm, cp, q, turn_, req.speed, 0.5 * params_.joint_accel_limit);
       reached = kinematics::turn_done(q, turn_, 2e-3);
       break;
+  }
+  if (params_.arm_guard_m > 0.0 && desired.squaredNorm() > 0.0) {
+    // Never towards the other arm inside the guard, whatever the motion: the command is dropped
+    // (the ramp brakes it within the look-ahead) and the motion ends unreachable.
+    const kinematics::CentreLine ahead =
+        kinematics::centre_line(arm, scratch_data_, q + desired * kGuardLookaheadS);
+    const double gap_ahead = kinematics::centre_line_distance(ahead, other);
+    if (gap_ahead < params_.arm_guard_m && gap_ahead < kinematics::centre_line_distance(moving, other)) {
+      desired.setZero();
+      reached = false;
+      unreachable = true;
+      ++status_.arm_guard_stops;
+    }
   }
   feedback_.reached = reached;
   feedback_.unreachable = unreachable;
@@ -362,10 +401,10 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
       Pose target = rq.target, end = rq.line_end;
       target.linear() = roll.toRotationMatrix() * rq.target.linear();
       end.linear() = target.linear();
-      machine_in_.reach.reachable =
-          plan_posture(*arms_[s], data_[s], params_.control, target, &end, kinematics::ToolFrame::kGripper,
-                       machine_in_.arms[s].q, params_.plan_min_margin, rq.turn_after_rad)
-              .found;
+      machine_in_.reach.reachable = plan_posture(*arms_[s], scratch_data_, params_.control, target, &end,
+                                                 kinematics::ToolFrame::kGripper, machine_in_.arms[s].q,
+                                                 params_.plan_min_margin, rq.turn_after_rad)
+                                        .found;
     }
   }
 

@@ -151,8 +151,15 @@ bool Machine::request_return(const Inputs& in, bool start) noexcept {
     arm_.plan = true;
     return false;
   }
+  if (return_phase_ == 2 && !start && motion_unreachable(in)) {
+    // No planned way (every posture's joint path passed the other arm, or the guard stopped its
+    // retreat next to it): once more by the servo's own way, which the guard watches too.
+    return_phase_ = 3;
+    request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
+    return false;
+  }
   request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, start);
-  arm_.plan = true;
+  arm_.plan = return_phase_ == 2;
   return !start;
 }
 
@@ -294,20 +301,18 @@ bool Machine::request_park(const Inputs& in, bool start) noexcept {
   const kinematics::JointVector& park = params_.park_q[idx(side_)];
   if (park_phase_ == 0) {
     park_backoff_pose_ = a.gripper;
-    park_backoff_pose_.translation() -= params_.return_backoff_m * a.gripper.linear().col(2);
+    park_backoff_pose_.translation() -= params_.park_backoff_m * a.gripper.linear().col(2);
     request(ArmMode::kLine, ToolFrame::kGripper, park_backoff_pose_, params_.approach_speed_m_s * 2.0, 0.0,
             true);
     return false;
   }
-  if (park_phase_ == 1) {
-    arm_.joint_target = q_back_;
-  } else if (park_phase_ == 2) {
-    // The park posture's shape where the arm stands, then the swing about the first joint: swung
-    // while reaching out, the hand would sweep along the panel in front of it.
-    arm_.joint_target = park;
-    arm_.joint_target[0] = a.q[0];
-  } else {
-    arm_.joint_target = park;
+  // Then joint space: to q_back_ (the way a planned alignment came), the arm folded where it
+  // stands (shoulder and elbow as parked: the hand comes back towards the robot), the park posture.
+  arm_.joint_target = park_phase_ == 1 ? q_back_ : park;
+  if (park_phase_ == 2) {
+    arm_.joint_target = a.q;
+    arm_.joint_target[1] = park[1];
+    arm_.joint_target[3] = park[3];
   }
   request(ArmMode::kJoint, ToolFrame::kGripper, a.gripper, 0.0, 0.0, true);
   return false;

@@ -8,11 +8,18 @@
 
 namespace fsm {
 
+namespace {
+// The path check's sampling: a tenth of a radian of the joint moving most, which moves the hand
+// at most about 3 cm (the wrist's 0.3 m to the fingertips).
+constexpr double kPathStepRad = 0.1;
+}  // namespace
+
 PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
                          const kinematics::ControllerParams& params, const kinematics::Pose& target,
                          const kinematics::Pose* line_end, kinematics::ToolFrame frame,
                          const kinematics::JointVector& q, double good_margin, double turn_after_rad,
-                         double backoff_m, bool joint_space) noexcept {
+                         double backoff_m, bool joint_space, const kinematics::CentreLine* keep_clear,
+                         double clearance_m) noexcept {
   PosturePlan plan;
   constexpr int kLast = kinematics::kArmJoints - 1;
   const double axis_sign = kinematics::last_joint_sense(arm, frame);
@@ -36,6 +43,13 @@ PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
       margin = std::min(margin, b.min_limit_margin);
       const double q_end = b.q[kLast] + axis_sign * turn_after_rad;
       if (q_end < lo || q_end > hi) continue;  // the turn would end at the joint's stop
+    }
+    // Gone to in joint space (every seed but the servo's own, or all of them when told): the way
+    // there must pass clear of the other arm.
+    const bool by_joints = i > 0 || joint_space;
+    if (by_joints && keep_clear != nullptr &&
+        kinematics::joint_path_clearance(arm, data, q, a.q, *keep_clear, kPathStepRad) < clearance_m) {
+      continue;
     }
     if (margin > plan.margin) {
       plan.margin = margin;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kinematics/arm_clearance.hpp"
+
 namespace sim {
 
 namespace {
@@ -117,35 +119,6 @@ void add(WheelTouch& w, GripperPart part, Obstacle o, double depth) noexcept {
 
 }  // namespace
 
-// Closest points of segments p1q1 and p2q2 (Ericson, Real-Time Collision Detection, 5.1.9).
-double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
-                        const Eigen::Vector3d& q2) noexcept {
-  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
-  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-  double s = 0.0, t = 0.0;
-  if (a <= 1e-18 && e <= 1e-18) return r.norm();
-  if (a <= 1e-18) {
-    t = std::clamp(f / e, 0.0, 1.0);
-  } else {
-    const double c = d1.dot(r);
-    if (e <= 1e-18) {
-      s = std::clamp(-c / a, 0.0, 1.0);
-    } else {
-      const double b = d1.dot(d2), denom = a * e - b * b;
-      s = denom > 1e-18 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
-      t = (b * s + f) / e;
-      if (t < 0.0) {
-        t = 0.0;
-        s = std::clamp(-c / a, 0.0, 1.0);
-      } else if (t > 1.0) {
-        t = 1.0;
-        s = std::clamp((b - c) / a, 0.0, 1.0);
-      }
-    }
-  }
-  return ((p1 + d1 * s) - (p2 + d2 * t)).norm();
-}
-
 GripperGeometry GripperGeometry::from(const kinematics::RobotDescription& robot,
                                       const RobotSim& sim) noexcept {
   GripperGeometry g;
@@ -201,7 +174,7 @@ std::array<Capsule, kGripperParts> gripper_capsules(const GripperGeometry& g,
 
 double capsule_distance(const Capsule& c, const Eigen::Vector3d& p, const Eigen::Vector3d& q,
                         double radius) noexcept {
-  return segment_distance(c.a, c.b, p, q) - c.radius - radius;
+  return kinematics::segment_distance(c.a, c.b, p, q) - c.radius - radius;
 }
 
 WheelTouch touch_wheel(const Valve& v, const GripperGeometry& g, const Eigen::Isometry3d& T_valve_gripper,

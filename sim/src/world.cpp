@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "kinematics/arm_clearance.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "sim/model_errors.hpp"
 
@@ -199,21 +200,8 @@ Eigen::Isometry3d World::true_pose(Side side, kinematics::ToolFrame frame) const
 }
 
 double World::arm_clearance() const noexcept {
-  std::array<std::array<Eigen::Vector3d, 4>, 2> line;
-  for (int a = 0; a < 2; ++a) {
-    const Side side = a == 0 ? Side::kLeft : Side::kRight;
-    const Eigen::Vector3d tip = true_pose(side, kinematics::ToolFrame::kGripper).translation();
-    const auto& joints = data_[idx(side)].joint_position;  // the chain forward() just ran
-    line[static_cast<std::size_t>(a)] = {joints[1], joints[3], joints[5], tip};
-  }
-  double least = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      least = std::min(
-          least,
-          segment_distance(line[0][static_cast<std::size_t>(i)], line[0][static_cast<std::size_t>(i + 1)],
-                           line[1][static_cast<std::size_t>(j)], line[1][static_cast<std::size_t>(j + 1)]));
-  return least;
+  return kinematics::centre_line_distance(kinematics::centre_line(arms_[0], data_[0], arm_[0].q),
+                                          kinematics::centre_line(arms_[1], data_[1], arm_[1].q));
 }
 
 Eigen::Isometry3d World::true_camera(CameraId c) const noexcept {

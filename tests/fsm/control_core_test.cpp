@@ -3,12 +3,16 @@
 #include "fsm/control_core.hpp"
 
 #include <cmath>
+#include <random>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "alloc_counter.hpp"
 #include "daemon/core_params.hpp"
 #include "daemon/robot_loader.hpp"
+#include "kinematics/arm_clearance.hpp"
 #include "kinematics/forward_kinematics.hpp"
 
 namespace {
@@ -178,6 +182,71 @@ TEST_F(CoreFixture, AHandCameraIsReportedDownOnlyAfterItsStepHasNeededItThatLong
     }
   }
   EXPECT_TRUE(reported);
+}
+
+TEST_F(CoreFixture, NoCommandBringsTheArmsCloserThanTheGuard) {
+  // The left arm goes out to its looking pose; the right arm is held where that way passes. The
+  // left stops short of it (the ramp brakes within the guard's look-ahead) instead of going on.
+  ASSERT_GT(params.arm_guard_m, 0.0);
+  const kinematics::JointVector neutral = Eigen::Map<const kinematics::JointVector>(robot.neutral.data());
+  kinematics::ArmData dl, dr;
+  // Runs 600 ticks with the right arm held at `held`; the left arm's centre line every 10 ticks.
+  auto run = [&](const kinematics::JointVector& held, std::vector<kinematics::CentreLine>* way) {
+    fsm::ControlCore c(left, right, head, params);
+    q[0] = neutral;
+    q[1] = held;
+    in = {};
+    target(1, 1);
+    double least = 1e9;
+    for (int i = 0; i < 600; ++i) {
+      in.t += params.control.period_s;
+      in.robot.valid = true;
+      in.robot.stamp_t = in.t;
+      in.robot.q = q;
+      in.cameras[0] = head_sees(in.t, i + 1, 200.0, true);  // on the left: the left arm goes
+      for (int h = 1; h <= 2; ++h) {  // fresh hand frames that see nothing: step 2 goes on looking
+        in.cameras[h] = {};
+        in.cameras[h].seq = static_cast<std::uint64_t>(i + 1);
+        in.cameras[h].capture_t = in.t;
+        in.cameras[h].frame_ok = true;
+      }
+      c.tick(in, out);
+      in.command = {};
+      for (int s = 0; s < 2; ++s) q[s] += out.qdot[s] * params.control.period_s;
+      const kinematics::CentreLine l = kinematics::centre_line(left, dl, q[0]);
+      least = std::min(least, kinematics::centre_line_distance(l, kinematics::centre_line(right, dr, q[1])));
+      if (way != nullptr && i % 10 == 0) way->push_back(l);
+    }
+    return std::make_pair(least, out.status.arm_guard_stops);
+  };
+  kinematics::JointVector away = neutral;
+  away[0] = -1.5;  // the right arm swung out to its own side
+  std::vector<kinematics::CentreLine> way;
+  const auto [free_least, free_stops] = run(away, &way);
+  ASSERT_GT(free_least, params.arm_guard_m + 0.05);
+  EXPECT_EQ(free_stops, 0u);
+  ASSERT_GT((q[0] - neutral).cwiseAbs().maxCoeff(), 0.3);  // the left arm did go somewhere
+  // Right-arm postures clear of the left at its start that stand across its way.
+  std::mt19937_64 rng(12);
+  const kinematics::CentreLine start = way.front();
+  int runs = 0;
+  for (int k = 0; k < 20000 && runs < 8; ++k) {
+    kinematics::JointVector held;
+    for (int j = 0; j < 7; ++j) {
+      std::uniform_real_distribution<double> u(right.lower()[j] + 0.1, right.upper()[j] - 0.1);
+      held[j] = u(rng);
+    }
+    const kinematics::CentreLine r = kinematics::centre_line(right, dr, held);
+    if (kinematics::centre_line_distance(start, r) < params.arm_guard_m + 0.05) continue;
+    double nearest = 1e9;
+    for (const auto& l : way) nearest = std::min(nearest, kinematics::centre_line_distance(l, r));
+    if (nearest > 0.05) continue;
+    ++runs;
+    const auto [least, stops] = run(held, nullptr);
+    EXPECT_GE(least, params.arm_guard_m - 0.01) << "posture " << k;
+    EXPECT_GT(stops, 0u) << "posture " << k;
+  }
+  EXPECT_EQ(runs, 8);
 }
 
 TEST_F(CoreFixture, TicksDoNotAllocate) {

@@ -788,32 +788,34 @@ void swap_to_the_right_arm(Driver& d) {
 TEST(Machine, BeforeAnArmWorksAcrossTheOtherBacksOutFoldsAndSwingsToItsParkPosture) {
   // The idle arm would stand in front of the panel the other reaches across to: the arms met in
   // every such trial (70 of 200) before it was parked.
-  Driver d;
-  d.in.arms[0].q[0] = 0.3;
+  const fsm::MachineParams p = Driver::params();
+  Driver d(p);
   d.in.arms[0].gripper.translation() << 0.5, 0.4, 0.3;  // its axis along base z
+  d.in.arms[0].q << 0.3, -0.2, 0.5, 1.0, -0.4, 0.9, 0.1;
   swap_to_the_right_arm(d);
   ASSERT_EQ(d.m.state(), State::kPark);
   EXPECT_EQ(d.m.active_arm(), Side::kLeft);
-  // Near the wheel: first straight back along its own axis.
+  // Near the wheel: first straight back along its own axis,
   EXPECT_EQ(d.out.arm.side, Side::kLeft);
   EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
-  EXPECT_LT((d.out.arm.target.translation() - Eigen::Vector3d(0.5, 0.4, 0.3 - d.m.params().return_backoff_m))
-                .norm(),
+  EXPECT_LT((d.out.arm.target.translation() - Eigen::Vector3d(0.5, 0.4, 0.3 - p.park_backoff_m)).norm(),
             1e-12);
   d.reach_after = 3;
-  const kinematics::JointVector& park = d.m.params().park_q[0];
-  for (int i = 0; i < 50 && d.out.arm.mode != ArmMode::kJoint; ++i) d.tick();
-  // Then the park posture's shape where it stands, the first joint kept,
+  for (int i = 0; i < 50 && d.out.arm.mode == ArmMode::kLine; ++i) d.tick();
+  // then folded where it stands, shoulder and elbow as parked (the hand comes back to the robot),
   ASSERT_EQ(d.out.arm.mode, ArmMode::kJoint);
   EXPECT_EQ(d.out.arm.side, Side::kLeft);
-  EXPECT_DOUBLE_EQ(d.out.arm.joint_target[0], 0.3);
-  EXPECT_TRUE(d.out.arm.joint_target.tail<6>().isApprox(park.tail<6>()));
-  // then the swing to the park posture itself.
+  kinematics::JointVector folded = d.in.arms[0].q;
+  folded[1] = p.park_q[0][1];
+  folded[3] = p.park_q[0][3];
+  EXPECT_TRUE(d.out.arm.joint_target.isApprox(folded));
+  // then joint space to the park posture itself.
   const std::uint32_t fold = d.out.arm.id;
   for (int i = 0; i < 50 && d.out.arm.id == fold; ++i) d.tick();
   EXPECT_EQ(d.m.state(), State::kPark);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kJoint);
   EXPECT_EQ(d.out.arm.side, Side::kLeft);
-  EXPECT_TRUE(d.out.arm.joint_target.isApprox(park));
+  EXPECT_TRUE(d.out.arm.joint_target.isApprox(p.park_q[0]));
   // Only then does the other arm move, in joint space, across to its looking pose.
   for (int i = 0; i < 50 && d.m.state() == State::kPark; ++i) {
     d.tick();
@@ -859,7 +861,7 @@ TEST(Machine, AnArmThatWorkedAcrossIsParkedBeforeTheOtherWorksOnItsOwnSide) {
   d.tick();
   ASSERT_EQ(d.m.state(), State::kPark);
   EXPECT_EQ(d.out.arm.side, Side::kRight);
-  EXPECT_EQ(d.out.arm.mode, ArmMode::kJoint);  // at a looking pose: no backing out
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kJoint);  // at a looking pose: no backing out, folded first
   ASSERT_TRUE(d.until(State::kArmSearch, 500));
   EXPECT_EQ(d.m.active_arm(), Side::kLeft);
   EXPECT_EQ(d.out.arm.side, Side::kLeft);

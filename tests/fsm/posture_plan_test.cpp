@@ -68,6 +68,41 @@ TEST_F(Fixture, WristAtItsLimitGetsThePostureOnTheOtherBranch) {
   }
 }
 
+TEST_F(Fixture, APostureWhoseJointPathPassesTheOtherArmIsNotGoneTo) {
+  // The stalled wrist of the test above: its flip swings the hand round the forearm. With the
+  // other arm standing where the hand passes, that posture is refused; clear of it, it is not.
+  JointVector stalled;
+  stalled << -0.801, 0.183, -1.329, 1.894, 3.042, 0.827, -1.984;
+  JointVector beyond = stalled;
+  beyond[4] = 3.0;
+  beyond[3] = 1.75;
+  Pose target = kinematics::forward(arm, data, beyond, ToolFrame::kGripper);
+  target.translation() += target.linear().col(0) * 0.03;
+  const fsm::PosturePlan free =
+      fsm::plan_posture(arm, data, params, target, nullptr, ToolFrame::kGripper, stalled, 0.05);
+  ASSERT_TRUE(free.found);
+  ASSERT_TRUE(free.joint_move);
+  // A post through the point the hand passes half way along the flip.
+  const JointVector mid = 0.5 * (stalled + free.q);
+  const Eigen::Vector3d hand = kinematics::centre_line(arm, data, mid)[3];
+  const kinematics::CentreLine post = {hand - Eigen::Vector3d(0, 0, 0.3), hand - Eigen::Vector3d(0, 0, 0.1),
+                                       hand + Eigen::Vector3d(0, 0, 0.1), hand + Eigen::Vector3d(0, 0, 0.3)};
+  ASSERT_LT(kinematics::joint_path_clearance(arm, data, stalled, free.q, post, 0.1), 0.15);
+  const fsm::PosturePlan blocked = fsm::plan_posture(arm, data, params, target, nullptr, ToolFrame::kGripper,
+                                                     stalled, 0.05, 0.0, 0.0, false, &post, 0.15);
+  if (blocked.found) {  // another posture, or none at all
+    EXPECT_GE(kinematics::joint_path_clearance(arm, data, stalled, blocked.q, post, 0.1), 0.15);
+    EXPECT_GT((blocked.q - free.q).cwiseAbs().maxCoeff(), 1e-6);
+  }
+  // Far away, the same post changes nothing.
+  kinematics::CentreLine far = post;
+  for (auto& p : far) p += Eigen::Vector3d(0.0, 0.0, 3.0);
+  const fsm::PosturePlan clear = fsm::plan_posture(arm, data, params, target, nullptr, ToolFrame::kGripper,
+                                                   stalled, 0.05, 0.0, 0.0, false, &far, 0.15);
+  ASSERT_TRUE(clear.found);
+  EXPECT_LT((clear.q - free.q).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 TEST_F(Fixture, RoomyCurrentPostureIsKept) {
   JointVector q;
   q << -0.3, -0.4, 0.2, 1.2, -0.3, 0.8, 0.4;  // mid-range everywhere

@@ -11,22 +11,24 @@ namespace valved {
 
 /// sec. 5.2: the kinematic controller, eqs. (11)-(15).
 struct ControlConfig {
-  double period_s = 0.02;               ///< control period (the paper: 20 ms)
-  double kp = 0.8;                      ///< position gain [1/s], eq. (11)
-  double ko = 0.7;                      ///< orientation gain [rad/s], eq. (11)
-  double kj = 20.0;                     ///< joint-limit avoidance gain, eq. (14)
-  double damping_min = 1e-3;            ///< lower bound on lambda of eq. (12)
-  double damping_max = 0.05;            ///< upper bound on lambda of eq. (12)
-  double line_damping_max = 0.01;       ///< the same on straight lines (steps 6a, 6c)
-  double line_kp = 0.8;                 ///< position gain tracking a line [1/s]
-  double plan_joint_speed = 1.0;        ///< fastest joint of a planned joint-space move [rad/s]
-  double plan_retreat_m = 0.1;          ///< a planned joint-space move backs the gripper out this far first
-  double joint_speed_limit = 1.0;       ///< |qdot| cap [rad/s], below the URDF limits
-  double joint_limit_margin = 0.02;     ///< stay this far inside position limits [rad]
-  double max_measurement_age_s = 0.3;   ///< older vision results never move the arm
-  double robot_state_timeout_s = 0.1;   ///< no joint reading for this long: fault
-  int overrun_fault_count = 5;          ///< consecutive overruns that raise a fault
-  double position_tolerance_m = 0.001;  ///< "converged" position error
+  double period_s = 0.02;          ///< control period (the paper: 20 ms)
+  double kp = 0.8;                 ///< position gain [1/s], eq. (11)
+  double ko = 0.7;                 ///< orientation gain [rad/s], eq. (11)
+  double kj = 20.0;                ///< joint-limit avoidance gain, eq. (14)
+  double damping_min = 1e-3;       ///< lower bound on lambda of eq. (12)
+  double damping_max = 0.05;       ///< upper bound on lambda of eq. (12)
+  double line_damping_max = 0.01;  ///< the same on straight lines (steps 6a, 6c)
+  double line_kp = 0.8;            ///< position gain tracking a line [1/s]
+  double plan_joint_speed = 1.0;   ///< fastest joint of a planned joint-space move [rad/s]
+  double plan_retreat_m = 0.1;     ///< a planned joint-space move backs the gripper out this far first
+  double arm_keep_out_m = 0.15;    ///< a planned joint-space move keeps the arms' centre lines this far apart
+  double arm_guard_m = 0.11;       ///< no command brings the arms' centre lines closer than this
+  double joint_speed_limit = 1.0;  ///< |qdot| cap [rad/s], below the URDF limits
+  double joint_limit_margin = 0.02;           ///< stay this far inside position limits [rad]
+  double max_measurement_age_s = 0.3;         ///< older vision results never move the arm
+  double robot_state_timeout_s = 0.1;         ///< no joint reading for this long: fault
+  int overrun_fault_count = 5;                ///< consecutive overruns that raise a fault
+  double position_tolerance_m = 0.001;        ///< "converged" position error
   double orientation_tolerance_rad = 0.0035;  ///< "converged" orientation error (0.2 deg)
   double min_speed_m_s = 0.0;            ///< regulation's speed floor above tolerance (0: eq. (11) alone)
   double min_angular_speed_rad_s = 0.0;  ///< ... and its angular one
@@ -121,6 +123,7 @@ struct ProcedureConfig {
   double max_turn_extra_deg = 9.0;  ///< at most this much more turn when the LEDs say the wheel fell short
   double switched_off_s = 1.0;      ///< steps 5-6: no LEDs this long = the valve was switched off
   int max_search_attempts = 3;      ///< Head Search restarts before a job fails
+  double park_backoff_m = 0.2;  ///< parking from near a wheel: the gripper backs out this far first
   /// Where the idle arm waits, out of the working arm's way [rad] (left, right arm).
   std::array<double, 7> park_left_rad{0.6, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0};
   std::array<double, 7> park_right_rad{-0.6, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0};

@@ -14,6 +14,7 @@
 #include "fsm/faults.hpp"
 #include "fsm/machine.hpp"
 #include "kinematics/arm.hpp"
+#include "kinematics/arm_clearance.hpp"
 #include "kinematics/arm_data.hpp"
 #include "kinematics/control_law.hpp"
 #include "kinematics/head.hpp"
@@ -46,6 +47,11 @@ struct CoreParams {
   /// ... and starts this far behind where the gripper is, backed straight out along its axis: a
   /// joint-space path swings the hand, which near the wheel is a neighbouring wheel's layer.
   double plan_retreat_m = 0.1;
+  /// A planned joint-space move keeps the arms' centre lines this far apart on its way [m]: the
+  /// links are about 0.1 m thick.
+  double arm_keep_out_m = 0.15;
+  /// No command ever brings the arms' centre lines closer than this [m] (0: no guard).
+  double arm_guard_m = 0.11;
 };
 
 /// The robot's joint reading as the backend gives it.
@@ -78,6 +84,7 @@ struct CoreStatus {
   std::uint64_t ticks = 0;
   std::uint64_t held_for_missed_period = 0;
   std::uint64_t stale_ticks = 0;
+  std::uint64_t arm_guard_stops = 0;  ///< commands dropped because they neared the other arm
 };
 
 struct CoreOutputs {
@@ -116,6 +123,8 @@ class ControlCore {
   void finish(const CoreInputs& in, CoreOutputs& out) noexcept;
   /// A new best error toward the current target (or a target still moving) restarts the stall
   /// clock that calls it unreachable.
+  /// An arm's centre line at this tick's reading (data_ holds its joints' positions).
+  kinematics::CentreLine centre_line_now(int side) const noexcept;
   void note_progress(double err, double t, bool moving) noexcept;
   void restart_progress(double t) noexcept;
 
@@ -151,7 +160,10 @@ class ControlCore {
   Eigen::Vector3d line_end_ = Eigen::Vector3d::Zero();  ///< the line's end as planned
   kinematics::ControllerParams line_control_;           ///< control with line_damping_max
   bool joint_move_ = false;                             ///< a planned pose: in joint space first
-  bool retreat_ = false;                                ///< ... after backing out to retreat_pose_
+  kinematics::ArmData
+      scratch_data_;  ///< the reach question's IK and the arm guard's look-ahead: data_ keeps the reading
+  bool joint_refused_ = false;  ///< a kJoint request whose path passes the other arm: not made
+  bool retreat_ = false;        ///< ... after backing out to retreat_pose_
   kinematics::Pose retreat_pose_ = kinematics::Pose::Identity();
   kinematics::JointVector plan_q_ = kinematics::JointVector::Zero();
   kinematics::TurnPlan turn_{};

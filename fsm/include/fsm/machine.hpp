@@ -160,8 +160,10 @@ class Machine {
   int reach_check_ = 3;  ///< step 3: 0 to ask, 1 this arm asked, 2 the other asked, 3 settled
   Eigen::Vector3d zoom_led_ =
       Eigen::Vector3d::UnitZ();  ///< step 5: symmetric grips tried after the first was out of reach
-  int return_phase_ = 2;         ///< return: 0 backing off, 1 joint space to q_back_, 2 the looking pose
-  NormalVote normal_vote_;       ///< steps 2-4: which of the mirror normals is the wheel's
+  /// Return: 0 backing off, 1 joint space to q_back_, 2 the looking pose (planned), 3 the looking
+  /// pose by the servo's own way.
+  int return_phase_ = 2;
+  NormalVote normal_vote_;  ///< steps 2-4: which of the mirror normals is the wheel's
   double wrist_roll_ = 0.0;
   bool plan_looking_ = false;
   bool plan_zoom_ = false;
@@ -171,8 +173,8 @@ class Machine {
   bool worked_across_[2] = {false, false};  ///< it last worked on the other side's panel
   /// Park moves side_'s arm (the one in the way); this arm works once it is parked.
   kinematics::Side park_next_side_ = kinematics::Side::kLeft;
-  /// 0 backing the gripper out, 1 joint space to q_back_, 2 folding to the park posture's shape,
-  /// 3 swinging to the park posture
+  /// 0 backing the gripper out, 1 joint space to q_back_, 2 the looking pose, 3 joint space to
+  /// the park posture
   int park_phase_ = 2;
   bool park_backoff_ = false;           ///< the parked arm was near a wheel: back out along its axis first
   bool park_then_joint_space_ = false;  ///< how the working arm then goes to its looking pose

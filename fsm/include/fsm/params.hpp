@@ -60,6 +60,8 @@ struct MachineParams {
   double wrist_upper_rad[2] = {3.059, 3.059};
   double wrist_axis_sign[2] = {1.0, 1.0};
   int max_search_attempts = 3;  ///< Head Search restarts before a job fails
+  /// An arm parked from near a wheel first backs its gripper out this far along its axis [m].
+  double park_backoff_m = 0.2;
   /// Where an arm waits out of the other's way (per side: left, right) [rad]: before an arm works
   /// on the other side's panel, or on its own while the other still stands at it. The control
   /// core keeps it inside the joint limits less the margin.

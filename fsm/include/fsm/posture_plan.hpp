@@ -7,6 +7,7 @@
 /// RT-safe: no allocation, bounded work (at most 2 * kIkMaxSeeds IK runs).
 
 #include "kinematics/arm.hpp"
+#include "kinematics/arm_clearance.hpp"
 #include "kinematics/arm_data.hpp"
 #include "kinematics/controller_params.hpp"
 
@@ -29,10 +30,15 @@ struct PosturePlan {
 /// move should end, so that it swings the hand far from what the target is close to.
 /// `joint_space`: the servo's own way is not to be trusted (it stalled on the way there): any
 /// posture found, the current posture's own included, is gone to in joint space.
+/// `keep_clear` (may be null): the other arm's centre line; a posture gone to in joint space must
+/// keep this arm's centre line `clearance_m` from it all along the way (a wrist flipped on the
+/// way swung the hand through the other arm, and the robot's own body).
 PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
                          const kinematics::ControllerParams& params, const kinematics::Pose& target,
                          const kinematics::Pose* line_end, kinematics::ToolFrame frame,
                          const kinematics::JointVector& q, double good_margin, double turn_after_rad = 0.0,
-                         double backoff_m = 0.0, bool joint_space = false) noexcept;
+                         double backoff_m = 0.0, bool joint_space = false,
+                         const kinematics::CentreLine* keep_clear = nullptr,
+                         double clearance_m = 0.0) noexcept;
 
 }  // namespace fsm

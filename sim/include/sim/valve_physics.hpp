@@ -40,10 +40,6 @@ inline constexpr int kObstacles = 4;
 const char* to_string(GripperPart p) noexcept;
 const char* to_string(Obstacle o) noexcept;
 
-/// The least distance between segments [p1, q1] and [p2, q2]. RT-safe.
-double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
-                        const Eigen::Vector3d& q2) noexcept;
-
 /// A segment with a radius, in some frame.
 struct Capsule {
   Eigen::Vector3d a = Eigen::Vector3d::Zero();  ///< for a finger: its tip

@@ -79,7 +79,8 @@ TEST(LockstepTrial, TurnsTheScheduledValveAndReturns) {
 TEST(LockstepTrial, TheOperatorsScheduleTurnsEveryValveWhereTheArmsSwapSides) {
   // The demo's schedule on the placements of seeds 1 and 3: left/d's standoff is out of the left
   // arm's reach there, so the right arm takes it from right/c's looking posture, and right/a then
-  // goes to the left arm. Both swapped arms used to stall on the way to the other panel.
+  // goes to the left arm. Both swapped arms used to stall on the way to the other panel; each now
+  // waits until the arm it replaces is parked.
   const std::string root = VALVED_SOURCE_DIR;
   const valved::Config config = valved::load_config(root + "/etc/valved.yaml");
   const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
@@ -91,8 +92,8 @@ TEST(LockstepTrial, TheOperatorsScheduleTurnsEveryValveWhereTheArmsSwapSides) {
     options.max_sim_time_s = 300.0;  // the demo's allowance
     std::vector<std::string> arms_swapped;
     options.on_transition = [&](double, const fsm::Transition& t, const fsm::ControlCore&) {
-      if (t.to == fsm::State::kArmSearch && t.reason == fsm::Reason::kUnreachable)
-        arms_swapped.push_back("x");
+      // A swap parks the arm that could not, then sends the other across.
+      if (t.to == fsm::State::kPark && t.reason == fsm::Reason::kUnreachable) arms_swapped.push_back("x");
     };
     valved::LockstepRunner runner(config, robot, trial, seed);
     const valved::TrialResult r = runner.run(options);

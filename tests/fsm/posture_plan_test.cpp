@@ -33,6 +33,22 @@ struct Fixture : ::testing::Test {
     return false;
   }
 
+  /// The right arm where the servo stalled in a trial: w0 at 3.04 of 3.059.
+  static JointVector stalled_wrist() {
+    JointVector q;
+    q << -0.801, 0.183, -1.329, 1.894, 3.042, 0.827, -1.984;
+    return q;
+  }
+  /// A target a little further round for w0 from there: reachable with the wrist flipped.
+  Pose beyond_the_wrist_stop() {
+    JointVector beyond = stalled_wrist();
+    beyond[4] = 3.0;
+    beyond[3] = 1.75;
+    Pose target = kinematics::forward(arm, data, beyond, ToolFrame::kGripper);
+    target.translation() += target.linear().col(0) * 0.03;
+    return target;
+  }
+
   valved::Config config;
   kinematics::RobotDescription robot;
   kinematics::Arm arm;
@@ -45,13 +61,8 @@ struct Fixture : ::testing::Test {
 TEST_F(Fixture, WristAtItsLimitGetsThePostureOnTheOtherBranch) {
   // The right arm where the servo stalled in a trial (w0 at 3.04 of 3.059), and a target a
   // little further round for w0: the same pose is reachable with the wrist flipped.
-  JointVector stalled;
-  stalled << -0.801, 0.183, -1.329, 1.894, 3.042, 0.827, -1.984;
-  JointVector beyond = stalled;
-  beyond[4] = 3.0;
-  beyond[3] = 1.75;
-  Pose target = kinematics::forward(arm, data, beyond, ToolFrame::kGripper);
-  target.translation() += target.linear().col(0) * 0.03;
+  const JointVector stalled = stalled_wrist();
+  const Pose target = beyond_the_wrist_stop();
   const bool servo = servo_reaches(stalled, target, 10.0);
   const fsm::PosturePlan plan =
       fsm::plan_posture(arm, data, params, target, nullptr, ToolFrame::kGripper, stalled, 0.05);
@@ -71,13 +82,8 @@ TEST_F(Fixture, WristAtItsLimitGetsThePostureOnTheOtherBranch) {
 TEST_F(Fixture, APostureWhoseJointPathPassesTheOtherArmIsNotGoneTo) {
   // The stalled wrist of the test above: its flip swings the hand round the forearm. With the
   // other arm standing where the hand passes, that posture is refused; clear of it, it is not.
-  JointVector stalled;
-  stalled << -0.801, 0.183, -1.329, 1.894, 3.042, 0.827, -1.984;
-  JointVector beyond = stalled;
-  beyond[4] = 3.0;
-  beyond[3] = 1.75;
-  Pose target = kinematics::forward(arm, data, beyond, ToolFrame::kGripper);
-  target.translation() += target.linear().col(0) * 0.03;
+  const JointVector stalled = stalled_wrist();
+  const Pose target = beyond_the_wrist_stop();
   const fsm::PosturePlan free =
       fsm::plan_posture(arm, data, params, target, nullptr, ToolFrame::kGripper, stalled, 0.05);
   ASSERT_TRUE(free.found);

@@ -195,6 +195,7 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
     std::string machine_reason;
     kinematics::Side side;
     Eigen::Vector3d p_looking_hand;
+    bool cut_short = false;  ///< the next job began first: judged where the arm is, moving or not
   };
   std::deque<PendingJudgement> pending;
   std::uint32_t command_id = 0;
@@ -295,6 +296,16 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
     }
     m.last_request = mo.arm.id;
     if (mo.transition.happened) {
+      if (mo.transition.reason == fsm::Reason::kNewJob ||
+          mo.transition.reason == fsm::Reason::kValveOnSamePanel) {
+        // The next job starts before the second a judgement waits for the arm to settle: the
+        // finished job is judged where its return left the arm, before it moves on (still
+        // converging on the looking pose, so not for being at rest).
+        for (PendingJudgement& p : pending) {
+          p.cut_short = p.at > t;
+          p.at = std::min(p.at, t);
+        }
+      }
       if (mo.transition.to == fsm::State::kAlignment && mo.transition.reason == fsm::Reason::kEstimateReady &&
           !jobs.empty()) {
         m.record_estimate(outcomes[jobs.front()], valve_of[jobs.front()]);
@@ -348,7 +359,9 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
       const PendingJudgement p = pending.front();
       pending.pop_front();
       if (judged[p.command]) continue;
-      const sim::TrialVerdict v = sim::judge_trial(m.world, p.command, p.side, p.p_looking_hand);
+      sim::TrialCriteria criteria;
+      if (p.cut_short) criteria.rest_speed = std::numeric_limits<double>::infinity();
+      const sim::TrialVerdict v = sim::judge_trial(m.world, p.command, p.side, p.p_looking_hand, criteria);
       CommandOutcome& o = outcomes[p.command];
       o.success = p.machine_success && v.success;
       o.reason = !p.machine_success ? p.machine_reason : v.reason;

@@ -104,3 +104,28 @@ TEST(LockstepTrial, TheOperatorsScheduleTurnsEveryValveWhereTheArmsSwapSides) {
     EXPECT_GE(arms_swapped.size(), 2u) << "seed " << seed << ": the placements no longer swap arms";
   }
 }
+
+TEST(LockstepTrial, AJobIsJudgedWhereItsReturnEndedWhenTheNextStartsAtOnce) {
+  // Seed 21's schedule: left/b is returned and the next lit valve is on the panel its camera
+  // watches, so the next job starts a tick later (sec. 4). The judgement, a second later, used to
+  // find the arm already on its way to the next valve: "not returned".
+  const std::string root = VALVED_SOURCE_DIR;
+  const valved::Config config = valved::load_config(root + "/etc/valved.yaml");
+  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
+  const sim::Scene trial =
+      sim::randomize_scene(valved::load_scene(root + "/etc/scenes/paper.yaml", robot), 21);
+  valved::RunOptions options;
+  options.max_sim_time_s = 300.0;
+  double returned_at = -1.0;
+  bool started_at_once = false;
+  options.on_transition = [&](double t, const fsm::Transition& tr, const fsm::ControlCore&) {
+    if (tr.to == fsm::State::kWait && tr.reason == fsm::Reason::kReturned) returned_at = t;
+    if (tr.reason == fsm::Reason::kValveOnSamePanel && returned_at >= 0.0 && t - returned_at < 1.0)
+      started_at_once = true;
+  };
+  valved::LockstepRunner runner(config, robot, trial, 21);
+  const valved::TrialResult r = runner.run(options);
+  EXPECT_TRUE(started_at_once) << "the schedule no longer starts a job at once";
+  ASSERT_EQ(r.commands.size(), 4u);
+  for (const valved::CommandOutcome& o : r.commands) EXPECT_TRUE(o.success) << o.valve << ": " << o.reason;
+}

@@ -173,8 +173,8 @@ class Machine {
   bool worked_across_[2] = {false, false};  ///< it last worked on the other side's panel
   /// Park moves side_'s arm (the one in the way); this arm works once it is parked.
   kinematics::Side park_next_side_ = kinematics::Side::kLeft;
-  /// 0 backing the gripper out, 1 joint space to q_back_, 2 the looking pose, 3 joint space to
-  /// the park posture
+  /// 0 backing the gripper out, 1 joint space to q_back_, 2 folding shoulder and elbow where it
+  /// stands, 3 joint space to the park posture
   int park_phase_ = 2;
   bool park_backoff_ = false;           ///< the parked arm was near a wheel: back out along its axis first
   bool park_then_joint_space_ = false;  ///< how the working arm then goes to its looking pose

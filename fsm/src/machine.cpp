@@ -300,10 +300,9 @@ bool Machine::request_park(const Inputs& in, bool start) noexcept {
   const ArmState& a = in.arms[idx(side_)];
   const kinematics::JointVector& park = params_.park_q[idx(side_)];
   if (park_phase_ == 0) {
-    park_backoff_pose_ = a.gripper;
-    park_backoff_pose_.translation() -= params_.park_backoff_m * a.gripper.linear().col(2);
-    request(ArmMode::kLine, ToolFrame::kGripper, park_backoff_pose_, params_.approach_speed_m_s * 2.0, 0.0,
-            true);
+    kinematics::Pose back = a.gripper;
+    back.translation() -= params_.park_backoff_m * a.gripper.linear().col(2);
+    request(ArmMode::kLine, ToolFrame::kGripper, back, params_.approach_speed_m_s * 2.0, 0.0, true);
     return false;
   }
   // Then joint space: to q_back_ (the way a planned alignment came), the arm folded where it

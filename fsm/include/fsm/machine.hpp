@@ -178,7 +178,6 @@ class Machine {
   int park_phase_ = 2;
   bool park_backoff_ = false;           ///< the parked arm was near a wheel: back out along its axis first
   bool park_then_joint_space_ = false;  ///< how the working arm then goes to its looking pose
-  kinematics::Pose park_backoff_pose_ = kinematics::Pose::Identity();
 };
 
 }  // namespace fsm

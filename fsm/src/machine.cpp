@@ -1,5 +1,6 @@
 #include "fsm/machine.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Geometry>
@@ -60,13 +61,13 @@ void Machine::go(State to, Reason why, const Inputs& in, Outputs& out) noexcept 
   stale_hold_ = false;
 }
 
-void Machine::request_for(Side side, ArmMode mode, ToolFrame frame, const Pose& target, double speed,
-                          double turn_rad, bool new_motion) noexcept {
-  if (new_motion || arm_.mode != mode || arm_.frame != frame || arm_.side != side) {
+void Machine::request(ArmMode mode, ToolFrame frame, const Pose& target, double speed, double turn_rad,
+                      bool new_motion) noexcept {
+  if (new_motion || arm_.mode != mode || arm_.frame != frame || arm_.side != side_) {
     arm_.id = next_request_id_++;
     reached_t_ = -1.0;
   }
-  arm_.side = side;
+  arm_.side = side_;
   arm_.mode = mode;
   arm_.frame = frame;
   arm_.target = target;
@@ -252,9 +253,6 @@ void Machine::try_other_arm(const Inputs& in, Outputs& out) noexcept {
   if (!tried_other_arm_) {
     tried_other_arm_ = true;
     zoom_lost_ = false;  // that arm's own zoom gets its own second chance
-    // This arm's hand may be near the wheel (zoom, alignment, after a retract): when it is parked
-    // for the other, it backs out along its own axis before any joint-space swing.
-    park_backoff_ = state_ != State::kArmSearch;
     // The arm swapped in stands where its own last job left it, often at a looking pose on its own
     // side: the servo's way across to the other panel passes near the wrist's singularity, where
     // the damped law bounced and ran s1 and e0 into their limits (the schedule, seeds 1 and 3).
@@ -271,6 +269,11 @@ void Machine::start_arm_search(const Inputs& in, Outputs& out, Side side, Reason
   // Across, the arm works where the other rests; on its own side, only an arm that worked across
   // still stands there.
   if (across ? !parked_[idx(o)] : worked_across_[idx(o)]) {
+    // The arm that was working, swapped out from step 3 on (zoom, alignment, after a retract),
+    // may have its hand near the wheel: it backs out along its own axis before any joint-space
+    // swing. One at a looking pose or at rest does not.
+    const bool near_wheel = side_ == o && state_ != State::kArmSearch && state_ != State::kHeadSearch;
+    park_phase_ = near_wheel ? 0 : has_q_back_ ? 1 : 2;
     side_ = o;
     park_next_side_ = side;
     park_then_joint_space_ = joint_space;
@@ -288,14 +291,11 @@ void Machine::start_arm_search(const Inputs& in, Outputs& out, Side side, Reason
 }
 
 bool Machine::request_park(const Inputs& in, bool start) noexcept {
-  if (start) {
-    park_phase_ = park_backoff_ ? 0 : has_q_back_ ? 1 : 2;
-  } else if (motion_reached(in) || motion_unreachable(in)) {
+  if (!start) {
+    if (!motion_reached(in) && !motion_unreachable(in)) return false;
     // A phase that stalls is left for the next: the joint-space moves end at known postures.
     if (park_phase_ == 3) return motion_reached(in);
-    park_phase_ = park_phase_ == 0 && has_q_back_ ? 1 : park_phase_ < 2 ? 2 : 3;
-  } else {
-    return false;
+    park_phase_ = park_phase_ == 0 && has_q_back_ ? 1 : std::max(park_phase_ + 1, 2);
   }
   const ArmState& a = in.arms[idx(side_)];
   const kinematics::JointVector& park = params_.park_q[idx(side_)];
@@ -307,11 +307,14 @@ bool Machine::request_park(const Inputs& in, bool start) noexcept {
   }
   // Then joint space: to q_back_ (the way a planned alignment came), the arm folded where it
   // stands (shoulder and elbow as parked: the hand comes back towards the robot), the park posture.
-  arm_.joint_target = park_phase_ == 1 ? q_back_ : park;
-  if (park_phase_ == 2) {
+  if (park_phase_ == 1) {
+    arm_.joint_target = q_back_;
+  } else if (park_phase_ == 2) {
     arm_.joint_target = a.q;
     arm_.joint_target[1] = park[1];
     arm_.joint_target[3] = park[3];
+  } else {
+    arm_.joint_target = park;
   }
   request(ArmMode::kJoint, ToolFrame::kGripper, a.gripper, 0.0, 0.0, true);
   return false;
@@ -417,7 +420,6 @@ void Machine::head_search(const Inputs& in, Outputs& out) noexcept {
     theta_ = h.bearing_rad;
     tried_other_arm_ = false;
     out.head = {true, in.head_angle, 0.0};
-    park_backoff_ = false;
     start_arm_search(in, out, valve_side(), Reason::kValveFoundInRoi, false);
     return;
   }

@@ -46,11 +46,7 @@ class Machine {
   void start_next_job(const Inputs& in, Outputs& out, State first) noexcept;
   void finish_job(bool success, Reason why, Outputs& out) noexcept;
   void request(ArmMode mode, kinematics::ToolFrame frame, const kinematics::Pose& target, double speed,
-               double turn_rad, bool new_motion) noexcept {
-    request_for(side_, mode, frame, target, speed, turn_rad, new_motion);
-  }
-  void request_for(kinematics::Side side, ArmMode mode, kinematics::ToolFrame frame,
-                   const kinematics::Pose& target, double speed, double turn_rad, bool new_motion) noexcept;
+               double turn_rad, bool new_motion) noexcept;
   void hold() noexcept;
   void request_alignment(bool new_motion) noexcept;
   /// The last joint's whole turn for the job: angle, play and slip allowance (signed, cw > 0).
@@ -79,7 +75,8 @@ class Machine {
   /// takes it to its park posture first. `joint_space`: the looking pose is gone to in joint space.
   void start_arm_search(const Inputs& in, Outputs& out, kinematics::Side side, Reason why,
                         bool joint_space) noexcept;
-  /// Park's motions for side_'s arm, phase by phase; true once it stands at its park posture.
+  /// Park's motions for side_'s arm, phase by phase from park_phase_ (set before the start);
+  /// true once it stands at its park posture.
   bool request_park(const Inputs& in, bool start) noexcept;
   /// The side of the robot the valve at theta_ is on (its arm's own side).
   kinematics::Side valve_side() const noexcept {
@@ -176,7 +173,6 @@ class Machine {
   /// 0 backing the gripper out, 1 joint space to q_back_, 2 folding shoulder and elbow where it
   /// stands, 3 joint space to the park posture
   int park_phase_ = 2;
-  bool park_backoff_ = false;           ///< the parked arm was near a wheel: back out along its axis first
   bool park_then_joint_space_ = false;  ///< how the working arm then goes to its looking pose
 };
 

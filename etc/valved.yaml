@@ -12,7 +12,9 @@ control:                    # sec. 5.2, eqs. (11)-(15)
   line_kp: 3.0              # position gain tracking a line: at kp's 0.8 the arm lagged 4 mm sideways over 15 cm,
                             # at 2.0 the tips still went in 8 mm off the axis from 4.4 at the standoff (trial 51)
   plan_retreat_m: 0.1       # a planned joint-space move first backs the gripper straight out this far
-  arm_keep_out_m: 0.15      # ... and keeps its centre line this far from the other arm's (links ~0.1 m thick)
+  arm_near_m: 0.3           # moves back along the gripper axis (that one, the return's) stop where they close on
+                            # the other arm inside this: an arm working across backs into the other's shoulder
+  arm_keep_out_m: 0.15      # a planned move keeps its centre line this far from the other arm's (links ~0.1 m thick)
   arm_guard_m: 0.11         # no command brings the two arms' centre lines closer than this (0: off)
   plan_joint_speed: 1.0     # fastest joint of a planned joint-space move [rad/s] (within joint_speed_limit)
   joint_speed_limit: 1.0    # |qdot| cap [rad/s], below Baxter's 1.5 / 4.0 rad/s

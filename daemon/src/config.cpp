@@ -43,6 +43,7 @@ ControlConfig read_control(ConfigReader r) {
   require_order(r, "damping_min", c.damping_min, "line_damping_max", c.line_damping_max, false);
   c.line_kp = r.number("line_kp", c.line_kp, Range::open_closed(0.0, 10.0));
   c.plan_retreat_m = r.number("plan_retreat_m", c.plan_retreat_m, Range::closed(0.0, 0.5));
+  c.arm_near_m = r.number("arm_near_m", c.arm_near_m, Range::closed(0.0, 1.0));
   c.arm_keep_out_m = r.number("arm_keep_out_m", c.arm_keep_out_m, Range::closed(0.0, 0.5));
   c.arm_guard_m = r.number("arm_guard_m", c.arm_guard_m, Range::closed(0.0, 0.5));
   c.plan_joint_speed = r.number("plan_joint_speed", c.plan_joint_speed, Range::open_closed(0.0, 2.0));
@@ -352,9 +353,9 @@ std::string to_yaml(const Config& c) {
     << "control:\n  period_s: " << ct.period_s << "\n  kp: " << ct.kp << "\n  ko: " << ct.ko
     << "\n  kj: " << ct.kj << "\n  damping_min: " << ct.damping_min << "\n  damping_max: " << ct.damping_max
     << "\n  line_damping_max: " << ct.line_damping_max << "\n  line_kp: " << ct.line_kp
-    << "\n  plan_retreat_m: " << ct.plan_retreat_m << "\n  arm_keep_out_m: " << ct.arm_keep_out_m
-    << "\n  arm_guard_m: " << ct.arm_guard_m << "\n  plan_joint_speed: " << ct.plan_joint_speed
-    << "\n  joint_speed_limit: " << ct.joint_speed_limit
+    << "\n  plan_retreat_m: " << ct.plan_retreat_m << "\n  arm_near_m: " << ct.arm_near_m
+    << "\n  arm_keep_out_m: " << ct.arm_keep_out_m << "\n  arm_guard_m: " << ct.arm_guard_m
+    << "\n  plan_joint_speed: " << ct.plan_joint_speed << "\n  joint_speed_limit: " << ct.joint_speed_limit
     << "\n  joint_limit_margin: " << ct.joint_limit_margin
     << "\n  max_measurement_age_s: " << ct.max_measurement_age_s
     << "\n  robot_state_timeout_s: " << ct.robot_state_timeout_s
@@ -405,10 +406,10 @@ std::string to_yaml(const Config& c) {
     << "\n  turn_speed_rad_s: " << p.turn_speed_rad_s << "\n  turn_play_deg: " << p.turn_play_deg
     << "\n  max_turn_extra_deg: " << p.max_turn_extra_deg << "\n  switched_off_s: " << p.switched_off_s
     << "\n  max_search_attempts: " << p.max_search_attempts << "\n  park_backoff_m: " << p.park_backoff_m
-    << "\n  park_left_rad: " << list(p.park_left_rad)
-    << "\n  park_right_rad: " << list(p.park_right_rad) << "\n  spoke_count: " << p.spoke_count
-    << "\n  led_spoke_offset_rad: " << p.led_spoke_offset_rad << "\n  panels: " << p.panels
-    << "\n  valves_per_panel: " << p.valves_per_panel << "\n  max_turn_deg: " << p.max_turn_deg << "\n";
+    << "\n  park_left_rad: " << list(p.park_left_rad) << "\n  park_right_rad: " << list(p.park_right_rad)
+    << "\n  spoke_count: " << p.spoke_count << "\n  led_spoke_offset_rad: " << p.led_spoke_offset_rad
+    << "\n  panels: " << p.panels << "\n  valves_per_panel: " << p.valves_per_panel
+    << "\n  max_turn_deg: " << p.max_turn_deg << "\n";
   o << "robot:\n  model: " << c.robot.model << "\n";
   o << "backend:\n  kind: " << c.backend.kind << "\n  scene: " << c.backend.scene
     << "\n  seed: " << c.backend.seed << "\n  time_scale: " << c.backend.time_scale << "\n";

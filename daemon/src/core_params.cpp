@@ -17,6 +17,7 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   p.line_damping_max = c.control.line_damping_max;
   p.line_kp = c.control.line_kp;
   p.plan_retreat_m = c.control.plan_retreat_m;
+  p.arm_near_m = c.control.arm_near_m;
   p.arm_keep_out_m = c.control.arm_keep_out_m;
   p.arm_guard_m = c.control.arm_guard_m;
   p.plan_joint_speed = c.control.plan_joint_speed;
@@ -43,6 +44,7 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   m.search_shift_m = s.search_shift_m;
   m.reach_check_after_s = s.reach_check_after_s;
   m.return_backoff_m = s.return_backoff_m;
+  m.arm_near_m = c.control.arm_near_m;
   m.samples_per_estimate = s.samples_per_estimate;
   m.filter_gate_rad = s.filter_gate_rad;
   m.filter_sigmas = s.filter_sigmas;

@@ -286,12 +286,17 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
     if (options.on_diagnostic && mo.arm.id != m.last_request) {
       // Each new motion, with how long the one before it took: where a step spends its time.
       static constexpr const char* kModes[] = {"hold", "pose", "line", "turn", "joint"};
-      char buf[120];
-      std::snprintf(buf, sizeof buf, "arm request %u: %s %s (%s frame) in %s", mo.arm.id,
-                    mo.arm.side == kinematics::Side::kLeft ? "left" : "right",
-                    kModes[static_cast<int>(mo.arm.mode)],
-                    mo.arm.frame == kinematics::ToolFrame::kCamera ? "camera" : "gripper",
-                    fsm::to_string(m.core.machine().state()));
+      const kinematics::JointVector& q = in.robot.q[mo.arm.side == kinematics::Side::kLeft ? 0 : 1];
+      char buf[240];
+      std::snprintf(
+          buf, sizeof buf,
+          "arm request %u: %s %s (%s frame) in %s, arms %.3f m apart, from q [%.3f %.3f %.3f %.3f %.3f "
+          "%.3f %.3f]",
+          mo.arm.id, mo.arm.side == kinematics::Side::kLeft ? "left" : "right",
+          kModes[static_cast<int>(mo.arm.mode)],
+          mo.arm.frame == kinematics::ToolFrame::kCamera ? "camera" : "gripper",
+          fsm::to_string(m.core.machine().state()), m.world.arm_clearance(), q[0], q[1], q[2], q[3], q[4],
+          q[5], q[6]);
       options.on_diagnostic(t, buf);
     }
     m.last_request = mo.arm.id;

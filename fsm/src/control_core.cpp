@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "fsm/normal_vote.hpp"
 #include "fsm/posture_plan.hpp"
 #include "kinematics/forward_kinematics.hpp"
+#include "kinematics/inverse_kinematics.hpp"
 #include "kinematics/joint_turn.hpp"
 
 namespace fsm {
@@ -192,10 +194,11 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
     restart_progress(in.t);
     feedback_ = {req.id, false, false};
     joint_move_ = false;
+    joint_refused_ = false;
     if (req.mode == ArmMode::kJoint) {
       // A joint-space move that would pass through the other arm is not made: unreachable at once.
-      joint_refused_ = kinematics::joint_path_clearance(arm, data_[side], q, req.joint_target, other,
-                                                        kJointPathStepRad) < params_.arm_keep_out_m;
+      joint_refused_ = !kinematics::joint_path_keeps_clear(arm, data_[side], q, req.joint_target, other,
+                                                           params_.arm_keep_out_m, kJointPathStepRad);
     }
     if (req.mode == ArmMode::kPose && req.plan) {
       const PosturePlan plan =
@@ -208,7 +211,16 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       if (retreat_) {
         retreat_pose_ = kinematics::forward(arm, data_[side], q, kinematics::ToolFrame::kGripper);
         retreat_pose_.translation() -= params_.plan_retreat_m * retreat_pose_.linear().col(2);
+        retreat_apart_start_ = kinematics::centre_line_distance(moving, other);
+        // Backing out closes on the other arm for one working across: the swing starts here.
+        const kinematics::IkResult r =
+            kinematics::solve_ik(arm, scratch_data_, cp, retreat_pose_, kinematics::ToolFrame::kGripper, q);
+        retreat_ = !(r.converged &&
+                     kinematics::closing_on(kinematics::centre_line_distance(
+                                                kinematics::centre_line(arm, scratch_data_, r.q), other),
+                                            retreat_apart_start_, params_.arm_near_m));
       }
+      joint_path_checked_ = false;
       // In joint space only to the posture behind the target; the servo comes in from there.
       plan_q_ = plan.has_backoff ? plan.q_backoff : plan.q;
     }
@@ -243,9 +255,21 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
             kinematics::control_step(arm, data_[side], cp, q, retreat_pose_, kinematics::ToolFrame::kGripper);
         desired = s.qdot;
         note_progress(s.position_error_m + 0.1 * s.orientation_error_rad, in.t, false);
-        if (s.position_error_m > 0.01 && in.t - best_error_t_ <= 0.5) break;
+        const bool closing = kinematics::closing_on(kinematics::centre_line_distance(moving, other),
+                                                    retreat_apart_start_, params_.arm_near_m);
+        if (!closing && s.position_error_m > 0.01 && in.t - best_error_t_ <= 0.5) break;
         retreat_ = false;
         restart_progress(in.t);
+        break;
+      }
+      if (joint_move_ && !joint_path_checked_) {
+        // The plan checked the path from where the arm stood; the retreat moved it since.
+        joint_path_checked_ = true;
+        joint_refused_ = !kinematics::joint_path_keeps_clear(arm, scratch_data_, q, plan_q_, other,
+                                                             params_.arm_keep_out_m, kJointPathStepRad);
+      }
+      if (joint_move_ && joint_refused_) {
+        unreachable = true;
         break;
       }
       if (joint_move_) {
@@ -384,6 +408,9 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
   machine_in_.hands[1] = hand_view(1, in.cameras[static_cast<int>(CameraId::kRightHand)], in.t);
   machine_in_.motion = feedback_;
   machine_in_.faults = faults;
+  machine_in_.arms_apart_m = machine_in_.arms[0].valid && machine_in_.arms[1].valid
+                                 ? kinematics::centre_line_distance(centre_line_now(0), centre_line_now(1))
+                                 : std::numeric_limits<double>::infinity();
   // Its 400 bytes of jobs only when there is a command: the machine reads nothing else of a kNone.
   machine_in_.command.kind = in.command.kind;
   if (in.command.kind != CommandKind::kNone) machine_in_.command = in.command;

@@ -5,6 +5,8 @@
 
 #include <Eigen/Geometry>
 
+#include "kinematics/arm_clearance.hpp"
+
 namespace fsm {
 
 using kinematics::Pose;
@@ -131,12 +133,15 @@ bool Machine::request_return(const Inputs& in, bool start) noexcept {
   // from the standoff a servo on another wrist branch might not find its way), then the pose.
   // The joint-space part starts a little further back along the wheel's axis, clear of it and
   // of its neighbours.
-  if (start) return_phase_ = has_q_back_ ? 0 : 2;
+  if (start) return_phase_ = has_q_back_ ? 0 : 3;
   if (return_phase_ == 0) {
     kinematics::Pose back = pre_approach_;
     back.translation() -= params_.return_backoff_m * pre_approach_.linear().col(2);
     request(ArmMode::kLine, ToolFrame::kGripper, back, params_.approach_speed_m_s * 2.0, 0.0, start);
-    if (!start && (motion_reached(in) || motion_unreachable(in))) {
+    // It ends where it closes on the other arm, leaving room for the way back.
+    if (start) return_apart_start_ = in.arms_apart_m;
+    const bool closing = kinematics::closing_on(in.arms_apart_m, return_apart_start_, params_.arm_near_m);
+    if (!start && (motion_reached(in) || motion_unreachable(in) || closing)) {
       return_phase_ = 1;
       arm_.joint_target = q_back_;
       request(ArmMode::kJoint, ToolFrame::kGripper, looking_, 0.0, 0.0, true);
@@ -146,22 +151,33 @@ bool Machine::request_return(const Inputs& in, bool start) noexcept {
   if (return_phase_ == 1) {
     request(ArmMode::kJoint, ToolFrame::kGripper, looking_, 0.0, 0.0, false);
     if (!motion_reached(in) && !motion_unreachable(in)) return false;
-    return_phase_ = 2;
     has_q_back_ = false;
-    request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
-    arm_.plan = true;
-    return false;
-  }
-  if (return_phase_ == 2 && !start && motion_unreachable(in)) {
+    // No joint-space way back (its path passed the other arm): the servo retraces step 5's way
+    // out to where it began, under the guard.
+    return_phase_ = motion_unreachable(in) ? 2 : 3;
+    if (return_phase_ == 2) {
+      request(ArmMode::kPose, ToolFrame::kGripper, back_pose_, 0.0, 0.0, true);
+      return false;
+    }
+  } else if (return_phase_ == 2) {
+    request(ArmMode::kPose, ToolFrame::kGripper, back_pose_, 0.0, 0.0, false);
+    if (!motion_reached(in) && !motion_unreachable(in)) return false;
+    return_phase_ = 3;
+  } else if (return_phase_ == 3 && !start && motion_unreachable(in)) {
     // No planned way (every posture's joint path passed the other arm, or the guard stopped its
     // retreat next to it): once more by the servo's own way, which the guard watches too.
-    return_phase_ = 3;
+    return_phase_ = 4;
     request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
     return false;
+  } else {
+    request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, start);
+    arm_.plan = return_phase_ == 3;
+    return !start;
   }
-  request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, start);
-  arm_.plan = return_phase_ == 2;
-  return !start;
+  // Phase 3 begins: the looking pose, planned.
+  request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
+  arm_.plan = true;
+  return false;
 }
 
 void Machine::ask_reach(const Inputs& in, Side side, Outputs& out) const noexcept {
@@ -673,6 +689,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         inserted_ = insertion_pose(estimate_, params_.insertion_depth_m - params_.approach_margin_m, r);
         go(State::kAlignment, Reason::kEstimateReady, in, out);
         q_back_ = in.arms[idx(side_)].q;
+        back_pose_ = in.arms[idx(side_)].gripper;
         has_q_back_ = true;
         grips_tried_ = 0;
         refine_left_ = params_.refine_samples;

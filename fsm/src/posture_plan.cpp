@@ -48,7 +48,7 @@ PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
     // there must pass clear of the other arm.
     const bool by_joints = i > 0 || joint_space;
     if (by_joints && keep_clear != nullptr &&
-        kinematics::joint_path_clearance(arm, data, q, a.q, *keep_clear, kPathStepRad) < clearance_m) {
+        !kinematics::joint_path_keeps_clear(arm, data, q, a.q, *keep_clear, clearance_m, kPathStepRad)) {
       continue;
     }
     if (margin > plan.margin) {
@@ -66,7 +66,10 @@ PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
     kinematics::Pose back = target;
     back.translation() -= backoff_m * target.linear().col(2);
     const kinematics::IkResult c = kinematics::solve_ik(arm, data, params, back, frame, plan.q, opt);
-    plan.has_backoff = c.converged;
+    // Behind the target is nearer the other arm for one working across: then to the target itself.
+    plan.has_backoff = c.converged && (keep_clear == nullptr ||
+                                       kinematics::joint_path_keeps_clear(arm, data, q, c.q, *keep_clear,
+                                                                          clearance_m, kPathStepRad));
     plan.q_backoff = c.q;
   }
   return plan;

@@ -62,4 +62,13 @@ double joint_path_clearance(const Arm& arm, ArmData& data, const JointVector& fr
   return least;
 }
 
+bool joint_path_keeps_clear(const Arm& arm, ArmData& data, const JointVector& from, const JointVector& to,
+                            const CentreLine& other, double keep_out_m, double step_rad) noexcept {
+  constexpr double kTolerance = 1e-3;
+  const double least = joint_path_clearance(arm, data, from, to, other, step_rad);
+  if (least >= keep_out_m) return true;
+  const double start = centre_line_distance(centre_line(arm, data, from), other);
+  return least >= start - kTolerance;
+}
+
 }  // namespace kinematics

@@ -129,3 +129,37 @@ TEST(LockstepTrial, AJobIsJudgedWhereItsReturnEndedWhenTheNextStartsAtOnce) {
   ASSERT_EQ(r.commands.size(), 4u);
   for (const valved::CommandOutcome& o : r.commands) EXPECT_TRUE(o.success) << o.valve << ": " << o.reason;
 }
+
+TEST(LockstepTrial, TheRightArmTurnsTheLeftPanelsOuterUpperValveAndGetsBackPastTheParkedArm) {
+  // Left/a, which only the right arm reaches: its wrist then works under the parked left arm's
+  // shoulder. Backing out along the wheel's axis brought it nearer still, and on seed 9 the guard
+  // stopped the return there ("not returned"); on seed 73 step 5's planned move ended behind the
+  // standoff, nearer that shoulder, and every grip failed (no_arm_can_reach).
+  const std::string root = VALVED_SOURCE_DIR;
+  const valved::Config config = valved::load_config(root + "/etc/valved.yaml");
+  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
+  const sim::Scene scene = valved::load_scene(root + "/etc/scenes/paper.yaml", robot);
+  for (const std::uint64_t seed : {9u, 73u}) {
+    sim::Scene trial = sim::randomize_scene(scene, seed);
+    sim::OperatorCommand c;
+    c.valve = sim::valve_index(trial, "left/a");
+    ASSERT_GE(c.valve, 0);
+    c.direction = sim::Direction::kCounterClockwise;
+    trial.schedule = {c};
+    valved::RunOptions options;
+    options.max_sim_time_s = 240.0;
+    bool parked = false;
+    options.on_transition = [&](double, const fsm::Transition& t, const fsm::ControlCore&) {
+      parked = parked || t.to == fsm::State::kPark;
+    };
+    valved::LockstepRunner runner(config, robot, trial, seed);
+    const valved::TrialResult r = runner.run(options);
+    ASSERT_EQ(r.commands.size(), 1u);
+    const valved::CommandOutcome& o = r.commands[0];
+    EXPECT_TRUE(o.success) << "seed " << seed << ": " << o.reason;
+    EXPECT_EQ(o.arm, "right") << "seed " << seed;
+    EXPECT_TRUE(parked) << "seed " << seed;
+    EXPECT_EQ(o.collisions, 0) << "seed " << seed;
+    EXPECT_GT(r.arm_clearance_m, 2.0 * 0.05) << "seed " << seed;  // never touching (robot.arm_radius)
+  }
+}

@@ -660,10 +660,17 @@ TEST(Machine, FullJobTurnsInTheCommandedDirectionAndReturns) {
     EXPECT_DOUBLE_EQ(d.out.arm.turn_rad, dir == Direction::kClockwise ? turn : -turn);
     ASSERT_TRUE(d.until(State::kRetract));
     EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
+    d.in.arms_apart_m = d.m.params().arm_near_m + 0.1;
     ASSERT_TRUE(d.until(State::kReturn));
     // Back off along the wheel's axis, then the way step 5 came (in joint space, to its starting
-    // posture), then the looking pose.
+    // posture), then the looking pose. The other arm is far: the back-off goes on to its end,
+    // though it closes on that arm.
     EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
+    d.reach_after = 1000000;
+    d.in.arms_apart_m = d.m.params().arm_near_m + 0.01;
+    d.tick(10);
+    EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
+    d.reach_after = 3;
     for (int i = 0; i < 50 && d.out.arm.mode == ArmMode::kLine; ++i) d.tick();
     EXPECT_EQ(d.out.arm.mode, ArmMode::kJoint);
     EXPECT_EQ(d.out.arm.joint_target, aligned_from);
@@ -681,6 +688,52 @@ TEST(Machine, FullJobTurnsInTheCommandedDirectionAndReturns) {
     EXPECT_NEAR(d.in.t - t0, d.m.params().t_wait_s, 0.05);
     EXPECT_EQ(d.last_transition.reason, Reason::kNoMoreJobs);
   }
+}
+
+TEST(Machine, AReturnNearTheOtherArmBacksOutNoFurtherAndRetracesStep5ByTheServo) {
+  // An arm working across: backing out along the wheel's axis brings its wrist towards the other
+  // arm's shoulder, and the joint-space way back passes it (left/a by the right arm, 9 of 200
+  // trials stopped there). The back-off ends where it closes on that arm; the servo retraces
+  // step 5's way.
+  Driver d;
+  d.target(2, 4);
+  d.tick();
+  d.head_sees(1, true, -0.4);
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  d.hand_sees(Side::kRight);
+  kinematics::Pose aligned_from = kinematics::Pose::Identity();
+  aligned_from.translation() = Eigen::Vector3d(0.5, -0.2, 0.3);
+  aligned_from.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  d.in.arms[1].gripper = aligned_from;  // where the gripper is when step 5 begins
+  ASSERT_TRUE(d.until(State::kAlignment));
+  d.in.arms[1].gripper = kinematics::Pose::Identity();
+  ASSERT_LT(0.2, d.m.params().arm_near_m);
+  d.in.arms_apart_m = 0.2;
+  ASSERT_TRUE(d.until(State::kReturn));
+  ASSERT_EQ(d.out.arm.mode, ArmMode::kLine);
+  d.reach_after = 1000000;  // the back-off would go on
+  d.tick(5);
+  ASSERT_EQ(d.out.arm.mode, ArmMode::kLine);
+  d.in.arms_apart_m = 0.197;  // within the reading's noise
+  d.tick(5);
+  ASSERT_EQ(d.out.arm.mode, ArmMode::kLine);
+  d.in.arms_apart_m = 0.19;  // closing
+  d.tick();
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kJoint);
+  d.unreachable = true;  // refused: its path passes the other arm
+  d.reach_after = 1;
+  for (int i = 0; i < 10 && d.out.arm.mode == ArmMode::kJoint; ++i) d.tick();
+  ASSERT_EQ(d.out.arm.mode, ArmMode::kPose);
+  EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kGripper);
+  EXPECT_FALSE(d.out.arm.plan);
+  EXPECT_TRUE(d.out.arm.target.isApprox(aligned_from));
+  d.unreachable = false;
+  for (int i = 0; i < 10 && d.out.arm.frame == kinematics::ToolFrame::kGripper; ++i) d.tick();
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kPose);
+  EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
+  EXPECT_TRUE(d.out.arm.plan);
+  ASSERT_TRUE(d.until(State::kWait));
+  EXPECT_TRUE(d.last_result.success);
 }
 
 TEST(Machine, ZoomShortOfItsDistanceEstimatesWhenCloseEnoughElseTriesTheOtherArm) {

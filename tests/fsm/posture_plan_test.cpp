@@ -2,6 +2,8 @@
 // it has room, refused when nothing reaches the pose or the line after it.
 #include "fsm/posture_plan.hpp"
 
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include "daemon/config.hpp"
@@ -107,6 +109,39 @@ TEST_F(Fixture, APostureWhoseJointPathPassesTheOtherArmIsNotGoneTo) {
                                                    stalled, 0.05, 0.0, 0.0, false, &far, 0.15);
   ASSERT_TRUE(clear.found);
   EXPECT_LT((clear.q - free.q).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST_F(Fixture, APostureBehindTheTargetNearerTheOtherArmGivesWayToTheTargetItself) {
+  // The joint-space move ends behind the target and the servo comes in from there; for an arm
+  // working across, behind is towards the other arm's shoulder. Where the way there passes that
+  // arm and the way to the target does not, the move goes to the target itself.
+  const JointVector stalled = stalled_wrist();
+  const Pose target = beyond_the_wrist_stop();
+  const fsm::PosturePlan free =
+      fsm::plan_posture(arm, data, params, target, nullptr, ToolFrame::kGripper, stalled, 0.05, 0.0, 0.1);
+  ASSERT_TRUE(free.found);
+  ASSERT_TRUE(free.joint_move);
+  ASSERT_TRUE(free.has_backoff);
+  // A post beside the way to the posture behind, clear of the way to the target.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.4, 0.4);
+  const Eigen::Vector3d behind = kinematics::centre_line(arm, data, free.q_backoff)[3];
+  kinematics::CentreLine post{};
+  bool placed = false;
+  for (int k = 0; k < 5000 && !placed; ++k) {
+    const Eigen::Vector3d p = behind + Eigen::Vector3d(u(rng), u(rng), u(rng));
+    post = {p, p + Eigen::Vector3d(0, 0, 0.01), p + Eigen::Vector3d(0, 0, 0.02),
+            p + Eigen::Vector3d(0, 0, 0.03)};
+    placed = kinematics::joint_path_clearance(arm, data, stalled, free.q, post, 0.1) > 0.17 &&
+             kinematics::joint_path_clearance(arm, data, stalled, free.q_backoff, post, 0.1) < 0.13;
+  }
+  ASSERT_TRUE(placed);
+  const fsm::PosturePlan plan = fsm::plan_posture(arm, data, params, target, nullptr, ToolFrame::kGripper,
+                                                  stalled, 0.05, 0.0, 0.1, false, &post, 0.15);
+  ASSERT_TRUE(plan.found);
+  EXPECT_TRUE(plan.joint_move);
+  EXPECT_LT((plan.q - free.q).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_FALSE(plan.has_backoff);
 }
 
 TEST_F(Fixture, RoomyCurrentPostureIsKept) {

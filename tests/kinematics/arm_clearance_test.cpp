@@ -1,6 +1,6 @@
 // How close two arms come: segment distance against brute force, the centre line through the
 // joints forward kinematics puts there, and a joint-space path's clearance, which sees the other
-// arm in the middle of a path whose two ends are clear of it.
+// arm in the middle of a path whose two ends are clear of it, and the way out of a tight spot.
 #include "kinematics/arm_clearance.hpp"
 
 #include <random>
@@ -83,4 +83,31 @@ TEST(ArmClearance, AJointPathSeesTheOtherArmBetweenItsClearEnds) {
   EXPECT_LT(along, 0.03);
   // Sampled densely the same path finds no less: the sampling step is fine enough.
   EXPECT_GT(along, kinematics::joint_path_clearance(arm, data, from, to, post, 0.005) - 0.02);
+}
+
+TEST(ArmClearance, APathKeepsClearWhenItStaysOutOrNeverComesNearerThanItStarts) {
+  // The same swing and post: from beside the post straight away from it is the way out; from
+  // either side through it is not; a path that stays on the far side keeps clear.
+  const kinematics::Arm& arm = kinematics_test::arm(Side::kLeft);
+  kinematics::ArmData data;
+  JointVector from, to;
+  from << 1.2, -0.3, 0.0, 0.8, 0.0, 0.8, 0.0;
+  to = from;
+  to[0] = -0.8;
+  JointVector mid = from;
+  mid[0] = 0.2;
+  JointVector near_mid = from;
+  near_mid[0] = 0.1;
+  const Eigen::Vector3d hand = kinematics::centre_line(arm, data, mid)[3];
+  const kinematics::CentreLine post = {hand - Eigen::Vector3d(0, 0, 0.3), hand - Eigen::Vector3d(0, 0, 0.2),
+                                       hand + Eigen::Vector3d(0, 0, 0.2), hand + Eigen::Vector3d(0, 0, 0.3)};
+  const double keep_out = 0.15;
+  ASSERT_LT(kinematics::centre_line_distance(kinematics::centre_line(arm, data, near_mid), post), keep_out);
+  EXPECT_TRUE(kinematics::joint_path_keeps_clear(arm, data, near_mid, to, post, keep_out, 0.01));
+  EXPECT_FALSE(kinematics::joint_path_keeps_clear(arm, data, near_mid, from, post, keep_out, 0.01));
+  EXPECT_FALSE(kinematics::joint_path_keeps_clear(arm, data, from, to, post, keep_out, 0.01));
+  JointVector far = to;
+  far[0] = -0.5;
+  ASSERT_GT(kinematics::joint_path_clearance(arm, data, far, to, post, 0.01), keep_out);
+  EXPECT_TRUE(kinematics::joint_path_keeps_clear(arm, data, far, to, post, keep_out, 0.01));
 }

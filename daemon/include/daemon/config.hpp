@@ -21,6 +21,7 @@ struct ControlConfig {
   double line_kp = 0.8;            ///< position gain tracking a line [1/s]
   double plan_joint_speed = 1.0;   ///< fastest joint of a planned joint-space move [rad/s]
   double plan_retreat_m = 0.1;     ///< a planned joint-space move backs the gripper out this far first
+  double arm_near_m = 0.3;  ///< moves out along the gripper axis stop closing on the other arm inside this
   double arm_keep_out_m = 0.15;    ///< a planned joint-space move keeps the arms' centre lines this far apart
   double arm_guard_m = 0.11;       ///< no command brings the arms' centre lines closer than this
   double joint_speed_limit = 1.0;  ///< |qdot| cap [rad/s], below the URDF limits
@@ -123,7 +124,7 @@ struct ProcedureConfig {
   double max_turn_extra_deg = 9.0;  ///< at most this much more turn when the LEDs say the wheel fell short
   double switched_off_s = 1.0;      ///< steps 5-6: no LEDs this long = the valve was switched off
   int max_search_attempts = 3;      ///< Head Search restarts before a job fails
-  double park_backoff_m = 0.2;  ///< parking from near a wheel: the gripper backs out this far first
+  double park_backoff_m = 0.2;      ///< parking from near a wheel: the gripper backs out this far first
   /// Where the idle arm waits, out of the working arm's way [rad] (left, right arm).
   std::array<double, 7> park_left_rad{0.6, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0};
   std::array<double, 7> park_right_rad{-0.6, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0};

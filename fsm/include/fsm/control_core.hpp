@@ -47,6 +47,8 @@ struct CoreParams {
   /// ... and starts this far behind where the gripper is, backed straight out along its axis: a
   /// joint-space path swings the hand, which near the wheel is a neighbouring wheel's layer.
   double plan_retreat_m = 0.1;
+  /// ... but stops where it closes on the other arm inside this (kinematics::closing_on) [m].
+  double arm_near_m = 0.3;
   /// A planned joint-space move keeps the arms' centre lines this far apart on its way [m]: the
   /// links are about 0.1 m thick.
   double arm_keep_out_m = 0.15;
@@ -162,9 +164,11 @@ class ControlCore {
   bool joint_move_ = false;                             ///< a planned pose: in joint space first
   kinematics::ArmData
       scratch_data_;  ///< the reach question's IK and the arm guard's look-ahead: data_ keeps the reading
-  bool joint_refused_ = false;  ///< a kJoint request whose path passes the other arm: not made
+  bool joint_refused_ = false;  ///< a joint-space move (or part) whose path passes the other arm: not made
   bool retreat_ = false;        ///< ... after backing out to retreat_pose_
   kinematics::Pose retreat_pose_ = kinematics::Pose::Identity();
+  double retreat_apart_start_ = 0.0;  ///< the arms' distance when the retreat began
+  bool joint_path_checked_ = false;   ///< the joint-space part's path checked where it begins
   kinematics::JointVector plan_q_ = kinematics::JointVector::Zero();
   kinematics::TurnPlan turn_{};
   int converged_ticks_ = 0;

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "fsm/job.hpp"
 #include "kinematics/types.hpp"
@@ -78,6 +79,9 @@ struct Inputs {
   MotionFeedback motion;
   ReachAnswer reach;
   std::uint32_t faults = 0;  ///< Faults flags raised by the core; non-zero: fault
+  /// The least distance between the two arms' centre lines (kinematics/arm_clearance.hpp) [m];
+  /// infinite while either arm's reading is missing.
+  double arms_apart_m = std::numeric_limits<double>::infinity();
   Command command;
 };
 

@@ -63,7 +63,8 @@ class Machine {
   static constexpr int kSearchShifts = 4;
   /// Asks the core whether `side`'s arm could make step 5 and 6 on the estimate so far.
   void ask_reach(const Inputs& in, kinematics::Side side, Outputs& out) const noexcept;
-  /// Return and abort: joint-space back to q_back_ when step 5 began, then the looking pose.
+  /// Return and abort: back to the posture step 5 began from (in joint space, else by the servo),
+  /// then the looking pose.
   /// Returns whether the pose part is under way (false while the joint part runs or starts).
   bool request_return(const Inputs& in, bool start) noexcept;
   bool motion_reached(const Inputs& in) const noexcept;
@@ -145,6 +146,7 @@ class Machine {
   bool wrist_first_ = false;   ///< step 5 begins with a last-joint turn of wrist_roll_
   bool room_checked_ = false;  ///< step 5: the turn's room checked on the posture at the standoff
   kinematics::JointVector q_back_ = kinematics::JointVector::Zero();  ///< posture when step 5 began
+  kinematics::Pose back_pose_ = kinematics::Pose::Identity();         ///< the gripper there
   bool has_q_back_ = false;
   int grips_tried_ = 0;
   bool regrip_ = false;  ///< retracting from a line that ran into a limit, to align with the next grip
@@ -157,10 +159,11 @@ class Machine {
   int reach_check_ = 3;  ///< step 3: 0 to ask, 1 this arm asked, 2 the other asked, 3 settled
   Eigen::Vector3d zoom_led_ =
       Eigen::Vector3d::UnitZ();  ///< step 5: symmetric grips tried after the first was out of reach
-  /// Return: 0 backing off, 1 joint space to q_back_, 2 the looking pose (planned), 3 the looking
-  /// pose by the servo's own way.
-  int return_phase_ = 2;
-  NormalVote normal_vote_;  ///< steps 2-4: which of the mirror normals is the wheel's
+  /// Return: 0 backing off, 1 joint space to q_back_, 2 the servo to back_pose_ (the joint path
+  /// was refused), 3 the looking pose (planned), 4 the looking pose by the servo's own way.
+  int return_phase_ = 3;
+  double return_apart_start_ = 0.0;  ///< the arms' distance when the return's back-off began
+  NormalVote normal_vote_;           ///< steps 2-4: which of the mirror normals is the wheel's
   double wrist_roll_ = 0.0;
   bool plan_looking_ = false;
   bool plan_zoom_ = false;

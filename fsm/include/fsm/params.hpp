@@ -41,6 +41,8 @@ struct MachineParams {
   double approach_margin_m = 0.01;    ///< security value subtracted from d_t (paper)
   double approach_speed_m_s = 0.05;
   double return_backoff_m = 0.1;  ///< the return backs off this far from the standoff before joint space
+  /// ... but stops where it closes on the other arm inside this (kinematics::closing_on) [m].
+  double arm_near_m = 0.3;
   /// Step 6a, closed on the hand camera: each new view of the centre moves the line's end sideways
   /// by this fraction of the lateral error, within approach_servo_max_m of the step-5 estimate.
   /// Camera and gripper move together, so the arm model's drift along the line cancels.

@@ -28,9 +28,22 @@ double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, co
 /// The least distance between two centre lines.
 double centre_line_distance(const CentreLine& a, const CentreLine& b) noexcept;
 
+/// Whether a move out along the gripper's axis (a planned move's retreat, the return's back-off)
+/// closes on the other arm: the arms `apart_m` now, nearer than `near_m` and 5 mm (beyond a
+/// reading's noise) nearer than the `apart_at_start_m` the move began at. An arm working across
+/// backs its wrist towards the other's shoulder that way, and has no room left to go on.
+constexpr bool closing_on(double apart_m, double apart_at_start_m, double near_m) noexcept {
+  return apart_m < near_m && apart_m < apart_at_start_m - 0.005;
+}
+
 /// The least distance between `arm`'s centre line and `other` along the straight joint-space path
 /// from `from` to `to`, sampled every `step_rad` of the joint that moves most (and at both ends).
 double joint_path_clearance(const Arm& arm, ArmData& data, const JointVector& from, const JointVector& to,
                             const CentreLine& other, double step_rad = 0.05) noexcept;
+
+/// Whether that path keeps `keep_out_m` from `other` or, starting nearer than that, never comes
+/// nearer than it starts (to within a millimetre): the way out of a tight spot is allowed.
+bool joint_path_keeps_clear(const Arm& arm, ArmData& data, const JointVector& from, const JointVector& to,
+                            const CentreLine& other, double keep_out_m, double step_rad = 0.05) noexcept;
 
 }  // namespace kinematics

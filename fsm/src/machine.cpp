@@ -26,6 +26,8 @@ constexpr double kRegripMinRoll = 0.2;
 // A standoff normal this far from step 4's is the planar ambiguity's other branch (about 15 deg
 // away at the standoff), not a better look; step 4's filtered normals are within ~5 deg.
 constexpr double kRefineNormalGate = 0.15;
+// An arm whose joints are all this near a posture stands at it [rad].
+constexpr double kAtPostureRad = 0.02;
 
 bool job_valid(const Job& j, const MachineParams& p, const char** why) {
   if (j.valve.panel < 1 || j.valve.panel > p.panels) {
@@ -289,6 +291,10 @@ void Machine::start_arm_search(const Inputs& in, Outputs& out, Side side, Reason
     // may have its hand near the wheel: it backs out along its own axis before any joint-space
     // swing. One at a looking pose or at rest does not.
     const bool near_wheel = side_ == o && state_ != State::kArmSearch && state_ != State::kHeadSearch;
+    // An arm still at the posture step 5 began from (its plan found no way) has no way to retrace:
+    // going back there after backing out would take it towards the wheel again.
+    if (has_q_back_ && (in.arms[idx(o)].q - q_back_).cwiseAbs().maxCoeff() < kAtPostureRad)
+      has_q_back_ = false;
     park_phase_ = near_wheel ? 0 : has_q_back_ ? 1 : 2;
     side_ = o;
     park_next_side_ = side;

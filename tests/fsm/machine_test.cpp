@@ -882,6 +882,34 @@ TEST(Machine, BeforeAnArmWorksAcrossTheOtherBacksOutFoldsAndSwingsToItsParkPostu
   EXPECT_TRUE(d.out.arm.joint_space);
 }
 
+TEST(Machine, AParkedArmRetracesStep5OnlyIfItLeftThePostureStep5BeganFrom) {
+  // Step 5 found no posture for any grip (trial 139): the arm never left the posture it began
+  // from. Parked, it backs out; going back to that posture then took the fingers onto the panel,
+  // so it folds from there. An arm that did move retraces its way back first.
+  for (const bool moved : {false, true}) {
+    const fsm::MachineParams p = Driver::params();
+    Driver d(p);
+    const kinematics::JointVector began =
+        (kinematics::JointVector() << 0.4, -0.3, 0.2, 1.1, -0.2, 0.8, 0.3).finished();
+    d.in.arms[0].q = began;
+    d.run_to(State::kAlignment);
+    if (moved) d.in.arms[0].q[0] += 0.3;
+    d.unreachable = true;  // no grip reaches the standoff: the other arm is asked, and can
+    ASSERT_TRUE(d.until(State::kPark, 500)) << moved;
+    ASSERT_EQ(d.out.arm.side, Side::kLeft);
+    ASSERT_EQ(d.out.arm.mode, ArmMode::kLine) << moved;  // backing out, then
+    d.unreachable = false;
+    for (int i = 0; i < 50 && d.out.arm.mode == ArmMode::kLine; ++i) d.tick();
+    ASSERT_EQ(d.out.arm.mode, ArmMode::kJoint) << moved;
+    if (moved) {
+      EXPECT_TRUE(d.out.arm.joint_target.isApprox(began));
+    } else {
+      EXPECT_DOUBLE_EQ(d.out.arm.joint_target[1], p.park_q[0][1]);  // the fold
+      EXPECT_DOUBLE_EQ(d.out.arm.joint_target[3], p.park_q[0][3]);
+    }
+  }
+}
+
 TEST(Machine, AnArmThatCannotBeParkedFailsTheJobAndTheOtherNeverMoves) {
   Driver d;
   swap_to_the_right_arm(d);

@@ -123,6 +123,8 @@ procedure:                  # sec. 4
                                 # turns, so the middle keeps an unwatched turn within 9 deg
   max_turn_extra_deg: 9         # turn on at most this much when the LEDs say the wheel fell short: the
                                 # rest of the play's spread (a larger shortfall is a bad view)
+  turn_verify_short_deg: 8      # step 6c: back at the standoff the camera sees the whole wheel; this far
+                                # short of the asked turn, the arm goes in once more for the rest (0: off)
   switched_off_s: 1.0           # steps 5-6: no LEDs this long means the valve was switched off
   max_search_attempts: 3
   park_backoff_m: 0.2           # an arm parked from near a wheel backs out this far along its axis first

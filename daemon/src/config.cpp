@@ -188,6 +188,8 @@ ProcedureConfig read_procedure(ConfigReader r) {
   c.turn_speed_rad_s = r.number("turn_speed_rad_s", c.turn_speed_rad_s, Range::open_closed(0.0, 4.0));
   c.turn_play_deg = r.number("turn_play_deg", c.turn_play_deg, Range::closed(0.0, 90.0));
   c.max_turn_extra_deg = r.number("max_turn_extra_deg", c.max_turn_extra_deg, Range::closed(0.0, 90.0));
+  c.turn_verify_short_deg =
+      r.number("turn_verify_short_deg", c.turn_verify_short_deg, Range::closed(0.0, 45.0));
   c.switched_off_s = r.number("switched_off_s", c.switched_off_s, Range::positive());
   c.max_search_attempts = static_cast<int>(r.integer("max_search_attempts", c.max_search_attempts, 1, 100));
   c.park_backoff_m = r.number("park_backoff_m", c.park_backoff_m, Range::closed(0.0, 0.5));
@@ -404,7 +406,8 @@ std::string to_yaml(const Config& c) {
     << "\n  approach_servo_gain: " << p.approach_servo_gain
     << "\n  approach_servo_max_m: " << p.approach_servo_max_m
     << "\n  turn_speed_rad_s: " << p.turn_speed_rad_s << "\n  turn_play_deg: " << p.turn_play_deg
-    << "\n  max_turn_extra_deg: " << p.max_turn_extra_deg << "\n  switched_off_s: " << p.switched_off_s
+    << "\n  max_turn_extra_deg: " << p.max_turn_extra_deg
+    << "\n  turn_verify_short_deg: " << p.turn_verify_short_deg << "\n  switched_off_s: " << p.switched_off_s
     << "\n  max_search_attempts: " << p.max_search_attempts << "\n  park_backoff_m: " << p.park_backoff_m
     << "\n  park_left_rad: " << list(p.park_left_rad) << "\n  park_right_rad: " << list(p.park_right_rad)
     << "\n  spoke_count: " << p.spoke_count << "\n  led_spoke_offset_rad: " << p.led_spoke_offset_rad

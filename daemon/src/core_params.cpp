@@ -58,6 +58,7 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   m.turn_speed_rad_s = s.turn_speed_rad_s;
   m.turn_play_rad = s.turn_play_deg * M_PI / 180.0;
   m.max_turn_extra_rad = s.max_turn_extra_deg * M_PI / 180.0;
+  m.turn_verify_short_rad = s.turn_verify_short_deg * M_PI / 180.0;
   m.spoke_count = s.spoke_count;
   m.led_spoke_offset_rad = s.led_spoke_offset_rad;
   m.max_search_attempts = s.max_search_attempts;

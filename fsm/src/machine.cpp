@@ -117,7 +117,7 @@ kinematics::Pose Machine::zoom_target(const Inputs& in) const noexcept {
 double Machine::whole_turn_rad() const noexcept {
   // The asked angle, the play, and what a slip may add (step 6b); cw is positive about the tool.
   return (job_.direction == Direction::kClockwise ? 1.0 : -1.0) *
-         (job_.angle_rad + params_.turn_play_rad + params_.max_turn_extra_rad);
+         (turn_goal_rad_ + turn_play_now_rad_ + params_.max_turn_extra_rad);
 }
 
 WristRoom Machine::wrist_room(const ArmState& arm, Side side) const noexcept {
@@ -128,6 +128,51 @@ WristRoom Machine::wrist_room(const ArmState& arm, Side side) const noexcept {
   room.axis_sign = params_.wrist_axis_sign[idx(side)];
   room.turn_rad = whole_turn_rad();
   return room;
+}
+
+double Machine::wheel_angle(const Eigen::Vector3d& led_base) const noexcept {
+  const Eigen::Vector3d n = estimate_.n_base.normalized();
+  const Eigen::Vector3d ref = n.unitOrthogonal();
+  return std::atan2(led_base.dot(n.cross(ref)), led_base.dot(ref));
+}
+
+bool Machine::verify_turn(const Inputs& in, bool new_hand, const HandView& hand, Outputs& out) noexcept {
+  // Most turns are not watched (the fingers hide the LEDs) and the fingers' free play before they
+  // push spreads the wheel's turn by +-10 deg: from the standoff the camera sees the whole wheel
+  // again. Its LEDs against step 4's estimate (one of four alike: the error taken within a
+  // quarter turn) say how far it went.
+  if (!job_turned_ || turn_made_up_ || params_.turn_verify_short_rad <= 0.0) return false;
+  if (!verifying_) {
+    verifying_ = true;
+    verify_t0_ = in.t;
+    verify_count_ = 0;
+    verify_sum_ = 0.0;
+  }
+  const double sign = job_.direction == Direction::kClockwise ? -1.0 : 1.0;  // about n
+  if (new_hand && valve_in_view(hand)) {
+    const double period = 2.0 * M_PI / params_.spoke_count;
+    verify_sum_ += std::remainder(
+        wheel_angle(hand.led_base) - wheel_angle(estimate_.led_base) - sign * turn_goal_rad_, period);
+    ++verify_count_;
+  }
+  if (verify_count_ < std::max(1, params_.refine_samples)) {
+    if (in.t - verify_t0_ <= params_.switched_off_s) return true;
+    verifying_ = false;  // no view of it: back as planned
+    return false;
+  }
+  verifying_ = false;
+  const double short_by = -sign * verify_sum_ / verify_count_;
+  if (short_by <= params_.turn_verify_short_rad) return false;
+  // In again for the rest: a fresh estimate from here (the spokes have moved), a grip between
+  // them, the line and a turn of what is missing, plus the play this wheel showed (the fingers
+  // start mid-gap again), at most twice the configured.
+  turn_made_up_ = true;
+  turn_play_now_rad_ = std::min(turn_play_now_rad_ + turn_extra_rad_ + short_by, 2.0 * params_.turn_play_rad);
+  turn_goal_rad_ = short_by;
+  filter_.clear();
+  go(State::kPoseEstimation, Reason::kTurnShort, in, out);
+  hold();
+  return true;
 }
 
 bool Machine::request_return(const Inputs& in, bool start) noexcept {
@@ -248,6 +293,10 @@ void Machine::start_next_job(const Inputs& in, Outputs& out, State first) noexce
   queue_.pop();
   job_active_ = true;
   job_turned_ = false;
+  turn_goal_rad_ = job_.angle_rad;
+  turn_play_now_rad_ = params_.turn_play_rad;
+  turn_made_up_ = false;
+  verifying_ = false;
   search_attempts_ = 0;
   tried_other_arm_ = false;
   zoom_lost_ = false;
@@ -694,9 +743,11 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         // d_t of sec. 6 less the security value.
         inserted_ = insertion_pose(estimate_, params_.insertion_depth_m - params_.approach_margin_m, r);
         go(State::kAlignment, Reason::kEstimateReady, in, out);
-        q_back_ = in.arms[idx(side_)].q;
-        back_pose_ = in.arms[idx(side_)].gripper;
-        has_q_back_ = true;
+        if (!turn_made_up_) {  // a make-up turn starts at the standoff: the way back is the first one's
+          q_back_ = in.arms[idx(side_)].q;
+          back_pose_ = in.arms[idx(side_)].gripper;
+          has_q_back_ = true;
+        }
         grips_tried_ = 0;
         refine_left_ = params_.refine_samples;
         room_checked_ = false;
@@ -850,7 +901,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         const double sign = job_.direction == Direction::kClockwise ? 1.0 : -1.0;
         inserted_ = end;  // where the fingers are: the turn and the retreat start from here
         request(ArmMode::kTurn, ToolFrame::kGripper, inserted_, params_.turn_speed_rad_s,
-                sign * (job_.angle_rad + params_.turn_play_rad), true);
+                sign * (turn_goal_rad_ + turn_play_now_rad_), true);
       }
       return;
     }
@@ -861,10 +912,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       // wheel (not the gripper) has turned as asked, and turn on a little if the fingers slipped.
       const double sign = job_.direction == Direction::kClockwise ? -1.0 : 1.0;  // about n
       if (new_hand && valve_in_view(hand)) {
-        const Eigen::Vector3d n = estimate_.n_base.normalized();
-        const Eigen::Vector3d ref = n.unitOrthogonal();
-        const Eigen::Vector3d ref2 = n.cross(ref);
-        const double a = std::atan2(hand.led_base.dot(ref2), hand.led_base.dot(ref));
+        const double a = wheel_angle(hand.led_base);
         if (turn_tracking_) {
           const double period = 2.0 * M_PI / 4.0;  // four LEDs look alike every quarter turn
           wheel_turned_ += std::remainder(a - turn_last_angle_, period);
@@ -877,9 +925,9 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       const double turned = sign * wheel_turned_;
       // Stopping early on what the LEDs say would trust one noisy view of a wheel half hidden by
       // the fingers; turning on after the planned turn, when they say it fell short, does not.
-      const bool done = watching && turned >= job_.angle_rad + params_.turn_tolerance_rad;
+      const bool done = watching && turned >= turn_goal_rad_ + params_.turn_tolerance_rad;
       if (!done && motion_reached(in)) {
-        const double remaining = job_.angle_rad - turned;
+        const double remaining = turn_goal_rad_ - turned;
         if (watching && remaining > params_.turn_tolerance_rad &&
             turn_extra_rad_ + remaining <= params_.max_turn_extra_rad) {
           turn_extra_rad_ += remaining;
@@ -923,6 +971,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       }
       if (motion_reached(in) || motion_unreachable(in)) {
         inside_wheel_ = false;
+        if (motion_reached(in) && verify_turn(in, new_hand, hand, out)) return;
         go(State::kReturn, Reason::kRetracted, in, out);
         request_return(in, true);
       }

@@ -106,6 +106,8 @@ const char* to_string(Reason r) noexcept {
       return "zoom_limited";
     case Reason::kArmParked:
       return "arm_parked";
+    case Reason::kTurnShort:
+      return "turn_short";
     case Reason::kNoMoreJobs:
       return "no_more_jobs";
   }

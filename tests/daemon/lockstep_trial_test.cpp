@@ -163,3 +163,32 @@ TEST(LockstepTrial, TheRightArmTurnsTheLeftPanelsOuterUpperValveAndGetsBackPastT
     EXPECT_GT(r.arm_clearance_m, 2.0 * 0.05) << "seed " << seed;  // never touching (robot.arm_radius)
   }
 }
+
+TEST(LockstepTrial, AWheelThatFellShortInABlindTurnIsMadeUpFromTheStandoff) {
+  // Seed 134's right/b: the fingers hid the LEDs all through the turn and turned 20.6 deg free
+  // before they pushed (the configured play is 10.5), so the wheel went 80 of 90 deg. Back at the
+  // standoff the camera sees it short and the arm goes in again for the rest (step 6c).
+  const std::string root = VALVED_SOURCE_DIR;
+  const valved::Config config = valved::load_config(root + "/etc/valved.yaml");
+  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
+  sim::Scene trial = sim::randomize_scene(valved::load_scene(root + "/etc/scenes/paper.yaml", robot), 134);
+  sim::OperatorCommand c;
+  c.valve = sim::valve_index(trial, "right/b");
+  ASSERT_GE(c.valve, 0);
+  c.direction = sim::Direction::kClockwise;
+  trial.schedule = {c};
+  valved::RunOptions options;
+  options.max_sim_time_s = 240.0;
+  int made_up = 0;
+  options.on_transition = [&](double, const fsm::Transition& t, const fsm::ControlCore&) {
+    if (t.reason == fsm::Reason::kTurnShort) ++made_up;
+  };
+  valved::LockstepRunner runner(config, robot, trial, 134);
+  const valved::TrialResult r = runner.run(options);
+  ASSERT_EQ(r.commands.size(), 1u);
+  const valved::CommandOutcome& o = r.commands[0];
+  EXPECT_EQ(made_up, 1) << "the placement no longer turns short";
+  EXPECT_TRUE(o.success) << o.reason;
+  EXPECT_NEAR(std::abs(o.turned_deg), 90.0, 5.0);
+  EXPECT_EQ(o.collisions, 0);
+}

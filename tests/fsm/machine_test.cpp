@@ -736,6 +736,44 @@ TEST(Machine, AReturnNearTheOtherArmBacksOutNoFurtherAndRetracesStep5ByTheServo)
   EXPECT_TRUE(d.last_result.success);
 }
 
+TEST(Machine, AWheelSeenShortFromTheStandoffIsGoneIntoAgainOnceForTheRest) {
+  // Step 6c: most turns are not watched, and the fingers' free play spreads how far the wheel
+  // goes (trial 134: 20.6 deg of play, the wheel 10 deg short). Back at the standoff the LEDs say.
+  for (const double short_by : {0.3, 0.05}) {
+    Driver d;
+    ASSERT_GT(d.m.params().turn_verify_short_rad, 0.1);
+    const double angle = 1.57;
+    d.target(2, 4, Direction::kClockwise, angle);
+    d.tick();
+    d.head_sees(1, true, -0.4);
+    ASSERT_TRUE(d.until(State::kArmSearch));
+    d.hand_sees(Side::kRight);
+    const Eigen::Vector3d n = d.in.hands[1].n_base;
+    const Eigen::Vector3d led = d.in.hands[1].led_base;
+    ASSERT_TRUE(d.until(State::kRetract));
+    // Clockwise as seen from the robot is negative about n, the normal pointing at the camera.
+    d.in.hands[1].led_base = Eigen::AngleAxisd(-(angle - short_by), n) * led;
+    for (int i = 0; i < 500 && d.m.state() == State::kRetract; ++i) d.tick();
+    if (short_by < d.m.params().turn_verify_short_rad) {
+      EXPECT_EQ(d.m.state(), State::kReturn) << short_by;
+      continue;
+    }
+    ASSERT_EQ(d.m.state(), State::kPoseEstimation);
+    EXPECT_EQ(d.last_transition.reason, Reason::kTurnShort);
+    // A fresh estimate there, a grip between the spokes where they are now, the line, and a turn
+    // of what is missing plus the play this wheel showed (the configured play and the shortfall:
+    // the watched turn saw no slip), at most twice the configured.
+    ASSERT_TRUE(d.until(State::kTurn));
+    const double play = d.m.params().turn_play_rad;
+    EXPECT_NEAR(d.out.arm.turn_rad, short_by + std::min(play + short_by, 2.0 * play), 1e-6);
+    // Once: the next look from the standoff does not send it in again, whatever it sees.
+    d.in.hands[1].led_base = led;
+    ASSERT_TRUE(d.until(State::kRetract));
+    ASSERT_TRUE(d.until(State::kWait));
+    EXPECT_TRUE(d.last_result.success);
+  }
+}
+
 TEST(Machine, ZoomShortOfItsDistanceEstimatesWhenCloseEnoughElseTriesTheOtherArm) {
   for (double distance : {0.3, 0.9}) {
     Driver d;

@@ -120,11 +120,12 @@ struct ProcedureConfig {
   double approach_servo_gain = 0.3;    ///< step 6a: fraction of the seen lateral error taken per frame
   double approach_servo_max_m = 0.01;  ///< step 6a: largest servo correction of the line's end
   double turn_speed_rad_s = 0.5;
-  double turn_play_deg = 12.0;      ///< extra turn taking up the fingers' play between the spokes
-  double max_turn_extra_deg = 9.0;  ///< at most this much more turn when the LEDs say the wheel fell short
-  double switched_off_s = 1.0;      ///< steps 5-6: no LEDs this long = the valve was switched off
-  int max_search_attempts = 3;      ///< Head Search restarts before a job fails
-  double park_backoff_m = 0.2;      ///< parking from near a wheel: the gripper backs out this far first
+  double turn_play_deg = 12.0;         ///< extra turn taking up the fingers' play between the spokes
+  double max_turn_extra_deg = 9.0;     ///< at most this much more turn when the LEDs say the wheel fell short
+  double turn_verify_short_deg = 8.0;  ///< step 6c: seen this far short from the standoff, in again (0: off)
+  double switched_off_s = 1.0;         ///< steps 5-6: no LEDs this long = the valve was switched off
+  int max_search_attempts = 3;         ///< Head Search restarts before a job fails
+  double park_backoff_m = 0.2;         ///< parking from near a wheel: the gripper backs out this far first
   /// Where the idle arm waits, out of the working arm's way [rad] (left, right arm).
   std::array<double, 7> park_left_rad{0.6, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0};
   std::array<double, 7> park_right_rad{-0.6, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0};

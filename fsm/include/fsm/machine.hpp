@@ -67,6 +67,11 @@ class Machine {
   /// then the looking pose.
   /// Returns whether the pose part is under way (false while the joint part runs or starts).
   bool request_return(const Inputs& in, bool start) noexcept;
+  /// Step 6c, back at the standoff after a turn: true while it looks at the wheel, or when it
+  /// goes in again for the rest of a turn that fell short (then it has changed state).
+  bool verify_turn(const Inputs& in, bool new_hand, const HandView& hand, Outputs& out) noexcept;
+  /// The wheel's angle about the estimate's normal, of an LED direction (one of four alike).
+  double wheel_angle(const Eigen::Vector3d& led_base) const noexcept;
   bool motion_reached(const Inputs& in) const noexcept;
   bool motion_unreachable(const Inputs& in) const noexcept;
   void head_search(const Inputs& in, Outputs& out) noexcept;
@@ -136,8 +141,15 @@ class Machine {
   double wheel_turned_ = 0.0;   ///< signed about n [rad]
   double turn_last_angle_ = 0.0;
   double turn_last_seen_t_ = -1.0;
-  double turn_extra_rad_ = 0.0;  ///< turned on beyond the plan after a slip
-  int refine_left_ = 0;          ///< step 5: centre samples still to take at the standoff
+  double turn_extra_rad_ = 0.0;     ///< turned on beyond the plan after a slip
+  double turn_goal_rad_ = 0.0;      ///< this turn's angle: the job's, or the rest step 6c made up
+  double turn_play_now_rad_ = 0.0;  ///< ... and the play it adds: the configured, or the one seen
+  bool turn_made_up_ = false;       ///< step 6c went in again for the rest (once per job)
+  bool verifying_ = false;          ///< step 6c: looking at the wheel from the standoff
+  double verify_t0_ = 0.0;
+  int verify_count_ = 0;
+  double verify_sum_ = 0.0;  ///< the views' turn errors about n [rad]
+  int refine_left_ = 0;      ///< step 5: centre samples still to take at the standoff
   int refine_count_ = 0;
   Eigen::Vector3d refine_sum_ = Eigen::Vector3d::Zero();
   int refine_normal_count_ = 0;  ///< ... and normals within kRefineNormalGate of step 4's

@@ -51,6 +51,9 @@ struct MachineParams {
   double turn_speed_rad_s = 0.5;
   double turn_play_rad = 0.2;         ///< free rotation of the fingers between the spokes before they push
   double turn_tolerance_rad = 0.035;  ///< the wheel's turn, watched through its LEDs, is done within this
+  /// Step 6c: back at the standoff, a wheel seen this far short of the asked turn is gone into
+  /// again, once, for the rest (0: not looked at) [rad].
+  double turn_verify_short_rad = 0.14;
   /// At most this much more turn when the LEDs say the wheel fell short: the rest of the play's
   /// spread. A larger shortfall than the play explains is a bad view, not a short turn.
   double max_turn_extra_rad = 0.16;

@@ -60,6 +60,7 @@ enum class Reason : std::uint8_t {
   kNoMoreJobs,
   kZoomLimited,  ///< step 3 stopped short of d by the arm's reach; the view is close enough
   kArmParked,    ///< the other arm is out of the way: the working arm may start
+  kTurnShort,    ///< step 6c: seen from the standoff, the wheel fell short; the rest is made up
 };
 
 const char* to_string(State s) noexcept;

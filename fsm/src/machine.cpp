@@ -26,6 +26,9 @@ constexpr double kRegripMinRoll = 0.2;
 // A standoff normal this far from step 4's is the planar ambiguity's other branch (about 15 deg
 // away at the standoff), not a better look; step 4's filtered normals are within ~5 deg.
 constexpr double kRefineNormalGate = 0.15;
+// A wheel centre seen this near the estimate's is that wheel: two wheels stand at least a
+// diameter (0.11 m) apart, and step 4's estimate is within about 13 mm [m].
+constexpr double kSameWheelM = 0.03;
 // An arm whose joints are all this near a posture stands at it [rad].
 constexpr double kAtPostureRad = 0.02;
 
@@ -130,6 +133,10 @@ WristRoom Machine::wrist_room(const ArmState& arm, Side side) const noexcept {
   return room;
 }
 
+bool Machine::same_wheel(const HandView& hand) const noexcept {
+  return valve_in_view(hand) && (hand.p_base - estimate_.p_base).norm() < kSameWheelM;
+}
+
 double Machine::wheel_angle(const Eigen::Vector3d& led_base) const noexcept {
   const Eigen::Vector3d n = estimate_.n_base.normalized();
   const Eigen::Vector3d ref = n.unitOrthogonal();
@@ -149,7 +156,9 @@ bool Machine::verify_turn(const Inputs& in, bool new_hand, const HandView& hand,
     verify_sum_ = 0.0;
   }
   const double sign = job_.direction == Direction::kClockwise ? -1.0 : 1.0;  // about n
-  if (new_hand && valve_in_view(hand)) {
+  // Only this wheel counts: turned far enough for the operator it goes dark, and the next one may
+  // light in the same view.
+  if (new_hand && same_wheel(hand)) {
     const double period = 2.0 * M_PI / params_.spoke_count;
     verify_sum_ += std::remainder(
         wheel_angle(hand.led_base) - wheel_angle(estimate_.led_base) - sign * turn_goal_rad_, period);
@@ -171,6 +180,7 @@ bool Machine::verify_turn(const Inputs& in, bool new_hand, const HandView& hand,
   turn_goal_rad_ = short_by;
   filter_.clear();
   go(State::kPoseEstimation, Reason::kTurnShort, in, out);
+  same_wheel_t_ = in.t;
   hold();
   return true;
 }
@@ -721,11 +731,25 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
 
     case State::kPoseEstimation: {
       hold();
+      if (turn_made_up_) {
+        // Step 6c's fresh estimate, of this wheel only. Gone dark, the operator took its turn as
+        // done (another may have lit): back as after any turn.
+        if (new_hand && same_wheel(hand)) {
+          same_wheel_t_ = in.t;
+          filter_.add(hand);
+        }
+        if (in.t - same_wheel_t_ > params_.switched_off_s) {
+          go(State::kReturn, Reason::kValveSwitchedOff, in, out);
+          request_return(in, true);
+          return;
+        }
+      } else if (new_hand && valve_in_view(hand)) {
+        filter_.add(hand);
+      }
       if (in.t - last_leds_t_ > params_.occlusion_timeout_s) {
         go(State::kHeadSearch, Reason::kLedsLost, in, out);
         return;
       }
-      if (new_hand && valve_in_view(hand)) filter_.add(hand);
       if (filter_.size() >= params_.samples_per_estimate || filter_.size() >= SampleFilter::kCapacity) {
         const ValveEstimate e = filter_.result(params_.filter_gate_rad, params_.filter_sigmas,
                                                (params_.samples_per_estimate + 1) / 2, params_.spoke_count);
@@ -1040,7 +1064,8 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       }
       if (!request_return(in, false)) return;
       if (motion_reached(in) || motion_unreachable(in)) {
-        finish_job(false, abort_reason_, out);
+        // A make-up turn's wheel switched off: the operator took the first turn as done.
+        finish_job(turn_made_up_ && abort_reason_ == Reason::kValveSwitchedOff, abort_reason_, out);
         if (!queue_.empty()) {
           start_next_job(in, out, State::kHeadSearch);
         } else {

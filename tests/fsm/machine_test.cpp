@@ -774,6 +774,40 @@ TEST(Machine, AWheelSeenShortFromTheStandoffIsGoneIntoAgainOnceForTheRest) {
   }
 }
 
+TEST(Machine, Step6cLooksOnlyAtItsOwnWheelAndADarkenedOneIsDone) {
+  // Turned far enough for the operator, a wheel goes dark and the next may light in the same view
+  // (schedule seed 21: left/d lit beside left/b, and a make-up went in for left/b on left/d's
+  // LEDs). Another wheel's LEDs say nothing of this one's turn; this one gone dark is done.
+  for (const bool dark_later : {false, true}) {
+    Driver d;
+    d.target(2, 4, Direction::kClockwise, 1.57);
+    d.tick();
+    d.head_sees(1, true, -0.4);
+    ASSERT_TRUE(d.until(State::kArmSearch));
+    d.hand_sees(Side::kRight);
+    const Eigen::Vector3d n = d.in.hands[1].n_base;
+    const Eigen::Vector3d led = d.in.hands[1].led_base;
+    const Eigen::Vector3d p = d.in.hands[1].p_base;
+    ASSERT_TRUE(d.until(State::kRetract));
+    const Eigen::Vector3d short_led = Eigen::AngleAxisd(-(1.57 - 0.3), n) * led;
+    d.in.hands[1].led_base = short_led;
+    if (!dark_later) {
+      d.in.hands[1].p_base = p + Eigen::Vector3d(0.0, 0.2, 0.0);  // a neighbour, lit
+      for (int i = 0; i < 500 && d.m.state() == State::kRetract; ++i) d.tick();
+      EXPECT_EQ(d.m.state(), State::kReturn);
+      continue;
+    }
+    for (int i = 0; i < 500 && d.m.state() == State::kRetract; ++i) d.tick();
+    ASSERT_EQ(d.m.state(), State::kPoseEstimation);
+    d.in.hands[1].p_base = p + Eigen::Vector3d(0.0, 0.2, 0.0);  // it went dark, the neighbour lit
+    for (int i = 0; i < 500 && d.m.state() == State::kPoseEstimation; ++i) d.tick();
+    EXPECT_EQ(d.m.state(), State::kReturn);
+    EXPECT_EQ(d.last_transition.reason, Reason::kValveSwitchedOff);
+    ASSERT_TRUE(d.until(State::kWait));
+    EXPECT_TRUE(d.last_result.success);
+  }
+}
+
 TEST(Machine, ZoomShortOfItsDistanceEstimatesWhenCloseEnoughElseTriesTheOtherArm) {
   for (double distance : {0.3, 0.9}) {
     Driver d;

@@ -70,6 +70,8 @@ class Machine {
   /// Step 6c, back at the standoff after a turn: true while it looks at the wheel, or when it
   /// goes in again for the rest of a turn that fell short (then it has changed state).
   bool verify_turn(const Inputs& in, bool new_hand, const HandView& hand, Outputs& out) noexcept;
+  /// Whether the hand camera sees the estimate's wheel (not another lit in view).
+  bool same_wheel(const HandView& hand) const noexcept;
   /// The wheel's angle about the estimate's normal, of an LED direction (one of four alike).
   double wheel_angle(const Eigen::Vector3d& led_base) const noexcept;
   bool motion_reached(const Inputs& in) const noexcept;
@@ -148,8 +150,9 @@ class Machine {
   bool verifying_ = false;          ///< step 6c: looking at the wheel from the standoff
   double verify_t0_ = 0.0;
   int verify_count_ = 0;
-  double verify_sum_ = 0.0;  ///< the views' turn errors about n [rad]
-  int refine_left_ = 0;      ///< step 5: centre samples still to take at the standoff
+  double verify_sum_ = 0.0;    ///< the views' turn errors about n [rad]
+  double same_wheel_t_ = 0.0;  ///< step 6c's estimate: this wheel last seen
+  int refine_left_ = 0;        ///< step 5: centre samples still to take at the standoff
   int refine_count_ = 0;
   Eigen::Vector3d refine_sum_ = Eigen::Vector3d::Zero();
   int refine_normal_count_ = 0;  ///< ... and normals within kRefineNormalGate of step 4's

@@ -29,6 +29,8 @@ constexpr double kRefineNormalGate = 0.15;
 // A wheel centre seen this near the estimate's is that wheel: two wheels stand at least a
 // diameter (0.11 m) apart, and step 4's estimate is within about 13 mm [m].
 constexpr double kSameWheelM = 0.03;
+// The four LEDs look alike every quarter turn [rad].
+constexpr double kLedPeriodRad = M_PI / 2.0;
 // An arm whose joints are all this near a posture stands at it [rad].
 constexpr double kAtPostureRad = 0.02;
 
@@ -159,9 +161,8 @@ bool Machine::verify_turn(const Inputs& in, bool new_hand, const HandView& hand,
   // Only this wheel counts: turned far enough for the operator it goes dark, and the next one may
   // light in the same view.
   if (new_hand && same_wheel(hand)) {
-    const double period = 2.0 * M_PI / params_.spoke_count;
     verify_sum_ += std::remainder(
-        wheel_angle(hand.led_base) - wheel_angle(estimate_.led_base) - sign * turn_goal_rad_, period);
+        wheel_angle(hand.led_base) - wheel_angle(estimate_.led_base) - sign * turn_goal_rad_, kLedPeriodRad);
     ++verify_count_;
   }
   if (verify_count_ < std::max(1, params_.refine_samples)) {
@@ -937,10 +938,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
       const double sign = job_.direction == Direction::kClockwise ? -1.0 : 1.0;  // about n
       if (new_hand && valve_in_view(hand)) {
         const double a = wheel_angle(hand.led_base);
-        if (turn_tracking_) {
-          const double period = 2.0 * M_PI / 4.0;  // four LEDs look alike every quarter turn
-          wheel_turned_ += std::remainder(a - turn_last_angle_, period);
-        }
+        if (turn_tracking_) wheel_turned_ += std::remainder(a - turn_last_angle_, kLedPeriodRad);
         turn_tracking_ = true;
         turn_last_angle_ = a;
         turn_last_seen_t_ = in.t;

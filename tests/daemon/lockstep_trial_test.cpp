@@ -19,13 +19,31 @@ std::uint64_t trial_seed() {
   return s != nullptr ? std::strtoull(s, nullptr, 10) : 4;
 }
 
+/// The shipped configuration, robot model and the paper's scene, loaded as valved loads them.
+struct Paper {
+  std::string root = VALVED_SOURCE_DIR;
+  valved::Config config = valved::load_config(root + "/etc/valved.yaml");
+  kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
+  sim::Scene scene = valved::load_scene(root + "/etc/scenes/paper.yaml", robot);
+};
+
+/// Seed's placement with one job, a quarter turn of `valve`, as valve-eval's trials run it.
+sim::Scene one_job(const Paper& paper, std::uint64_t seed, const char* valve, sim::Direction direction) {
+  sim::Scene trial = sim::randomize_scene(paper.scene, seed);
+  sim::OperatorCommand c;
+  c.valve = sim::valve_index(trial, valve);
+  c.direction = direction;
+  trial.schedule = {c};
+  return trial;
+}
+
 }  // namespace
 
 TEST(LockstepTrial, TurnsTheScheduledValveAndReturns) {
-  const std::string root = VALVED_SOURCE_DIR;
-  const valved::Config config = valved::load_config(root + "/etc/valved.yaml");
-  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
-  const sim::Scene scene = valved::load_scene(root + "/etc/scenes/paper.yaml", robot);
+  const Paper paper;
+  const valved::Config& config = paper.config;
+  const kinematics::RobotDescription& robot = paper.robot;
+  const sim::Scene& scene = paper.scene;
   const std::uint64_t seed = trial_seed();
   sim::Scene trial = sim::randomize_scene(scene, seed);
   // One job keeps this under a minute: the scheduled valve's turn, on the right panel's upper-left
@@ -81,10 +99,10 @@ TEST(LockstepTrial, TheOperatorsScheduleTurnsEveryValveWhereTheArmsSwapSides) {
   // arm's reach there, so the right arm takes it from right/c's looking posture, and right/a then
   // goes to the left arm. Both swapped arms used to stall on the way to the other panel; each now
   // waits until the arm it replaces is parked.
-  const std::string root = VALVED_SOURCE_DIR;
-  const valved::Config config = valved::load_config(root + "/etc/valved.yaml");
-  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
-  const sim::Scene scene = valved::load_scene(root + "/etc/scenes/paper.yaml", robot);
+  const Paper paper;
+  const valved::Config& config = paper.config;
+  const kinematics::RobotDescription& robot = paper.robot;
+  const sim::Scene& scene = paper.scene;
   for (const std::uint64_t seed : {1u, 3u}) {
     const sim::Scene trial = sim::randomize_scene(scene, seed);
     ASSERT_EQ(trial.schedule.size(), 4u);
@@ -109,11 +127,10 @@ TEST(LockstepTrial, AJobIsJudgedWhereItsReturnEndedWhenTheNextStartsAtOnce) {
   // Seed 21's schedule: left/b is returned and the next lit valve is on the panel its camera
   // watches, so the next job starts a tick later (sec. 4). The judgement, a second later, used to
   // find the arm already on its way to the next valve: "not returned".
-  const std::string root = VALVED_SOURCE_DIR;
-  const valved::Config config = valved::load_config(root + "/etc/valved.yaml");
-  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
-  const sim::Scene trial =
-      sim::randomize_scene(valved::load_scene(root + "/etc/scenes/paper.yaml", robot), 21);
+  const Paper paper;
+  const valved::Config& config = paper.config;
+  const kinematics::RobotDescription& robot = paper.robot;
+  const sim::Scene trial = sim::randomize_scene(paper.scene, 21);
   valved::RunOptions options;
   options.max_sim_time_s = 300.0;
   double returned_at = -1.0;
@@ -135,24 +152,17 @@ TEST(LockstepTrial, TheRightArmTurnsTheLeftPanelsOuterUpperValveAndGetsBackPastT
   // shoulder. Backing out along the wheel's axis brought it nearer still, and on seed 9 the guard
   // stopped the return there ("not returned"); on seed 73 step 5's planned move ended behind the
   // standoff, nearer that shoulder, and every grip failed (no_arm_can_reach).
-  const std::string root = VALVED_SOURCE_DIR;
-  const valved::Config config = valved::load_config(root + "/etc/valved.yaml");
-  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
-  const sim::Scene scene = valved::load_scene(root + "/etc/scenes/paper.yaml", robot);
+  const Paper paper;
   for (const std::uint64_t seed : {9u, 73u}) {
-    sim::Scene trial = sim::randomize_scene(scene, seed);
-    sim::OperatorCommand c;
-    c.valve = sim::valve_index(trial, "left/a");
-    ASSERT_GE(c.valve, 0);
-    c.direction = sim::Direction::kCounterClockwise;
-    trial.schedule = {c};
+    const sim::Scene trial = one_job(paper, seed, "left/a", sim::Direction::kCounterClockwise);
+    ASSERT_GE(trial.schedule[0].valve, 0);
     valved::RunOptions options;
     options.max_sim_time_s = 240.0;
     bool parked = false;
     options.on_transition = [&](double, const fsm::Transition& t, const fsm::ControlCore&) {
       parked = parked || t.to == fsm::State::kPark;
     };
-    valved::LockstepRunner runner(config, robot, trial, seed);
+    valved::LockstepRunner runner(paper.config, paper.robot, trial, seed);
     const valved::TrialResult r = runner.run(options);
     ASSERT_EQ(r.commands.size(), 1u);
     const valved::CommandOutcome& o = r.commands[0];
@@ -168,22 +178,16 @@ TEST(LockstepTrial, AWheelThatFellShortInABlindTurnIsMadeUpFromTheStandoff) {
   // Seed 134's right/b: the fingers hid the LEDs all through the turn and turned 20.6 deg free
   // before they pushed (the configured play is 10.5), so the wheel went 80 of 90 deg. Back at the
   // standoff the camera sees it short and the arm goes in again for the rest (step 6c).
-  const std::string root = VALVED_SOURCE_DIR;
-  const valved::Config config = valved::load_config(root + "/etc/valved.yaml");
-  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
-  sim::Scene trial = sim::randomize_scene(valved::load_scene(root + "/etc/scenes/paper.yaml", robot), 134);
-  sim::OperatorCommand c;
-  c.valve = sim::valve_index(trial, "right/b");
-  ASSERT_GE(c.valve, 0);
-  c.direction = sim::Direction::kClockwise;
-  trial.schedule = {c};
+  const Paper paper;
+  const sim::Scene trial = one_job(paper, 134, "right/b", sim::Direction::kClockwise);
+  ASSERT_GE(trial.schedule[0].valve, 0);
   valved::RunOptions options;
   options.max_sim_time_s = 240.0;
   int made_up = 0;
   options.on_transition = [&](double, const fsm::Transition& t, const fsm::ControlCore&) {
     if (t.reason == fsm::Reason::kTurnShort) ++made_up;
   };
-  valved::LockstepRunner runner(config, robot, trial, 134);
+  valved::LockstepRunner runner(paper.config, paper.robot, trial, 134);
   const valved::TrialResult r = runner.run(options);
   ASSERT_EQ(r.commands.size(), 1u);
   const valved::CommandOutcome& o = r.commands[0];

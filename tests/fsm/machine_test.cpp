@@ -146,6 +146,22 @@ class Driver {
     return out.reach.ask;
   }
 
+  /// A clockwise turn of `angle` on panel 2's valve 4 (the right arm), run to step 6's retract.
+  bool right_arm_turns_to_retract(double angle) {
+    target(2, 4, Direction::kClockwise, angle);
+    tick();
+    head_sees(1, true, -0.4);
+    if (!until(State::kArmSearch)) return false;
+    hand_sees(Side::kRight);
+    led_before_turn = in.hands[1].led_base;
+    return until(State::kRetract);
+  }
+  /// The right hand camera's LED direction once the wheel went `turned` clockwise: as seen from
+  /// the robot, negative about the normal (which points at the camera).
+  Eigen::Vector3d led_turned_cw(double turned) const {
+    return Eigen::AngleAxisd(-turned, in.hands[1].n_base) * led_before_turn;
+  }
+
   /// Runs a job into step 5 until the arm is sent to the standoff pose (after any planned move).
   bool to_standoff() {
     run_to(State::kAlignment);
@@ -168,6 +184,7 @@ class Driver {
   bool unreachable = false;
   bool hands_live = true;
   bool head_live = true;
+  Eigen::Vector3d led_before_turn = Eigen::Vector3d::UnitZ();
 };
 
 }  // namespace
@@ -743,16 +760,8 @@ TEST(Machine, AWheelSeenShortFromTheStandoffIsGoneIntoAgainOnceForTheRest) {
     Driver d;
     ASSERT_GT(d.m.params().turn_verify_short_rad, 0.1);
     const double angle = 1.57;
-    d.target(2, 4, Direction::kClockwise, angle);
-    d.tick();
-    d.head_sees(1, true, -0.4);
-    ASSERT_TRUE(d.until(State::kArmSearch));
-    d.hand_sees(Side::kRight);
-    const Eigen::Vector3d n = d.in.hands[1].n_base;
-    const Eigen::Vector3d led = d.in.hands[1].led_base;
-    ASSERT_TRUE(d.until(State::kRetract));
-    // Clockwise as seen from the robot is negative about n, the normal pointing at the camera.
-    d.in.hands[1].led_base = Eigen::AngleAxisd(-(angle - short_by), n) * led;
+    ASSERT_TRUE(d.right_arm_turns_to_retract(angle));
+    d.in.hands[1].led_base = d.led_turned_cw(angle - short_by);
     for (int i = 0; i < 500 && d.m.state() == State::kRetract; ++i) d.tick();
     if (short_by < d.m.params().turn_verify_short_rad) {
       EXPECT_EQ(d.m.state(), State::kReturn) << short_by;
@@ -767,7 +776,7 @@ TEST(Machine, AWheelSeenShortFromTheStandoffIsGoneIntoAgainOnceForTheRest) {
     const double play = d.m.params().turn_play_rad;
     EXPECT_NEAR(d.out.arm.turn_rad, short_by + std::min(play + short_by, 2.0 * play), 1e-6);
     // Once: the next look from the standoff does not send it in again, whatever it sees.
-    d.in.hands[1].led_base = led;
+    d.in.hands[1].led_base = d.led_before_turn;
     ASSERT_TRUE(d.until(State::kRetract));
     ASSERT_TRUE(d.until(State::kWait));
     EXPECT_TRUE(d.last_result.success);
@@ -780,17 +789,9 @@ TEST(Machine, Step6cLooksOnlyAtItsOwnWheelAndADarkenedOneIsDone) {
   // LEDs). Another wheel's LEDs say nothing of this one's turn; this one gone dark is done.
   for (const bool dark_later : {false, true}) {
     Driver d;
-    d.target(2, 4, Direction::kClockwise, 1.57);
-    d.tick();
-    d.head_sees(1, true, -0.4);
-    ASSERT_TRUE(d.until(State::kArmSearch));
-    d.hand_sees(Side::kRight);
-    const Eigen::Vector3d n = d.in.hands[1].n_base;
-    const Eigen::Vector3d led = d.in.hands[1].led_base;
+    ASSERT_TRUE(d.right_arm_turns_to_retract(1.57));
     const Eigen::Vector3d p = d.in.hands[1].p_base;
-    ASSERT_TRUE(d.until(State::kRetract));
-    const Eigen::Vector3d short_led = Eigen::AngleAxisd(-(1.57 - 0.3), n) * led;
-    d.in.hands[1].led_base = short_led;
+    d.in.hands[1].led_base = d.led_turned_cw(1.57 - 0.3);
     if (!dark_later) {
       d.in.hands[1].p_base = p + Eigen::Vector3d(0.0, 0.2, 0.0);  // a neighbour, lit
       for (int i = 0; i < 500 && d.m.state() == State::kRetract; ++i) d.tick();

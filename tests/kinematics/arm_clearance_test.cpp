@@ -24,6 +24,26 @@ double sampled_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, co
   return least;
 }
 
+/// The left arm's s0 swinging from pointing out left (`from`) to pointing ahead (`to`), and a post
+/// standing where the hand passes half way, at s0 = 0.2.
+struct SwingPastAPost {
+  JointVector from, to;
+  kinematics::CentreLine post;
+};
+
+SwingPastAPost swing_past_a_post(const kinematics::Arm& arm, kinematics::ArmData& data) {
+  SwingPastAPost s;
+  s.from << 1.2, -0.3, 0.0, 0.8, 0.0, 0.8, 0.0;
+  s.to = s.from;
+  s.to[0] = -0.8;
+  JointVector mid = s.from;
+  mid[0] = 0.2;
+  const Eigen::Vector3d hand = kinematics::centre_line(arm, data, mid)[3];
+  s.post = {hand - Eigen::Vector3d(0, 0, 0.3), hand - Eigen::Vector3d(0, 0, 0.2),
+            hand + Eigen::Vector3d(0, 0, 0.2), hand + Eigen::Vector3d(0, 0, 0.3)};
+  return s;
+}
+
 }  // namespace
 
 TEST(ArmClearance, SegmentDistanceIsTheLeastOverBothSegments) {
@@ -66,15 +86,7 @@ TEST(ArmClearance, AJointPathSeesTheOtherArmBetweenItsClearEnds) {
   // hand passes half way. Both ends are clear of it, the path is not.
   const kinematics::Arm& arm = kinematics_test::arm(Side::kLeft);
   kinematics::ArmData data;
-  JointVector from, to;
-  from << 1.2, -0.3, 0.0, 0.8, 0.0, 0.8, 0.0;
-  to = from;
-  to[0] = -0.8;
-  JointVector mid = from;
-  mid[0] = 0.2;
-  const Eigen::Vector3d hand = kinematics::centre_line(arm, data, mid)[3];
-  const kinematics::CentreLine post = {hand - Eigen::Vector3d(0, 0, 0.3), hand - Eigen::Vector3d(0, 0, 0.2),
-                                       hand + Eigen::Vector3d(0, 0, 0.2), hand + Eigen::Vector3d(0, 0, 0.3)};
+  const auto [from, to, post] = swing_past_a_post(arm, data);
   const double at_from = kinematics::centre_line_distance(kinematics::centre_line(arm, data, from), post);
   const double at_to = kinematics::centre_line_distance(kinematics::centre_line(arm, data, to), post);
   ASSERT_GT(at_from, 0.2);
@@ -90,17 +102,9 @@ TEST(ArmClearance, APathKeepsClearWhenItStaysOutOrNeverComesNearerThanItStarts) 
   // either side through it is not; a path that stays on the far side keeps clear.
   const kinematics::Arm& arm = kinematics_test::arm(Side::kLeft);
   kinematics::ArmData data;
-  JointVector from, to;
-  from << 1.2, -0.3, 0.0, 0.8, 0.0, 0.8, 0.0;
-  to = from;
-  to[0] = -0.8;
-  JointVector mid = from;
-  mid[0] = 0.2;
+  const auto [from, to, post] = swing_past_a_post(arm, data);
   JointVector near_mid = from;
   near_mid[0] = 0.1;
-  const Eigen::Vector3d hand = kinematics::centre_line(arm, data, mid)[3];
-  const kinematics::CentreLine post = {hand - Eigen::Vector3d(0, 0, 0.3), hand - Eigen::Vector3d(0, 0, 0.2),
-                                       hand + Eigen::Vector3d(0, 0, 0.2), hand + Eigen::Vector3d(0, 0, 0.3)};
   const double keep_out = 0.15;
   ASSERT_LT(kinematics::centre_line_distance(kinematics::centre_line(arm, data, near_mid), post), keep_out);
   EXPECT_TRUE(kinematics::joint_path_keeps_clear(arm, data, near_mid, to, post, keep_out, 0.01));

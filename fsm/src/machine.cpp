@@ -148,8 +148,8 @@ double Machine::wheel_angle(const Eigen::Vector3d& led_base) const noexcept {
 bool Machine::verify_turn(const Inputs& in, bool new_hand, const HandView& hand, Outputs& out) noexcept {
   // Most turns are not watched (the fingers hide the LEDs) and the fingers' free play before they
   // push spreads the wheel's turn by +-10 deg: from the standoff the camera sees the whole wheel
-  // again. Its LEDs against step 4's estimate (one of four alike: the error taken within a
-  // quarter turn) say how far it went.
+  // again. Its LEDs against those seen from there before the line (one of four alike: the error
+  // taken within a quarter turn) say how far it went.
   if (!job_turned_ || turn_made_up_ || params_.turn_verify_short_rad <= 0.0) return false;
   if (!verifying_) {
     verifying_ = true;
@@ -161,8 +161,8 @@ bool Machine::verify_turn(const Inputs& in, bool new_hand, const HandView& hand,
   // Only this wheel counts: turned far enough for the operator it goes dark, and the next one may
   // light in the same view.
   if (new_hand && same_wheel(hand)) {
-    verify_sum_ += std::remainder(
-        wheel_angle(hand.led_base) - wheel_angle(estimate_.led_base) - sign * turn_goal_rad_, kLedPeriodRad);
+    verify_sum_ +=
+        std::remainder(wheel_angle(hand.led_base) - turn_ref_angle_ - sign * turn_goal_rad_, kLedPeriodRad);
     ++verify_count_;
   }
   if (verify_count_ < std::max(1, params_.refine_samples)) {
@@ -778,6 +778,8 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         room_checked_ = false;
         refine_count_ = 0;
         refine_sum_.setZero();
+        refine_led_count_ = 0;
+        refine_led_sum_ = 0.0;
         refine_normal_count_ = 0;
         refine_normal_sum_.setZero();
         // A half turn of the wrist is made by the last joint alone, the way round that leaves
@@ -832,6 +834,11 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
             refine_sum_ += hand.p_base;
             ++refine_count_;
             --refine_left_;
+            // And the LEDs' angle, the one step 6c compares with from this same place after the
+            // turn: step 4's roll, seen from afar and aslant, can be 15-20 deg off (seed 1083).
+            refine_led_sum_ +=
+                std::remainder(wheel_angle(hand.led_base) - wheel_angle(estimate_.led_base), kLedPeriodRad);
+            ++refine_led_count_;
             const Eigen::Vector3d n = hand.n_base.normalized();
             if (n.dot(estimate_.n_base.normalized()) >= std::cos(kRefineNormalGate)) {
               refine_normal_sum_ += n;
@@ -875,6 +882,8 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
           }
         }
         go(State::kApproach, Reason::kAligned, in, out);
+        turn_ref_angle_ = wheel_angle(estimate_.led_base) +
+                          (refine_led_count_ > 0 ? refine_led_sum_ / refine_led_count_ : 0.0);
         inside_wheel_ = true;
         approach_shift_.setZero();
         request(ArmMode::kLine, ToolFrame::kGripper, inserted_, params_.approach_speed_m_s, 0.0, true);

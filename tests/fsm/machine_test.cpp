@@ -783,6 +783,29 @@ TEST(Machine, AWheelSeenShortFromTheStandoffIsGoneIntoAgainOnceForTheRest) {
   }
 }
 
+TEST(Machine, Step6cMeasuresTheTurnAgainstTheStandoffsViewNotStep4s) {
+  // Seed 1083: step 4's roll, seen from afar and aslant, was 18 deg off; against it a wheel 23 deg
+  // short looked 5 deg short. The standoff sees the wheel before the line from where it looks
+  // after the turn, so the same error cancels.
+  Driver d;
+  const double angle = 1.57, step4_off = 0.3, short_by = 0.3;
+  d.target(2, 4, Direction::kClockwise, angle);
+  d.tick();
+  d.head_sees(1, true, -0.4);
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  d.hand_sees(Side::kRight);
+  const Eigen::Vector3d n = d.in.hands[1].n_base;
+  const Eigen::Vector3d led = d.in.hands[1].led_base;
+  d.in.hands[1].led_base = Eigen::AngleAxisd(step4_off, n) * led;  // steps 2-4 see it this way
+  ASSERT_TRUE(d.until(State::kAlignment));
+  d.in.hands[1].led_base = led;  // the standoff sees it as it is
+  ASSERT_TRUE(d.until(State::kRetract));
+  d.in.hands[1].led_base = Eigen::AngleAxisd(-(angle - short_by), n) * led;
+  for (int i = 0; i < 500 && d.m.state() == State::kRetract; ++i) d.tick();
+  EXPECT_EQ(d.m.state(), State::kPoseEstimation);
+  EXPECT_EQ(d.last_transition.reason, Reason::kTurnShort);
+}
+
 TEST(Machine, Step6cLooksOnlyAtItsOwnWheelAndADarkenedOneIsDone) {
   // Turned far enough for the operator, a wheel goes dark and the next may light in the same view
   // (schedule seed 21: left/d lit beside left/b, and a make-up went in for left/b on left/d's

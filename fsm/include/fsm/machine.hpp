@@ -152,7 +152,10 @@ class Machine {
   int verify_count_ = 0;
   double verify_sum_ = 0.0;    ///< the views' turn errors about n [rad]
   double same_wheel_t_ = 0.0;  ///< step 6c's estimate: this wheel last seen
-  int refine_left_ = 0;        ///< step 5: centre samples still to take at the standoff
+  int refine_led_count_ = 0;   ///< step 5 at the standoff: the LEDs' angle, against step 4's
+  double refine_led_sum_ = 0.0;
+  double turn_ref_angle_ = 0.0;  ///< the wheel's angle before the turn, from the standoff [rad]
+  int refine_left_ = 0;          ///< step 5: centre samples still to take at the standoff
   int refine_count_ = 0;
   Eigen::Vector3d refine_sum_ = Eigen::Vector3d::Zero();
   int refine_normal_count_ = 0;  ///< ... and normals within kRefineNormalGate of step 4's

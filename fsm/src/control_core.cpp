@@ -186,7 +186,7 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
   // reading, whose forward kinematics left the joints' positions in data_.
   const int o = 1 - side;
   const kinematics::CentreLine other = centre_line_now(o);
-  const kinematics::CentreLine moving = centre_line_now(side);
+  const double apart = machine_in_.arms_apart_m;  // the two lines' distance, from tick()
   bool no_posture = false;
   if (req.id != active_id_) {
     active_id_ = req.id;
@@ -211,7 +211,7 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       if (retreat_) {
         retreat_pose_ = kinematics::forward(arm, data_[side], q, kinematics::ToolFrame::kGripper);
         retreat_pose_.translation() -= params_.plan_retreat_m * retreat_pose_.linear().col(2);
-        retreat_apart_start_ = kinematics::centre_line_distance(moving, other);
+        retreat_apart_start_ = apart;
         // Backing out closes on the other arm for one working across: the swing starts here.
         const kinematics::IkResult r =
             kinematics::solve_ik(arm, scratch_data_, cp, retreat_pose_, kinematics::ToolFrame::kGripper, q);
@@ -255,8 +255,7 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
             kinematics::control_step(arm, data_[side], cp, q, retreat_pose_, kinematics::ToolFrame::kGripper);
         desired = s.qdot;
         note_progress(s.position_error_m + 0.1 * s.orientation_error_rad, in.t, false);
-        const bool closing = kinematics::closing_on(kinematics::centre_line_distance(moving, other),
-                                                    retreat_apart_start_, params_.arm_near_m);
+        const bool closing = kinematics::closing_on(apart, retreat_apart_start_, params_.arm_near_m);
         if (!closing && s.position_error_m > 0.01 && in.t - best_error_t_ <= 0.5) break;
         retreat_ = false;
         restart_progress(in.t);
@@ -326,7 +325,7 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
     const kinematics::CentreLine ahead =
         kinematics::centre_line(arm, scratch_data_, q + desired * kGuardLookaheadS);
     const double gap_ahead = kinematics::centre_line_distance(ahead, other);
-    if (gap_ahead < params_.arm_guard_m && gap_ahead < kinematics::centre_line_distance(moving, other)) {
+    if (gap_ahead < params_.arm_guard_m && gap_ahead < apart) {
       desired.setZero();
       reached = false;
       unreachable = true;

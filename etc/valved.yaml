@@ -16,6 +16,9 @@ control:                    # sec. 5.2, eqs. (11)-(15)
                             # the other arm inside this: an arm working across backs into the other's shoulder
   arm_keep_out_m: 0.15      # a planned move keeps its centre line this far from the other arm's (links ~0.1 m thick)
   arm_guard_m: 0.11         # no command brings the two arms' centre lines closer than this (0: off)
+  swing_s0_rad: 1.5         # a planned joint-space move swinging s0 further (an arm from its park to the
+  swing_s1_rad: -1.9        # other panel) lifts s1 to this and bends e1 to at least this first, then swings:
+  swing_e1_rad: 2.0         # the hand crosses high, over the panels, not through their wheels
   plan_joint_speed: 1.0     # fastest joint of a planned joint-space move [rad/s] (within joint_speed_limit)
   joint_speed_limit: 1.0    # |qdot| cap [rad/s], below Baxter's 1.5 / 4.0 rad/s
   joint_limit_margin: 0.02  # keep this far inside the position limits [rad]
@@ -111,6 +114,7 @@ procedure:                  # sec. 4
   search_shift_s: 1.5           # step 2: nothing seen this long: look again from beside the looking pose
   search_shift_m: 0.08          # ... this far across the bearing (three quarters of it up or down)
   reach_check_after_s: 1.0      # step 3: can this arm (or else the other) make steps 5-6? asked this late
+  reach_good_margin: 0.05       # ... with less joint-limit margin than this (0..1) the other arm, if it has it
   return_backoff_m: 0.1         # step 6d: back off along the axis before retracing a joint-space move
   refine_samples: 5             # step 5: re-measure the centre at the standoff (cancels arm model error)
   approach_standoff_m: 0.15     # step 5: gripper endpoint to the wheel before the straight line

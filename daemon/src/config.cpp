@@ -46,6 +46,9 @@ ControlConfig read_control(ConfigReader r) {
   c.arm_near_m = r.number("arm_near_m", c.arm_near_m, Range::closed(0.0, 1.0));
   c.arm_keep_out_m = r.number("arm_keep_out_m", c.arm_keep_out_m, Range::closed(0.0, 0.5));
   c.arm_guard_m = r.number("arm_guard_m", c.arm_guard_m, Range::closed(0.0, 0.5));
+  c.swing_s0_rad = r.number("swing_s0_rad", c.swing_s0_rad, Range::positive());
+  c.swing_s1_rad = r.number("swing_s1_rad", c.swing_s1_rad, Range::closed(-M_PI, M_PI));
+  c.swing_e1_rad = r.number("swing_e1_rad", c.swing_e1_rad, Range::closed(-M_PI, M_PI));
   c.plan_joint_speed = r.number("plan_joint_speed", c.plan_joint_speed, Range::open_closed(0.0, 2.0));
   c.joint_speed_limit = r.number("joint_speed_limit", c.joint_speed_limit, Range::open_closed(0.0, 4.0));
   c.joint_limit_margin = r.number("joint_limit_margin", c.joint_limit_margin, Range::closed(0.0, 0.3));
@@ -177,6 +180,7 @@ ProcedureConfig read_procedure(ConfigReader r) {
   c.search_shift_s = r.number("search_shift_s", c.search_shift_s, Range::positive());
   c.search_shift_m = r.number("search_shift_m", c.search_shift_m, Range::closed(0.0, 0.3));
   c.reach_check_after_s = r.number("reach_check_after_s", c.reach_check_after_s, Range::non_negative());
+  c.reach_good_margin = r.number("reach_good_margin", c.reach_good_margin, Range::closed(0.0, 1.0));
   c.return_backoff_m = r.number("return_backoff_m", c.return_backoff_m, Range::closed(0.0, 0.3));
   c.refine_samples = static_cast<int>(r.integer("refine_samples", c.refine_samples, 0, 100));
   c.approach_standoff_m =
@@ -357,7 +361,9 @@ std::string to_yaml(const Config& c) {
     << "\n  line_damping_max: " << ct.line_damping_max << "\n  line_kp: " << ct.line_kp
     << "\n  plan_retreat_m: " << ct.plan_retreat_m << "\n  arm_near_m: " << ct.arm_near_m
     << "\n  arm_keep_out_m: " << ct.arm_keep_out_m << "\n  arm_guard_m: " << ct.arm_guard_m
-    << "\n  plan_joint_speed: " << ct.plan_joint_speed << "\n  joint_speed_limit: " << ct.joint_speed_limit
+    << "\n  swing_s0_rad: " << ct.swing_s0_rad << "\n  swing_s1_rad: " << ct.swing_s1_rad
+    << "\n  swing_e1_rad: " << ct.swing_e1_rad << "\n  plan_joint_speed: " << ct.plan_joint_speed
+    << "\n  joint_speed_limit: " << ct.joint_speed_limit
     << "\n  joint_limit_margin: " << ct.joint_limit_margin
     << "\n  max_measurement_age_s: " << ct.max_measurement_age_s
     << "\n  robot_state_timeout_s: " << ct.robot_state_timeout_s
@@ -400,8 +406,8 @@ std::string to_yaml(const Config& c) {
     << "\n  centring_tolerance_m: " << p.centring_tolerance_m
     << "\n  zoom_limit_factor: " << p.zoom_limit_factor << "\n  search_shift_s: " << p.search_shift_s
     << "\n  search_shift_m: " << p.search_shift_m << "\n  reach_check_after_s: " << p.reach_check_after_s
-    << "\n  return_backoff_m: " << p.return_backoff_m << "\n  refine_samples: " << p.refine_samples
-    << "\n  approach_standoff_m: " << p.approach_standoff_m
+    << "\n  reach_good_margin: " << p.reach_good_margin << "\n  return_backoff_m: " << p.return_backoff_m
+    << "\n  refine_samples: " << p.refine_samples << "\n  approach_standoff_m: " << p.approach_standoff_m
     << "\n  insertion_depth_m: " << p.insertion_depth_m << "\n  approach_speed_m_s: " << p.approach_speed_m_s
     << "\n  approach_servo_gain: " << p.approach_servo_gain
     << "\n  approach_servo_max_m: " << p.approach_servo_max_m

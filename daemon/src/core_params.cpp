@@ -20,6 +20,7 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   p.arm_near_m = c.control.arm_near_m;
   p.arm_keep_out_m = c.control.arm_keep_out_m;
   p.arm_guard_m = c.control.arm_guard_m;
+  p.swing = {c.control.swing_s0_rad, c.control.swing_s1_rad, c.control.swing_e1_rad};
   p.plan_joint_speed = c.control.plan_joint_speed;
   p.head_fx_px = c.cameras.head.fx;
   p.head_cx_px = c.cameras.head.cx;
@@ -43,6 +44,7 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   m.search_shift_s = s.search_shift_s;
   m.search_shift_m = s.search_shift_m;
   m.reach_check_after_s = s.reach_check_after_s;
+  m.reach_good_margin = s.reach_good_margin;
   m.return_backoff_m = s.return_backoff_m;
   m.arm_near_m = c.control.arm_near_m;
   m.samples_per_estimate = s.samples_per_estimate;

@@ -298,6 +298,26 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
           fsm::to_string(m.core.machine().state()), m.world.arm_clearance(), q[0], q[1], q[2], q[3], q[4],
           q[5], q[6]);
       options.on_diagnostic(t, buf);
+      const fsm::PosturePlan& p = out.status.plan;
+      if (out.status.plan_request == mo.arm.id) {
+        if (!p.found) {
+          std::snprintf(buf, sizeof buf, "  ; planned: no posture");
+        } else {
+          std::snprintf(buf, sizeof buf,
+                        "  ; planned: seed %d, margin %.2f, %s, to q [%.3f %.3f %.3f %.3f %.3f %.3f %.3f]",
+                        p.seed, p.margin,
+                        p.joint_move ? (p.has_backoff ? "joint move via back-off" : "joint move") : "servo",
+                        p.q[0], p.q[1], p.q[2], p.q[3], p.q[4], p.q[5], p.q[6]);
+        }
+        options.on_diagnostic(t, buf);
+      }
+    }
+    if (options.on_diagnostic && mo.reach.ask) {
+      char buf[120];
+      std::snprintf(buf, sizeof buf, "reach of the %s arm: %s, margin %.3f",
+                    mo.reach.side == kinematics::Side::kLeft ? "left" : "right",
+                    out.status.reach.reachable ? "reachable" : "unreachable", out.status.reach.margin);
+      options.on_diagnostic(t, buf);
     }
     m.last_request = mo.arm.id;
     if (mo.transition.happened) {

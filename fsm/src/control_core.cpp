@@ -22,6 +22,9 @@ constexpr double kJointPathStepRad = 0.1;
 // The arm guard looks this far ahead along the command: a joint at the speed limit brakes to rest
 // within it at the acceleration limit (1 rad/s at 6 rad/s^2: 0.17 s).
 constexpr double kGuardLookaheadS = 0.25;
+// A planned joint-space move brakes at this share of the ramp's acceleration limit (1 rad/s at
+// 1.5 rad/s^2: the last third of a radian), leaving the ramp the rest to follow with.
+constexpr double kJointBrakingShare = 0.25;
 
 bool finite(const JointVector& v) {
   return v.allFinite();
@@ -149,14 +152,29 @@ HandView ControlCore::hand_view(int side, const CameraObservation& o, double now
 bool ControlCore::joint_step(const CoreInputs& in, const JointVector& q, const JointVector& goal,
                              JointVector& qdot, bool& unreachable) noexcept {
   // Straight in joint space, every joint arriving together (the path a planned move took, so
-  // the way back is the same path); the speed falls off within the last half radian.
+  // the way back is the same path); braking at a quarter of the ramp's limit, so it arrives in
+  // finite time (a speed proportional to the rest took 2 s over the last half radian).
   const JointVector dq = goal - q;
   const double worst = dq.cwiseAbs().maxCoeff();
   if (worst < 0.01) return true;
-  qdot = dq * (std::min(params_.plan_joint_speed, 2.0 * worst) / worst);
+  const double braking = std::sqrt(2.0 * kJointBrakingShare * params_.joint_accel_limit * worst);
+  qdot = dq * (std::min(params_.plan_joint_speed, braking) / worst);
   note_progress(worst, in.t, false);
   unreachable = in.t - best_error_t_ > params_.stall_timeout_s;
   return false;
+}
+
+bool ControlCore::legs_keep_clear(const kinematics::Arm& arm, const JointVector& q,
+                                  const kinematics::CentreLine& other) noexcept {
+  JointVector from = q;
+  for (int i = 0; i < legs_.count; ++i) {
+    if (!kinematics::joint_path_keeps_clear(arm, scratch_data_, from, legs_.q[i], other,
+                                            params_.arm_keep_out_m, kJointPathStepRad)) {
+      return false;
+    }
+    from = legs_.q[i];
+  }
+  return true;
 }
 
 kinematics::CentreLine ControlCore::centre_line_now(int side) const noexcept {
@@ -206,6 +224,8 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
                        req.frame, q, params_.plan_min_margin, req.turn_after_rad, params_.plan_backoff_m,
                        req.joint_space, &other, params_.arm_keep_out_m);
       no_posture = !plan.found;
+      status_.plan_request = req.id;
+      status_.plan = plan;
       joint_move_ = plan.found && plan.joint_move;
       retreat_ = joint_move_ && params_.plan_retreat_m > 0.0;
       if (retreat_) {
@@ -223,6 +243,8 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       joint_path_checked_ = false;
       // In joint space only to the posture behind the target; the servo comes in from there.
       plan_q_ = plan.has_backoff ? plan.q_backoff : plan.q;
+      legs_ = joint_legs(q, plan_q_, params_.swing);
+      leg_ = 0;
     }
     if (req.mode == ArmMode::kLine) {
       const Pose start = kinematics::forward(arm, data_[side], q, req.frame);
@@ -264,13 +286,24 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       if (joint_move_ && !joint_path_checked_) {
         // The plan checked the path from where the arm stood; the retreat moved it since.
         joint_path_checked_ = true;
-        joint_refused_ = !kinematics::joint_path_keeps_clear(arm, scratch_data_, q, plan_q_, other,
-                                                             params_.arm_keep_out_m, kJointPathStepRad);
+        legs_ = joint_legs(q, plan_q_, params_.swing);
+        leg_ = 0;
+        joint_refused_ = !legs_keep_clear(arm, q, other);
+        if (joint_refused_ && legs_.count > 1) {
+          legs_ = joint_legs(q, plan_q_, SwingPosture{1e9});  // the swing passes the other arm: straight
+          joint_refused_ = !legs_keep_clear(arm, q, other);
+        }
       }
       if (joint_move_ && joint_refused_) {
         unreachable = true;
         break;
       }
+      while (joint_move_ && leg_ < legs_.count - 1) {
+        if (!joint_step(in, q, legs_.q[leg_], desired, unreachable)) break;
+        ++leg_;
+        restart_progress(in.t);
+      }
+      if (joint_move_ && leg_ < legs_.count - 1) break;
       if (joint_move_) {
         if (!joint_step(in, q, plan_q_, desired, unreachable)) break;
         joint_move_ = false;
@@ -303,7 +336,8 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       // converged means the pose is out of reach (or blocked by a limit).
       const double err = s.position_error_m + 0.1 * s.orientation_error_rad;
       note_progress(err, in.t, late < 0.0);
-      unreachable = !reached && in.t - best_error_t_ > params_.stall_timeout_s;
+      const double stall_s = req.stall_s > 0.0 ? req.stall_s : params_.stall_timeout_s;
+      unreachable = !reached && in.t - best_error_t_ > stall_s;
       break;
     }
     case ArmMode::kJoint:
@@ -422,16 +456,21 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
     const int s = static_cast<int>(rq.side);
     machine_in_.reach.answered = true;
     machine_in_.reach.side = rq.side;
-    for (int k = 0; k < std::max(1, rq.rolls) && !machine_in_.reach.reachable; ++k) {
+    // Every grip until one has room (a posture at the limits is not one to rely on).
+    for (int k = 0; k < std::max(1, rq.rolls) && machine_in_.reach.margin < params_.plan_min_margin; ++k) {
       const Eigen::AngleAxisd roll(k * rq.roll_step_rad, rq.target.linear().col(2));
       Pose target = rq.target, end = rq.line_end;
       target.linear() = roll.toRotationMatrix() * rq.target.linear();
       end.linear() = target.linear();
-      machine_in_.reach.reachable = plan_posture(*arms_[s], scratch_data_, params_.control, target, &end,
-                                                 kinematics::ToolFrame::kGripper, machine_in_.arms[s].q,
-                                                 params_.plan_min_margin, rq.turn_after_rad)
-                                        .found;
+      const PosturePlan p = plan_posture(*arms_[s], scratch_data_, params_.control, target, &end,
+                                         kinematics::ToolFrame::kGripper, machine_in_.arms[s].q,
+                                         params_.plan_min_margin, rq.turn_after_rad);
+      if (p.found && p.margin > machine_in_.reach.margin) {
+        machine_in_.reach.reachable = true;
+        machine_in_.reach.margin = p.margin;
+      }
     }
+    status_.reach = machine_in_.reach;
   }
 
   // The requested motion; the other arm holds.

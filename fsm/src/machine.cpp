@@ -33,6 +33,8 @@ constexpr double kSameWheelM = 0.03;
 constexpr double kLedPeriodRad = M_PI / 2.0;
 // An arm whose joints are all this near a posture stands at it [rad].
 constexpr double kAtPostureRad = 0.02;
+// A park's back-off that makes no progress this long has gone as far as the arm goes.
+constexpr double kBackoffStallS = 0.5;
 
 bool job_valid(const Job& j, const MachineParams& p, const char** why) {
   if (j.valve.panel < 1 || j.valve.panel > p.panels) {
@@ -88,6 +90,7 @@ void Machine::request(ArmMode mode, ToolFrame frame, const Pose& target, double 
   arm_.plan = false;
   arm_.joint_space = false;
   arm_.has_line_end = false;
+  arm_.stall_s = 0.0;
   const bool fine = frame == ToolFrame::kGripper;  // alignment, lines: the gripper frame
   arm_.position_tolerance_m = fine ? params_.fine_position_tolerance_m : params_.coarse_position_tolerance_m;
   arm_.orientation_tolerance_rad =
@@ -385,6 +388,7 @@ bool Machine::request_park(const Inputs& in, bool start) noexcept {
     kinematics::Pose back = a.gripper;
     back.translation() -= params_.park_backoff_m * a.gripper.linear().col(2);
     request(ArmMode::kLine, ToolFrame::kGripper, back, params_.approach_speed_m_s * 2.0, 0.0, true);
+    arm_.stall_s = kBackoffStallS;  // stopped by a limit (s1, from the zoom pose): out far enough
     return false;
   }
   // Then joint space: to q_back_ (the way a planned alignment came), the arm folded where it
@@ -504,6 +508,12 @@ void Machine::head_search(const Inputs& in, Outputs& out) noexcept {
     out.head = {true, in.head_angle, 0.0};
     start_arm_search(in, out, valve_side(), Reason::kValveFoundInRoi, false);
     return;
+  }
+  // A set in view outside R: turn towards it rather than on the way the sweep goes (seconds
+  // saved when the last job left the head facing the other panel).
+  if (h.lit_sets == 1 && h.bearing_rad > params_.head_sweep_min_rad &&
+      h.bearing_rad < params_.head_sweep_max_rad) {
+    head_direction_ = h.bearing_rad > in.head_angle ? 1.0 : -1.0;
   }
   // Sweep back and forth over the configured range (the paper: pi to -pi and back).
   const double target = head_direction_ > 0 ? params_.head_sweep_max_rad : params_.head_sweep_min_rad;
@@ -665,11 +675,15 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         ask_reach(in, side_, out);
         reach_check_ = 1;
       } else if (reach_check_ == 1 && in.reach.answered) {
-        reach_check_ = in.reach.reachable ? 3 : 2;
-        if (!in.reach.reachable) ask_reach(in, other(side_), out);
+        // Reachable only at the limits (a wheel at the edge of this arm's space, demo left/d):
+        // the alignment would servo long and end unreachable; the other arm may have room.
+        reach_margin_ = in.reach.reachable ? in.reach.margin : -1.0;
+        const bool roomy = in.reach.reachable && in.reach.margin >= params_.reach_good_margin;
+        reach_check_ = roomy ? 3 : 2;
+        if (!roomy) ask_reach(in, other(side_), out);
       } else if (reach_check_ == 2 && in.reach.answered) {
         reach_check_ = 3;
-        if (in.reach.reachable) {
+        if (in.reach.reachable && (reach_margin_ < 0.0 || in.reach.margin >= params_.reach_good_margin)) {
           try_other_arm(in, out);
           return;
         }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "kinematics/inverse_kinematics.hpp"
 #include "kinematics/joint_turn.hpp"
@@ -12,7 +13,31 @@ namespace {
 // The path check's sampling: a tenth of a radian of the joint moving most, which moves the hand
 // at most about 3 cm (the wrist's 0.3 m to the fingertips).
 constexpr double kPathStepRad = 0.1;
+// A posture 10 cm behind the target on the same branch moves no joint by more than this; IK that
+// jumps further went to another branch (seen: shoulder 1 rad away), and the servo in from there
+// would hold the target in that other posture, with none of the plan's room.
+constexpr double kBackoffBranchRad = 0.5;
 }  // namespace
+
+JointLegs joint_legs(const kinematics::JointVector& from, const kinematics::JointVector& to,
+                     const SwingPosture& swing) noexcept {
+  JointLegs legs;
+  if (!(std::abs(to[0] - from[0]) > swing.s0_rad)) {
+    legs.q[0] = to;
+    legs.count = 1;
+    return legs;
+  }
+  kinematics::JointVector lift = from;
+  lift[1] = std::min(from[1], swing.s1_rad);
+  lift[3] = std::max(from[3], swing.e1_rad);
+  kinematics::JointVector across = to;
+  across[1] = lift[1];
+  across[2] = lift[2];
+  across[3] = lift[3];
+  legs.q = {lift, across, to};
+  legs.count = 3;
+  return legs;
+}
 
 PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
                          const kinematics::ControllerParams& params, const kinematics::Pose& target,
@@ -59,6 +84,7 @@ PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
     if (plan.margin >= good_margin) break;
   }
   plan.found = best_seed >= 0;
+  plan.seed = best_seed;
   // IK from the current posture converging says nothing of the servo's path there: the LM steps
   // jump where the servo may bounce off a singularity into a shoulder or elbow limit.
   plan.joint_move = best_seed > 0 || (plan.found && joint_space);
@@ -67,9 +93,10 @@ PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
     back.translation() -= backoff_m * target.linear().col(2);
     const kinematics::IkResult c = kinematics::solve_ik(arm, data, params, back, frame, plan.q, opt);
     // Behind the target is nearer the other arm for one working across: then to the target itself.
-    plan.has_backoff = c.converged && (keep_clear == nullptr ||
-                                       kinematics::joint_path_keeps_clear(arm, data, q, c.q, *keep_clear,
-                                                                          clearance_m, kPathStepRad));
+    plan.has_backoff =
+        c.converged && (c.q - plan.q).cwiseAbs().maxCoeff() <= kBackoffBranchRad &&
+        (keep_clear == nullptr ||
+         kinematics::joint_path_keeps_clear(arm, data, q, c.q, *keep_clear, clearance_m, kPathStepRad));
     plan.q_backoff = c.q;
   }
   return plan;

@@ -234,6 +234,26 @@ TEST(Machine, LitSetOutsideTheRoiDoesNotStopTheSweep) {
   EXPECT_EQ(d.m.state(), State::kHeadSearch);
 }
 
+TEST(Machine, ASetSeenOutsideTheRoiTurnsTheHeadTowardsItNotTheWayTheSweepWent) {
+  // After a job on the left panel the head faced left; the sweep went on left first and took 6 s
+  // to come back to the right panel's valve, already at the image's edge.
+  const fsm::MachineParams p = Driver::params();
+  for (const double bearing : {-0.4, 0.4, p.head_sweep_min_rad - 0.2}) {
+    Driver d;
+    d.target(1, 1);
+    d.tick();
+    d.in.head_angle = 0.1;
+    d.head_sees(1, false, bearing);
+    d.tick();
+    ASSERT_EQ(d.m.state(), State::kHeadSearch);
+    ASSERT_TRUE(d.out.head.move);
+    // Beyond the sweep's range the head could not bring it into R: the sweep goes on as it was.
+    const bool reachable = bearing > p.head_sweep_min_rad;
+    const double expected = reachable && bearing < 0.1 ? p.head_sweep_min_rad : p.head_sweep_max_rad;
+    EXPECT_DOUBLE_EQ(d.out.head.target_rad, expected) << bearing;
+  }
+}
+
 TEST(Machine, ValveInRoiSavesThetaAndPicksTheArmBySign) {
   for (double theta : {0.45, -0.45, 0.0}) {
     Driver d;
@@ -949,10 +969,14 @@ TEST(Machine, BeforeAnArmWorksAcrossTheOtherBacksOutFoldsAndSwingsToItsParkPostu
   EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
   EXPECT_LT((d.out.arm.target.translation() - Eigen::Vector3d(0.5, 0.4, 0.3 - p.park_backoff_m)).norm(),
             1e-12);
+  // as far as it goes: a limit that stops it (s1, from the zoom pose) ends it within a second.
+  EXPECT_GT(d.out.arm.stall_s, 0.0);
+  EXPECT_LE(d.out.arm.stall_s, 1.0);
   d.reach_after = 3;
   for (int i = 0; i < 50 && d.out.arm.mode == ArmMode::kLine; ++i) d.tick();
   // then folded where it stands, shoulder and elbow as parked (the hand comes back to the robot),
   ASSERT_EQ(d.out.arm.mode, ArmMode::kJoint);
+  EXPECT_EQ(d.out.arm.stall_s, 0.0);
   EXPECT_EQ(d.out.arm.side, Side::kLeft);
   kinematics::JointVector folded = d.in.arms[0].q;
   folded[1] = p.park_q[0][1];
@@ -1094,13 +1118,40 @@ TEST(Machine, AZoomStalledFarFromTheWheelIsRetriedOnceInJointSpaceBeforeTheOther
 TEST(Machine, ZoomKeepsItsArmWhenItCanAlign) {
   Driver d;
   ASSERT_TRUE(d.zoom_until_reach_asked());
-  d.in.reach = {true, Side::kLeft, true};
+  d.in.reach = {true, Side::kLeft, true, d.m.params().reach_good_margin};
   d.tick();
   d.in.reach = {};
   EXPECT_FALSE(d.out.reach.ask);
   d.tick(100);
   EXPECT_EQ(d.m.state(), State::kZoom);
   EXPECT_EQ(d.m.active_arm(), Side::kLeft);
+}
+
+TEST(Machine, AnArmThatReachesOnlyAtItsLimitsGivesTheValveToARoomierOne) {
+  // The demo's left/d: the left arm's posture at 0.015 of its range from a limit; its alignment
+  // servoed 40 s and ended unreachable, where the right arm had room (0.19).
+  const double good = Driver::params().reach_good_margin;
+  ASSERT_GT(good, 0.0);
+  for (const double other_margin : {good, good * 0.5}) {
+    Driver d;
+    ASSERT_TRUE(d.zoom_until_reach_asked());
+    d.in.reach = {true, Side::kLeft, true, 0.3 * good};
+    d.tick();
+    d.in.reach = {};
+    ASSERT_TRUE(d.out.reach.ask);  // the other arm is asked too
+    EXPECT_EQ(d.out.reach.side, Side::kRight);
+    d.in.reach = {true, Side::kRight, true, other_margin};
+    d.tick();
+    d.in.reach = {};
+    if (other_margin >= good) {
+      EXPECT_EQ(d.m.state(), State::kPark);  // this one parks, the other takes the valve
+      EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+    } else {
+      d.tick(100);  // no roomier: this arm goes on, its posture is still one
+      EXPECT_EQ(d.m.state(), State::kZoom);
+      EXPECT_EQ(d.m.active_arm(), Side::kLeft);
+    }
+  }
 }
 
 TEST(Machine, ApproachServoMovesTheLinesEndSidewaysOnlyAndWithinItsBound) {

@@ -2,6 +2,8 @@
 // it has room, refused when nothing reaches the pose or the line after it.
 #include "fsm/posture_plan.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -189,4 +191,55 @@ TEST_F(Fixture, NothingReachesAPoseTwoMetresAwayOrALineBeyondReach) {
   end.translation() += start.linear().col(2) * 2.0;
   EXPECT_TRUE(fsm::plan_posture(arm, data, params, start, nullptr, ToolFrame::kGripper, q, 0.05).found);
   EXPECT_FALSE(fsm::plan_posture(arm, data, params, start, &end, ToolFrame::kGripper, q, 0.05).found);
+}
+
+TEST_F(Fixture, AShortJointMoveIsOneStraightLeg) {
+  const fsm::SwingPosture swing = valved::to_core_params(config).swing;
+  JointVector from, to;
+  from << 0.3, -0.5, 0.1, 1.4, 0.2, 0.9, -0.4;
+  to << -0.4, -1.0, 0.6, 1.1, -0.5, 1.2, 1.5;  // wrist and elbow far, s0 within the swing
+  ASSERT_LT(std::abs(to[0] - from[0]), swing.s0_rad);
+  const fsm::JointLegs legs = fsm::joint_legs(from, to, swing);
+  ASSERT_EQ(legs.count, 1);
+  EXPECT_EQ(legs.q[0], to);
+}
+
+TEST_F(Fixture, AnArmSwungAcrossFromItsParkCrossesLiftedOverThePanelsNotThroughThem) {
+  // The schedule's right/a (seed 3): the left arm from its park to its looking posture for the
+  // right panel. Straight in joint space, or swung folded as parked, its palm brushed a wheel of
+  // the left panel, 0.83 m out from the base (etc/scenes/paper.yaml).
+  const fsm::SwingPosture swing = valved::to_core_params(config).swing;
+  const kinematics::Arm left(robot.arm(kinematics::Side::kLeft));
+  const JointVector park = Eigen::Map<const JointVector>(config.procedure.park_left_rad.data());
+  JointVector across;
+  across << -1.167, -0.779, -1.165, 1.119, -1.928, -1.163, 2.263;
+  ASSERT_GT(std::abs(across[0] - park[0]), swing.s0_rad);
+  const fsm::JointLegs legs = fsm::joint_legs(park, across, swing);
+  ASSERT_EQ(legs.count, 3);
+  // Lift: only the shoulder's lift and the elbow, never lowered or unbent.
+  for (const int j : {0, 2, 4, 5, 6}) EXPECT_EQ(legs.q[0][j], park[j]) << "joint " << j;
+  EXPECT_EQ(legs.q[0][1], std::min(park[1], swing.s1_rad));
+  EXPECT_EQ(legs.q[0][3], std::max(park[3], swing.e1_rad));
+  // Across: the goal's heading and wrist, the lift kept.
+  for (const int j : {0, 4, 5, 6}) EXPECT_EQ(legs.q[1][j], across[j]) << "joint " << j;
+  for (const int j : {1, 2, 3}) EXPECT_EQ(legs.q[1][j], legs.q[0][j]) << "joint " << j;
+  EXPECT_EQ(legs.q[2], across);
+
+  // The panels stand 0.9 m out at +-35 deg, their tops 0.4 m up, wheels 8 cm in front. The lowest
+  // the gripper comes while it is out there (0.7 m from the base axis, within 1 rad of ahead).
+  auto lowest_out_front = [&](const JointVector& a, const JointVector& b) {
+    double z = 1e9;
+    for (int k = 0; k <= 100; ++k) {
+      const JointVector q = a + (b - a) * (k / 100.0);
+      const Eigen::Vector3d p = kinematics::forward(left, data, q, ToolFrame::kGripper).translation();
+      if (std::hypot(p.x(), p.y()) > 0.7 && std::abs(std::atan2(p.y(), p.x())) < 1.0) z = std::min(z, p.z());
+    }
+    return z;
+  };
+  EXPECT_LT(lowest_out_front(park, across), 0.3);  // straight: through the panels' height
+  JointVector from = park;
+  for (int i = 0; i < legs.count - 1; ++i) {  // lifted and swung: over them
+    EXPECT_GT(lowest_out_front(from, legs.q[i]), 0.5) << "leg " << i;
+    from = legs.q[i];
+  }
 }

@@ -24,6 +24,9 @@ struct ControlConfig {
   double arm_near_m = 0.3;  ///< moves out along the gripper axis stop closing on the other arm inside this
   double arm_keep_out_m = 0.15;    ///< a planned joint-space move keeps the arms' centre lines this far apart
   double arm_guard_m = 0.11;       ///< no command brings the arms' centre lines closer than this
+  double swing_s0_rad = 1.5;       ///< a joint-space move swinging s0 further goes lifted and folded ...
+  double swing_s1_rad = -1.9;      ///< ... the upper arm lifted to this s1 ...
+  double swing_e1_rad = 2.0;       ///< ... and the elbow bent to at least this e1
   double joint_speed_limit = 1.0;  ///< |qdot| cap [rad/s], below the URDF limits
   double joint_limit_margin = 0.02;           ///< stay this far inside position limits [rad]
   double max_measurement_age_s = 0.3;         ///< older vision results never move the arm
@@ -112,6 +115,7 @@ struct ProcedureConfig {
   double search_shift_s = 1.5;           ///< step 2: nothing seen this long: look from beside the pose
   double search_shift_m = 0.08;          ///< step 2: that far across the bearing (3/4 of it up, down)
   double reach_check_after_s = 1.0;      ///< step 3: both arms' reach for steps 5-6 checked this late
+  double reach_good_margin = 0.05;       ///< step 3: less joint-limit margin: the other arm if it has this
   double return_backoff_m = 0.1;         ///< step 6d: back off this far before the joint-space return
   int refine_samples = 5;                ///< step 5: centre re-measured this many frames at the standoff
   double approach_standoff_m = 0.15;     ///< step 5: gripper endpoint to the wheel plane before the line

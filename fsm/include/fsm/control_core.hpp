@@ -13,6 +13,7 @@
 #include "fsm/camera_observation.hpp"
 #include "fsm/faults.hpp"
 #include "fsm/machine.hpp"
+#include "fsm/posture_plan.hpp"
 #include "kinematics/arm.hpp"
 #include "kinematics/arm_clearance.hpp"
 #include "kinematics/arm_data.hpp"
@@ -54,6 +55,7 @@ struct CoreParams {
   double arm_keep_out_m = 0.15;
   /// No command ever brings the arms' centre lines closer than this [m] (0: no guard).
   double arm_guard_m = 0.11;
+  SwingPosture swing;  ///< how a planned joint-space move swings the arm across (fsm::joint_legs)
 };
 
 /// The robot's joint reading as the backend gives it.
@@ -87,6 +89,9 @@ struct CoreStatus {
   std::uint64_t held_for_missed_period = 0;
   std::uint64_t stale_ticks = 0;
   std::uint64_t arm_guard_stops = 0;  ///< commands dropped because they neared the other arm
+  std::uint32_t plan_request = 0;     ///< the last planned pose request (fsm::plan_posture) ...
+  PosturePlan plan;                   ///< ... and its plan: where a step's time went
+  ReachAnswer reach;                  ///< the last reach query's answer (step 3)
 };
 
 struct CoreOutputs {
@@ -122,6 +127,9 @@ class ControlCore {
   /// One tick of a joint-space move to `goal`; true once there.
   bool joint_step(const CoreInputs& in, const kinematics::JointVector& q, const kinematics::JointVector& goal,
                   kinematics::JointVector& qdot, bool& unreachable) noexcept;
+  /// Whether every leg of legs_, from `q`, keeps clear of `other`.
+  bool legs_keep_clear(const kinematics::Arm& arm, const kinematics::JointVector& q,
+                       const kinematics::CentreLine& other) noexcept;
   void finish(const CoreInputs& in, CoreOutputs& out) noexcept;
   /// A new best error toward the current target (or a target still moving) restarts the stall
   /// clock that calls it unreachable.
@@ -170,6 +178,8 @@ class ControlCore {
   double retreat_apart_start_ = 0.0;  ///< the arms' distance when the retreat began
   bool joint_path_checked_ = false;   ///< the joint-space part's path checked where it begins
   kinematics::JointVector plan_q_ = kinematics::JointVector::Zero();
+  JointLegs legs_;  ///< the joint-space part's legs, the last at plan_q_
+  int leg_ = 0;     ///< the leg under way
   kinematics::TurnPlan turn_{};
   int converged_ticks_ = 0;
   double best_error_ = 1e9;

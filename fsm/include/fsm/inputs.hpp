@@ -68,6 +68,7 @@ struct ReachAnswer {
   bool answered = false;
   kinematics::Side side = kinematics::Side::kLeft;
   bool reachable = false;
+  double margin = -1.0;  ///< the roomiest grip's posture margin (fsm::plan_posture); -1: none
 };
 
 struct Inputs {

@@ -174,7 +174,8 @@ class Machine {
   /// radius with the orientation kept, so the hand neither swings nor slides along a panel.
   enum class Retreat { kUndecided, kGoing, kDone };
   Retreat retreat_ = Retreat::kUndecided;
-  int reach_check_ = 3;  ///< step 3: 0 to ask, 1 this arm asked, 2 the other asked, 3 settled
+  int reach_check_ = 3;         ///< step 3: 0 to ask, 1 this arm asked, 2 the other asked, 3 settled
+  double reach_margin_ = -1.0;  ///< step 3: this arm's answer (-1: unreachable)
   Eigen::Vector3d zoom_led_ =
       Eigen::Vector3d::UnitZ();  ///< step 5: symmetric grips tried after the first was out of reach
   /// Return: 0 backing off, 1 joint space to q_back_, 2 the servo to back_pose_ (the joint path

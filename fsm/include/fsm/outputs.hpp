@@ -42,6 +42,9 @@ struct ArmRequest {
   /// With has_line_end: the last joint must then still turn the tool by this much (step 6b).
   double turn_after_rad = 0.0;
   kinematics::JointVector joint_target = kinematics::JointVector::Zero();  ///< kJoint
+  /// kPose, kLine: > 0: unreachable after this long without progress, instead of the core's
+  /// stall_timeout_s (a move that only has to go as far as it can, such as a park's back-off).
+  double stall_s = 0.0;
 };
 
 /// A question for the core, answered next tick in Inputs::reach: can arm `side` hold `target` and

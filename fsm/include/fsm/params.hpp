@@ -29,7 +29,10 @@ struct MachineParams {
   double search_shift_s = 1.5;   ///< step 2: nothing seen this long at a looking pose: look from beside it
   double search_shift_m = 0.08;  ///< ... this far across the bearing (three quarters of it up or down)
   double reach_check_after_s = 1.0;  ///< step 3: the arms' reach is checked this long into it
-  double zoom_limit_factor = 1.5;    ///< zoom stopped short by reach: estimate if within this times d
+  /// Step 3: an arm whose steps 5-6 posture has less joint-limit margin than this (0 at a limit,
+  /// 1 mid-range) gives the valve to the other arm if that one has this much.
+  double reach_good_margin = 0.05;
+  double zoom_limit_factor = 1.5;  ///< zoom stopped short by reach: estimate if within this times d
   // Step 4, Pose Estimation.
   int samples_per_estimate = 20;
   double filter_gate_rad = 1.3;  ///< drop |alpha| or |beta| above this (paper)

@@ -243,8 +243,6 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       joint_path_checked_ = false;
       // In joint space only to the posture behind the target; the servo comes in from there.
       plan_q_ = plan.has_backoff ? plan.q_backoff : plan.q;
-      legs_ = joint_legs(q, plan_q_, params_.swing);
-      leg_ = 0;
     }
     if (req.mode == ArmMode::kLine) {
       const Pose start = kinematics::forward(arm, data_[side], q, req.frame);
@@ -289,8 +287,9 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
         legs_ = joint_legs(q, plan_q_, params_.swing);
         leg_ = 0;
         joint_refused_ = !legs_keep_clear(arm, q, other);
-        if (joint_refused_ && legs_.count > 1) {
-          legs_ = joint_legs(q, plan_q_, SwingPosture{1e9});  // the swing passes the other arm: straight
+        if (joint_refused_ && legs_.count > 1) {  // the lifted swing passes the other arm: straight
+          legs_.q[0] = plan_q_;
+          legs_.count = 1;
           joint_refused_ = !legs_keep_clear(arm, q, other);
         }
       }
@@ -298,17 +297,13 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
         unreachable = true;
         break;
       }
-      while (joint_move_ && leg_ < legs_.count - 1) {
+      // Leg by leg; from the last one's end the servo finishes the pose.
+      while (joint_move_) {
         if (!joint_step(in, q, legs_.q[leg_], desired, unreachable)) break;
-        ++leg_;
         restart_progress(in.t);
+        joint_move_ = ++leg_ < legs_.count;
       }
-      if (joint_move_ && leg_ < legs_.count - 1) break;
-      if (joint_move_) {
-        if (!joint_step(in, q, plan_q_, desired, unreachable)) break;
-        joint_move_ = false;
-        restart_progress(in.t);
-      }
+      if (joint_move_) break;
       [[fallthrough]];
     case ArmMode::kLine: {
       kinematics::ControlStep s;
@@ -457,14 +452,14 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
     machine_in_.reach.answered = true;
     machine_in_.reach.side = rq.side;
     // Every grip until one has room (a posture at the limits is not one to rely on).
-    for (int k = 0; k < std::max(1, rq.rolls) && machine_in_.reach.margin < params_.plan_min_margin; ++k) {
+    for (int k = 0; k < std::max(1, rq.rolls) && machine_in_.reach.margin < rq.good_margin; ++k) {
       const Eigen::AngleAxisd roll(k * rq.roll_step_rad, rq.target.linear().col(2));
       Pose target = rq.target, end = rq.line_end;
       target.linear() = roll.toRotationMatrix() * rq.target.linear();
       end.linear() = target.linear();
       const PosturePlan p = plan_posture(*arms_[s], scratch_data_, params_.control, target, &end,
                                          kinematics::ToolFrame::kGripper, machine_in_.arms[s].q,
-                                         params_.plan_min_margin, rq.turn_after_rad);
+                                         rq.good_margin, rq.turn_after_rad);
       if (p.found && p.margin > machine_in_.reach.margin) {
         machine_in_.reach.reachable = true;
         machine_in_.reach.margin = p.margin;

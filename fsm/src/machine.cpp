@@ -260,6 +260,7 @@ void Machine::ask_reach(const Inputs& in, Side side, Outputs& out) const noexcep
   q.turn_after_rad = room.turn_rad;
   q.rolls = params_.spoke_count;
   q.roll_step_rad = 2.0 * M_PI / params_.spoke_count;
+  q.good_margin = params_.reach_good_margin;
 }
 
 void Machine::request_looking(bool new_motion) noexcept {

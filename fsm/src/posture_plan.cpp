@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
 
 #include "kinematics/inverse_kinematics.hpp"
 #include "kinematics/joint_turn.hpp"
@@ -18,26 +17,6 @@ constexpr double kPathStepRad = 0.1;
 // would hold the target in that other posture, with none of the plan's room.
 constexpr double kBackoffBranchRad = 0.5;
 }  // namespace
-
-JointLegs joint_legs(const kinematics::JointVector& from, const kinematics::JointVector& to,
-                     const SwingPosture& swing) noexcept {
-  JointLegs legs;
-  if (!(std::abs(to[0] - from[0]) > swing.s0_rad)) {
-    legs.q[0] = to;
-    legs.count = 1;
-    return legs;
-  }
-  kinematics::JointVector lift = from;
-  lift[1] = std::min(from[1], swing.s1_rad);
-  lift[3] = std::max(from[3], swing.e1_rad);
-  kinematics::JointVector across = to;
-  across[1] = lift[1];
-  across[2] = lift[2];
-  across[3] = lift[3];
-  legs.q = {lift, across, to};
-  legs.count = 3;
-  return legs;
-}
 
 PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
                          const kinematics::ControllerParams& params, const kinematics::Pose& target,

@@ -1,5 +1,6 @@
 // Step 5's posture: found on another branch when the servo's own way runs into a limit, kept when
-// it has room, refused when nothing reaches the pose or the line after it.
+// it has room, refused when nothing reaches the pose or the line after it; and the legs by which
+// a joint-space move gets to a posture (fsm::joint_legs).
 #include "fsm/posture_plan.hpp"
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include "daemon/config.hpp"
 #include "daemon/core_params.hpp"
 #include "daemon/robot_loader.hpp"
+#include "fsm/joint_legs.hpp"
 #include "kinematics/control_law.hpp"
 #include "kinematics/forward_kinematics.hpp"
 

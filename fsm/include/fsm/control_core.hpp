@@ -12,6 +12,7 @@
 
 #include "fsm/camera_observation.hpp"
 #include "fsm/faults.hpp"
+#include "fsm/joint_legs.hpp"
 #include "fsm/machine.hpp"
 #include "fsm/posture_plan.hpp"
 #include "kinematics/arm.hpp"

@@ -50,6 +50,8 @@ struct ArmRequest {
 /// A question for the core, answered next tick in Inputs::reach: can arm `side` hold `target` and
 /// then run the straight line to `line_end` and turn by `turn_after_rad`, with any of `rolls`
 /// grips `roll_step_rad` apart about the target's z? Asked before committing an arm to a valve.
+/// The grips are tried until one's posture keeps `good_margin` (fsm::plan_posture); the answer
+/// carries the roomiest found.
 struct ReachQuery {
   bool ask = false;
   kinematics::Side side = kinematics::Side::kLeft;
@@ -58,6 +60,7 @@ struct ReachQuery {
   double turn_after_rad = 0.0;
   int rolls = 1;
   double roll_step_rad = 0.0;
+  double good_margin = 0.05;
 };
 
 struct HeadRequest {

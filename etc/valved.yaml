@@ -65,10 +65,9 @@ cameras:                    # sec. 5.1: 1280x800 at 20 fps; f = 402.3, cx = 669.
     cy: 404.3
     distortion: {k1: 0.0, k2: 0.0, p1: 0.0, p2: 0.0, k3: 0.0}
 
-hand_camera:                # sec. 4: R_bc = R_be R_ec and the offsets of eq. (5)
-  r_ec_rpy: [0.0, 0.0, -1.5707963267948966]   # paper: R_ec = Rz(-pi/2)
-  d_y: 0.034                # paper
-  d_z: -0.026               # paper
+hand_camera:                # where each hand camera sits on its hand (R_ec and the offsets of eq. (5)):
+  {}                        # robot/baxter.yaml's hand_to_camera unless calibrated here, e.g.
+  # left: {xyz: [0.03825, 0.012, 0.015355], rpy: [0.0, 0.0, -1.57079633]}   # hand -> optical frame
 
 vision:                     # sec. 3.1, 3.2
   detector: fast            # fast (default) or paper (the four steps of sec. 3.1)

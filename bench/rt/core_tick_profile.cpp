@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
     if (std::strncmp(argv[i], "--load=", 7) == 0) load_path = argv[i] + 7;
   }
   const valved::Config config = valved::load_config(config_path);
-  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
+  const kinematics::RobotDescription robot = valved::load_robot(config);
   const fsm::CoreParams params = valved::to_core_params(config);
   const double dt = config.control.period_s;
   // The start rule of bench_rt_latency: 1 s before the first Arm Search.

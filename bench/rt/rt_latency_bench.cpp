@@ -272,7 +272,7 @@ int main(int argc, char** argv) {
   // The trial the core replays: from 1 s before the first Arm Search, a phase's worth of ticks
   // and 5 s more (missed periods skip ticks; stopping the thread takes up to a period).
   const valved::Config config = valved::load_config(config_path);
-  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
+  const kinematics::RobotDescription robot = valved::load_robot(config);
   const fsm::CoreParams params = valved::to_core_params(config);
   const double dt = config.control.period_s;
   const int priority = config.rt.priority;

@@ -6,8 +6,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "daemon/camera_pipeline.hpp"
-#include "daemon/core_params.hpp"
+#include "daemon/driver_shell.hpp"
 #include "daemon/scene_loader.hpp"
 #include "daemon/sim_mapping.hpp"
 #include "kinematics/arm.hpp"
@@ -23,20 +22,6 @@ std::int64_t TrialRecording::first_tick_in(fsm::State s) const noexcept {
   return -1;
 }
 
-namespace {
-
-/// Whether camera c is worth rendering in the machine's current state (as LockstepRunner and the
-/// daemon decide it: the head camera in Head Search, the active arm's hand camera after it).
-bool needed(const fsm::Machine& m, int c) {
-  const fsm::State s = m.state();
-  if (c == 0) return s == fsm::State::kHeadSearch;
-  if (!m.has_job() && s != fsm::State::kWait) return false;
-  if (c != 1 + static_cast<int>(m.active_arm())) return false;
-  return s != fsm::State::kHeadSearch && s != fsm::State::kIdle && s != fsm::State::kFault;
-}
-
-}  // namespace
-
 TrialRecording record_trial(const valved::Config& config, const kinematics::RobotDescription& robot,
                             double max_sim_s, const std::function<bool(const TrialRecording&)>& until) {
   const auto wall0 = std::chrono::steady_clock::now();
@@ -45,14 +30,8 @@ TrialRecording record_trial(const valved::Config& config, const kinematics::Robo
       robot, scene, static_cast<std::uint64_t>(config.backend.seed),
       {valved::to_sim_intrinsics(config.cameras.head), valved::to_sim_intrinsics(config.cameras.left_hand),
        valved::to_sim_intrinsics(config.cameras.right_hand)});
-  const kinematics::Arm left(robot.arm(kinematics::Side::kLeft));
-  const kinematics::Arm right(robot.arm(kinematics::Side::kRight));
-  const kinematics::Head head(robot.head);
-  fsm::ControlCore core(left, right, head, valved::to_core_params(config));
-  std::array<valved::CameraPipeline, 3> pipelines{
-      valved::CameraPipeline(config.cameras.head, config.vision, config.procedure, true),
-      valved::CameraPipeline(config.cameras.left_hand, config.vision, config.procedure),
-      valved::CameraPipeline(config.cameras.right_hand, config.vision, config.procedure)};
+  valved::DriverShell shell(config, robot);
+  fsm::ControlCore& core = shell.core();
   const double dt = config.control.period_s;
   const std::array<double, 3> frame_period{1.0 / config.cameras.head.fps, 1.0 / config.cameras.left_hand.fps,
                                            1.0 / config.cameras.right_hand.fps};
@@ -72,24 +51,17 @@ TrialRecording record_trial(const valved::Config& config, const kinematics::Robo
     sim::OperatorEvent ev;
     while (world.poll_event(ev)) {
       if (ev.kind != sim::OperatorEvent::Kind::kLit) continue;
-      fsm::Command c;
-      c.kind = fsm::CommandKind::kTarget;
+      fsm::Command c = valved::lit_command(scene, ev);
       c.id = ++command_id;
-      c.job_count = 1;
-      c.jobs[0].valve = valved::valve_id(scene, ev.what.valve);
-      c.jobs[0].direction = ev.what.direction == sim::Direction::kClockwise
-                                ? fsm::Direction::kClockwise
-                                : fsm::Direction::kCounterClockwise;
-      c.jobs[0].angle_rad = ev.what.angle;
       to_send.push_back(c);
     }
     // Cameras due: render and vision here, never on the rt thread that replays their results.
     for (int c = 0; c < 3; ++c) {
       if (t + 1e-9 < next_frame[c]) continue;
       next_frame[c] += frame_period[c];
-      if (!needed(core.machine(), c)) continue;
+      if (!shell.camera_needed(c)) continue;
       world.render(static_cast<sim::CameraId>(c), frame);
-      in.cameras[c] = pipelines[c].process(frame, t, ++seq[c]);
+      in.cameras[c] = shell.pipeline(c).process(frame, t, ++seq[c]);
       rec.observations[c].push_back({k, in.cameras[c]});
       ++rec.frames;
     }

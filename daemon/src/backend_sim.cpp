@@ -130,6 +130,10 @@ ScheduleProgress SimBackend::schedule_progress() const {
     p.timed_out += c.timed_out ? 1 : 0;
     p.lit += c.lit || c.done || c.timed_out ? 1 : 0;
   }
+  p.collisions = world_->collision_count();
+  p.arms_at_rest = true;
+  for (const kinematics::Side s : {kinematics::Side::kLeft, kinematics::Side::kRight})
+    p.arms_at_rest = p.arms_at_rest && world_->true_arm_velocity(s).cwiseAbs().maxCoeff() < p.kRestSpeed;
   return p;
 }
 
@@ -177,15 +181,8 @@ void SimBackend::run() noexcept {
       sim::OperatorEvent ev;
       while (world_->poll_event(ev)) {
         if (ev.kind != sim::OperatorEvent::Kind::kLit) continue;
-        fsm::Command c;
-        c.kind = fsm::CommandKind::kTarget;
+        fsm::Command c = lit_command(scene_, ev);
         c.id = ++next_command_id_;
-        c.job_count = 1;
-        c.jobs[0].valve = valve_id(scene_, ev.what.valve);
-        c.jobs[0].direction = ev.what.direction == sim::Direction::kClockwise
-                                  ? fsm::Direction::kClockwise
-                                  : fsm::Direction::kCounterClockwise;
-        c.jobs[0].angle_rad = ev.what.angle;
         (void)operator_.try_push(c);  // 64 pending operator commands: a schedule never gets there
       }
     }

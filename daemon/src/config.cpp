@@ -104,11 +104,19 @@ CamerasConfig read_cameras(ConfigReader r) {
   return c;
 }
 
+CameraMountConfig read_camera_mount(ConfigReader r) {
+  CameraMountConfig c;
+  c.set = true;
+  c.xyz = r.numbers<3>("xyz", Range::closed(-0.3, 0.3));
+  c.rpy = r.numbers<3>("rpy", Range::closed(-6.3, 6.3));
+  r.finish();
+  return c;
+}
+
 HandCameraConfig read_hand_camera(ConfigReader r) {
   HandCameraConfig c;
-  c.r_ec_rpy = r.numbers<3>("r_ec_rpy", c.r_ec_rpy, Range::closed(-6.3, 6.3));
-  c.d_y = r.number("d_y", c.d_y, Range::closed(-0.5, 0.5));
-  c.d_z = r.number("d_z", c.d_z, Range::closed(-0.5, 0.5));
+  if (auto n = r.optional_child("left")) c.left = read_camera_mount(*n);
+  if (auto n = r.optional_child("right")) c.right = read_camera_mount(*n);
   r.finish();
   return c;
 }
@@ -378,10 +386,18 @@ std::string to_yaml(const Config& c) {
   cam("head", c.cameras.head);
   cam("left_hand", c.cameras.left_hand);
   cam("right_hand", c.cameras.right_hand);
-  const auto& h = c.hand_camera;
-  o << "hand_camera:\n  r_ec_rpy: [" << h.r_ec_rpy[0] << ", " << h.r_ec_rpy[1] << ", " << h.r_ec_rpy[2]
-    << "]\n"
-    << "  d_y: " << h.d_y << "\n  d_z: " << h.d_z << "\n";
+  auto mount = [&o](const char* side, const CameraMountConfig& m) {
+    if (!m.set) return;
+    o << "  " << side << ":\n    xyz: [" << m.xyz[0] << ", " << m.xyz[1] << ", " << m.xyz[2]
+      << "]\n    rpy: [" << m.rpy[0] << ", " << m.rpy[1] << ", " << m.rpy[2] << "]\n";
+  };
+  if (c.hand_camera.left.set || c.hand_camera.right.set) {
+    o << "hand_camera:\n";
+    mount("left", c.hand_camera.left);
+    mount("right", c.hand_camera.right);
+  } else {
+    o << "hand_camera: {}  # the robot model's hand_to_camera\n";
+  }
   const auto& v = c.vision;
   o << "vision:\n  detector: " << v.detector << "\n  pose: " << v.pose << "\n  canny_low: " << v.canny_low
     << "\n  canny_high: " << v.canny_high << "\n  led_radius_min_px: " << v.led_radius_min_px

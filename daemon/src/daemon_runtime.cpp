@@ -15,10 +15,10 @@
 #include <unistd.h>
 
 #include "daemon/camera_pipeline.hpp"
-#include "daemon/core_params.hpp"
 #include "daemon/daemon_annotate.hpp"
 #include "daemon/daemon_box.hpp"
 #include "daemon/dds_endpoint.hpp"
+#include "daemon/driver_shell.hpp"
 #include "daemon/systemd_notify.hpp"
 #include "fsm/control_core.hpp"
 #include "fsm/faults.hpp"
@@ -81,13 +81,7 @@ struct Daemon::Impl {
         backends(std::move(b)),
         clock(clk),
         options(std::move(o)),
-        left(d.arm(kinematics::Side::kLeft)),
-        right(d.arm(kinematics::Side::kRight)),
-        head(d.head),
-        core(left, right, head, to_core_params(c)),
-        pipelines{CameraPipeline(c.cameras.head, c.vision, c.procedure),
-                  CameraPipeline(c.cameras.left_hand, c.vision, c.procedure),
-                  CameraPipeline(c.cameras.right_hand, c.vision, c.procedure)} {
+        shell(c, d) {
     if (!backends.robot) throw std::invalid_argument("daemon: no robot backend");
     // Before any thread of ours exists (DDS's below, vision, status, the backend's): they inherit
     // this thread's CPUs, so the control thread has rt.cpu to itself and its caches are not the
@@ -106,57 +100,18 @@ struct Daemon::Impl {
 
   // ---- the control thread ----------------------------------------------------------------
 
-  /// Whether camera c is worth grabbing in the machine's current state (as LockstepRunner).
-  bool needed(int c) const noexcept {
-    const fsm::Machine& m = core.machine();
-    const fsm::State s = m.state();
-    if (c == 0) return s == fsm::State::kHeadSearch;
-    if (!m.has_job() && s != fsm::State::kWait) return false;
-    if (c != 1 + static_cast<int>(m.active_arm())) return false;
-    return s != fsm::State::kHeadSearch && s != fsm::State::kIdle && s != fsm::State::kFault;
-  }
-
   void log(const LogRecord& r, bool to_dds) noexcept {
     if (!log_queue.try_push(r)) dropped.fetch_add(1, std::memory_order_relaxed);
     if (to_dds && endpoint) (void)endpoint->push_event(r.event);
   }
 
-  /// A DDS command as the core takes it; false when it is not for the core (light, darken).
-  bool to_core_command(const Command& c, fsm::Command& out) noexcept {
-    out = {};
-    switch (c.kind) {
-      case CommandKind::kTarget:
-        out.kind = fsm::CommandKind::kTarget;
-        for (std::size_t i = 0; i < c.target_count && out.job_count < fsm::Command::kMaxJobs; ++i) {
-          const auto id = names.find(c.targets[i].valve.view());
-          if (!id) continue;  // the DDS rules already rejected unknown names
-          fsm::Job& j = out.jobs[static_cast<std::size_t>(out.job_count++)];
-          j.valve = *id;
-          j.direction = c.targets[i].direction == Direction::kCw ? fsm::Direction::kClockwise
-                                                                 : fsm::Direction::kCounterClockwise;
-          j.angle_rad = c.targets[i].angle_rad;
-        }
-        return out.job_count > 0;
-      case CommandKind::kPause:
-        out.kind = fsm::CommandKind::kPause;
-        return true;
-      case CommandKind::kResume:
-        out.kind = fsm::CommandKind::kResume;
-        return true;
-      case CommandKind::kAbort:
-        out.kind = fsm::CommandKind::kAbort;
-        return true;
-      case CommandKind::kStop:
-        out.kind = fsm::CommandKind::kStop;
-        return true;
-      case CommandKind::kLight:
-      case CommandKind::kDarken: {
-        const auto id = names.find(c.valve.view());
-        if (id) (void)backends.robot->set_valve_lit(names.flat_index(*id), c.kind == CommandKind::kLight);
-        return false;
-      }
+  /// A DDS command as the core takes it; light and darken go to the backend instead.
+  bool to_core(const Command& c, fsm::Command& out) noexcept {
+    if (c.kind == CommandKind::kLight || c.kind == CommandKind::kDarken) {
+      const auto id = names.find(c.valve.view());
+      if (id) (void)backends.robot->set_valve_lit(names.flat_index(*id), c.kind == CommandKind::kLight);
     }
-    return false;
+    return to_core_command(c, names, out);
   }
 
   rt::CycleAction on_cycle(const rt::CycleInfo& info) noexcept {
@@ -179,7 +134,14 @@ struct Daemon::Impl {
     for (int c = 0; c < fsm::kCameras; ++c) {
       std::uint64_t seq = 0;
       const auto& o = observations[static_cast<std::size_t>(c)].peek(&seq);
-      if (seq != 0) in.cameras[static_cast<std::size_t>(c)] = o.value;
+      if (seq == 0) continue;
+      const auto ci = static_cast<std::size_t>(c);
+      in.cameras[ci] = o.value;
+      if (seq != used_seq[ci] && o.value.frame_ok) {
+        // Capture to the first tick that sees it: what a measurement's age is when it moves the arm.
+        use_hist[ci].record(static_cast<std::int64_t>(1e9 * (t - o.value.capture_t)));
+      }
+      used_seq[ci] = seq;
     }
 
     // At most one command per tick: the operator on DDS first, then the backend's schedule.
@@ -187,7 +149,7 @@ struct Daemon::Impl {
     Command dds;
     std::uint64_t source_id = 0;
     if (endpoint && endpoint->pop_command(dds)) {
-      if (to_core_command(dds, in.command)) source_id = dds.id;
+      if (to_core(dds, in.command)) source_id = dds.id;
     } else if (!backends.robot->poll_operator(in.command)) {
       in.command = {};
     }
@@ -203,10 +165,7 @@ struct Daemon::Impl {
     last_command.head_velocity = out.head_velocity;
     backends.robot->command(last_command);
 
-    std::uint8_t mask = 0;
-    for (int c = 0; c < fsm::kCameras; ++c)
-      mask = static_cast<std::uint8_t>(mask | (needed(c) ? 1u << c : 0u));
-    needed_mask.store(mask, std::memory_order_relaxed);
+    needed_mask.store(shell.camera_mask(), std::memory_order_relaxed);
     state_now.store(static_cast<std::uint8_t>(core.machine().state()), std::memory_order_relaxed);
 
     report_events(t);
@@ -328,7 +287,7 @@ struct Daemon::Impl {
     s.latest.valid = s.active_arm != ActiveArm::kNone && o.frame_ok && o.has_pose;
     if (s.latest.valid) {
       const kinematics::Pose& T =
-          kinematics::forward(side == 0 ? left : right, fk_data,
+          kinematics::forward(shell.arm(m.active_arm()), fk_data,
                               last_reading.q[static_cast<std::size_t>(side)], kinematics::ToolFrame::kCamera);
       s.latest.age_s = t - o.capture_t;
       s.latest.p_base = T * o.p_cam;
@@ -364,6 +323,13 @@ struct Daemon::Impl {
       s.timing.compute_p99_us = 1e-3 * static_cast<double>(c.p99_ns);
       s.timing.compute_max_us = 1e-3 * static_cast<double>(c.max_ns);
     }
+    for (std::size_t c = 0; c < s.vision.size(); ++c) {
+      // One camera a cycle, apart from the timing's: the scans would add up in one cycle.
+      if (info.cycle % 50 != 10 + 10 * c) continue;
+      s.vision[c].results = use_hist[c].count();
+      s.vision[c].p50_ms = 1e-6 * static_cast<double>(use_hist[c].percentile(0.5));
+      s.vision[c].p99_ms = 1e-6 * static_cast<double>(use_hist[c].percentile(0.99));
+    }
     if (!rt_copied && rt_ready.load(std::memory_order_acquire)) {
       s.rt = rt_snapshot;
       rt_copied = true;
@@ -394,7 +360,7 @@ struct Daemon::Impl {
   void vision_loop(int c) noexcept {
     set_thread_nice(5);
     CameraBackend& cam = *backends.cameras[static_cast<std::size_t>(c)];
-    CameraPipeline& pipe = pipelines[static_cast<std::size_t>(c)];
+    CameraPipeline& pipe = shell.pipeline(c);
     cv::Mat frame;
     std::uint64_t seq = 0;
     auto next_save = std::chrono::steady_clock::now();
@@ -549,8 +515,8 @@ struct Daemon::Impl {
           std::lock_guard lock(observe_mutex);
           report.progress = p;
           const fsm::State st = static_cast<fsm::State>(state_now.load(std::memory_order_relaxed));
-          // Over once every command is judged by the world and the arm is back (idle).
-          if (p.total > 0 && p.done + p.timed_out == p.total && st == fsm::State::kIdle) {
+          // Over once every command is judged by the world and both arms are back and still.
+          if (p.total > 0 && p.done + p.timed_out == p.total && st == fsm::State::kIdle && p.arms_at_rest) {
             report.finished_by_demo = true;
             done.store(true);
           }
@@ -576,10 +542,8 @@ struct Daemon::Impl {
   DaemonBackends backends;
   const DaemonClock& clock;
   DaemonOptions options;
-  kinematics::Arm left, right;
-  kinematics::Head head;
-  fsm::ControlCore core;
-  std::array<CameraPipeline, 3> pipelines;
+  DriverShell shell;
+  fsm::ControlCore& core = shell.core();
   std::optional<rt::CpuExclusion> cpu_exclusion;  // before the endpoint and the threads: outlives them
   std::unique_ptr<DdsEndpoint> endpoint;
 
@@ -596,6 +560,8 @@ struct Daemon::Impl {
   std::array<std::uint64_t, 64> dds_ids{};  ///< core command id -> DDS command id (0: the schedule)
   kinematics::ArmData fk_data;
   rt::LatencyHistogram wake_hist, compute_hist;
+  std::array<rt::LatencyHistogram, fsm::kCameras> use_hist{};  ///< capture -> first use, per camera
+  std::array<std::uint64_t, fsm::kCameras> used_seq{};
   std::uint64_t missed_total = 0, overruns_total = 0;
   bool rt_copied = false;
   RtSetupSnapshot rt_snapshot;
@@ -728,6 +694,11 @@ DaemonReport Daemon::stop() {
     m.report.frames[static_cast<std::size_t>(c)] = m.frames[static_cast<std::size_t>(c)].load();
     m.report.vision_died[static_cast<std::size_t>(c)] = m.vision_died[static_cast<std::size_t>(c)].load();
   }
+  for (std::size_t c = 0; c < m.use_hist.size(); ++c) {
+    m.report.vision_latency[c] = {m.use_hist[c].count(),
+                                  1e-6 * static_cast<double>(m.use_hist[c].percentile(0.5)),
+                                  1e-6 * static_cast<double>(m.use_hist[c].percentile(0.99))};
+  }
   m.report.events_dropped = m.dropped.load() + dds_dropped;
   m.report.frames_dir = m.options.frames_dir;
   m.report.frames_saved = m.frames_saved.load();
@@ -746,6 +717,10 @@ std::vector<Event> Daemon::events() const {
 
 RobotBackend& Daemon::robot() noexcept {
   return *impl_->backends.robot;
+}
+
+const DriverShell& Daemon::shell() const noexcept {
+  return impl_->shell;
 }
 
 }  // namespace valved

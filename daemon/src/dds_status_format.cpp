@@ -111,8 +111,13 @@ std::string status_to_json(const RobotStatus& r) {
     << ",\"wake_p99_us\":" << num(s.timing.wake_p99_us) << ",\"wake_max_us\":" << num(s.timing.wake_max_us)
     << ",\"compute_p50_us\":" << num(s.timing.compute_p50_us)
     << ",\"compute_p99_us\":" << num(s.timing.compute_p99_us)
-    << ",\"compute_max_us\":" << num(s.timing.compute_max_us)
-    << "},\"rt\":{\"ok\":" << (s.rt.ok ? "true" : "false")
+    << ",\"compute_max_us\":" << num(s.timing.compute_max_us) << "},\"vision_latency\":{";
+  static constexpr const char* kCameraNames[] = {"head", "left_hand", "right_hand"};
+  for (std::size_t c = 0; c < s.vision.size(); ++c) {
+    o << (c ? "," : "") << quoted(kCameraNames[c]) << ":{\"results\":" << s.vision[c].results
+      << ",\"p50_ms\":" << num(s.vision[c].p50_ms) << ",\"p99_ms\":" << num(s.vision[c].p99_ms) << "}";
+  }
+  o << "},\"rt\":{\"ok\":" << (s.rt.ok ? "true" : "false")
     << ",\"enforced\":" << (s.rt.enforced ? "true" : "false")
     << ",\"memory_locked\":" << (s.rt.memory_locked ? "true" : "false") << ",\"priority\":" << s.rt.priority
     << ",\"cpu\":" << s.rt.cpu << ",\"message\":" << quoted(s.rt.message.view()) << "},\"faults\":[";
@@ -153,6 +158,12 @@ std::string status_to_text(const RobotStatus& r) {
       static_cast<unsigned long long>(s.timing.cycles), s.timing.wake_p99_us, s.timing.wake_max_us,
       s.timing.compute_p99_us, static_cast<unsigned long long>(s.timing.overruns),
       static_cast<unsigned long long>(s.timing.missed_periods));
+  o << b;
+  std::snprintf(
+      b, sizeof b,
+      "  vision capture to use: head p50 %.0f p99 %.0f ms, left %.0f / %.0f ms, right %.0f / %.0f ms\n",
+      s.vision[0].p50_ms, s.vision[0].p99_ms, s.vision[1].p50_ms, s.vision[1].p99_ms, s.vision[2].p50_ms,
+      s.vision[2].p99_ms);
   o << b;
   o << "  rt: " << (s.rt.ok ? "ok" : "degraded") << " (" << s.rt.message.view() << ")\n";
   o << "  faults:";

@@ -6,8 +6,7 @@
 #include <deque>
 #include <limits>
 
-#include "daemon/camera_pipeline.hpp"
-#include "daemon/core_params.hpp"
+#include "daemon/driver_shell.hpp"
 #include "daemon/sim_mapping.hpp"
 #include "fsm/alignment.hpp"
 #include "fsm/normal_vote.hpp"
@@ -31,27 +30,11 @@ struct LockstepRunner::Impl {
         world(d, s, seed,
               {to_sim_intrinsics(c.cameras.head), to_sim_intrinsics(c.cameras.left_hand),
                to_sim_intrinsics(c.cameras.right_hand)}),
-        left(d.arm(kinematics::Side::kLeft)),
-        right(d.arm(kinematics::Side::kRight)),
-        head(d.head),
-        core(left, right, head, to_core_params(c)),
-        pipelines{CameraPipeline(c.cameras.head, c.vision, c.procedure, true),
-                  CameraPipeline(c.cameras.left_hand, c.vision, c.procedure),
-                  CameraPipeline(c.cameras.right_hand, c.vision, c.procedure)} {}
+        shell(c, d) {}
 
-  const kinematics::Arm& arm(kinematics::Side s) const { return s == kinematics::Side::kLeft ? left : right; }
+  const kinematics::Arm& arm(kinematics::Side s) const { return shell.arm(s); }
 
   fsm::ValveId valve_id(int flat) const { return valved::valve_id(scene, flat); }
-
-  /// Whether camera c is worth rendering in the machine's current state.
-  bool needed(int c) const {
-    const fsm::Machine& m = core.machine();
-    const fsm::State s = m.state();
-    if (c == 0) return s == fsm::State::kHeadSearch;
-    if (!m.has_job() && s != fsm::State::kWait) return false;
-    if (c != 1 + static_cast<int>(m.active_arm())) return false;
-    return s != fsm::State::kHeadSearch && s != fsm::State::kIdle && s != fsm::State::kFault;
-  }
 
   void record_estimate(CommandOutcome& o, int valve) {
     const fsm::Machine& m = core.machine();
@@ -145,10 +128,8 @@ struct LockstepRunner::Impl {
   Config config;
   sim::Scene scene;
   sim::World world;
-  kinematics::Arm left, right;
-  kinematics::Head head;
-  fsm::ControlCore core;
-  std::array<CameraPipeline, 3> pipelines;
+  DriverShell shell;
+  fsm::ControlCore& core = shell.core();
   std::array<kinematics::JointVector, 2> last_q{kinematics::JointVector::Zero(),
                                                 kinematics::JointVector::Zero()};
 };
@@ -158,6 +139,10 @@ LockstepRunner::LockstepRunner(const Config& config, const kinematics::RobotDesc
     : impl_(std::make_unique<Impl>(config, nominal, scene, seed)) {}
 
 LockstepRunner::~LockstepRunner() = default;
+
+const DriverShell& LockstepRunner::shell() const noexcept {
+  return impl_->shell;
+}
 
 TrialResult LockstepRunner::run(const RunOptions& options) {
   Impl& m = *impl_;
@@ -200,25 +185,75 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
   std::deque<PendingJudgement> pending;
   std::uint32_t command_id = 0;
   int judged_count = 0;
+  double window_start = 0.0;  ///< collisions from here on are the next judged command's
 
   fsm::CoreInputs in;
   fsm::CoreOutputs out;
   double t = 0.0;
+  // Results on their way to the core, per camera, and the newest arrived one (a latest-value box).
+  struct InFlight {
+    double at;
+    fsm::CameraObservation observation;
+  };
+  std::array<std::deque<InFlight>, 3> in_flight;
+  auto deliver = [&](int c) {
+    bool arrived = false;
+    while (!in_flight[c].empty() && in_flight[c].front().at <= t + 1e-9) {
+      in.cameras[c] = in_flight[c].front().observation;
+      in_flight[c].pop_front();
+      arrived = true;
+    }
+    if (arrived) result.vision_latency_s.push_back(std::max(0.0, t - in.cameras[c].capture_t));
+  };
   double least_clearance = std::numeric_limits<double>::infinity();
+  // A camera's frame at its own capture time f (on its fps grid, between control ticks):
+  // rendered from the world as it is then and processed; the result leaves for the core.
+  auto capture = [&](int c, double f) {
+    m.world.render(static_cast<sim::CameraId>(c), frame);
+    const fsm::CameraObservation o = m.shell.pipeline(c).process(frame, f, ++seq[c]);
+    const double delay = options.vision_latency ? m.world.draw_frame_latency() : 0.0;
+    in_flight[c].push_back({std::max(f + delay, in_flight[c].empty() ? f : in_flight[c].back().at), o});
+    ++result.frames;
+    if ((options.on_diagnostic || options.on_estimate) && c > 0 && o.has_pose && !jobs.empty()) {
+      // The hand camera's measurement against the truth, in the true camera's frame.
+      const sim::ValveTruth tr = m.world.valve_truth(valve_of[jobs.front()], static_cast<sim::CameraId>(c));
+      const Eigen::Vector3d e = o.p_cam - tr.T_cam_wheel.translation();
+      const Eigen::Vector3d n_true = tr.T_cam_wheel.linear().col(2);
+      const double n_err = std::acos(std::clamp(o.n_cam.normalized().dot(n_true), -1.0, 1.0));
+      if (options.on_estimate) options.on_estimate(f, o.p_cam, tr.T_cam_wheel.translation(), n_err);
+      m.meas_sum += e;
+      m.meas_sq += e.squaredNorm();
+      m.meas_n += 1;
+      m.meas_last = e;
+      m.meas_dist = tr.T_cam_wheel.translation().norm();
+      const Eigen::Vector3d n_mirror = fsm::NormalVote::mirror_about(o.n_cam.normalized(), o.p_cam);
+      m.meas_normal_sum += n_err;
+      m.meas_mirror_sum += std::acos(std::clamp(n_mirror.dot(n_true), -1.0, 1.0));
+    }
+    if (options.on_frame) options.on_frame(f, c, frame, o);
+  };
+  // The world from now to `until`, stopped at every frame a needed camera captures on the way.
+  auto advance = [&](double until) {
+    for (;;) {
+      int c = 0;
+      for (int k = 1; k < 3; ++k)
+        if (next_frame[k] < next_frame[c]) c = k;
+      const double f = next_frame[c];
+      if (f > until + 1e-9) break;
+      next_frame[c] += frame_period[c];
+      if (!m.shell.camera_needed(c)) continue;
+      if (f > m.world.time()) m.world.step(f - m.world.time());
+      capture(c, f);
+    }
+    if (until > m.world.time()) m.world.step(until - m.world.time());
+  };
   while (t <= options.max_sim_time_s) {
     // The operator.
     sim::OperatorEvent ev;
     while (m.world.poll_event(ev)) {
       if (ev.kind == sim::OperatorEvent::Kind::kLit) {
-        fsm::Command c;
-        c.kind = fsm::CommandKind::kTarget;
+        fsm::Command c = lit_command(m.scene, ev);
         c.id = ++command_id;
-        c.job_count = 1;
-        c.jobs[0].valve = m.valve_id(ev.what.valve);
-        c.jobs[0].direction = ev.what.direction == sim::Direction::kClockwise
-                                  ? fsm::Direction::kClockwise
-                                  : fsm::Direction::kCounterClockwise;
-        c.jobs[0].angle_rad = ev.what.angle;
         to_send.push_back(c);
         jobs.push_back(ev.command);
       } else if (ev.kind == sim::OperatorEvent::Kind::kTimedOut) {
@@ -234,32 +269,8 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
       }
     }
 
-    // Cameras due this tick: render, then vision, synchronously.
-    for (int c = 0; c < 3; ++c) {
-      if (t + 1e-9 < next_frame[c]) continue;
-      next_frame[c] += frame_period[c];
-      if (!m.needed(c)) continue;
-      m.world.render(static_cast<sim::CameraId>(c), frame);
-      in.cameras[c] = m.pipelines[c].process(frame, t, ++seq[c]);
-      ++result.frames;
-      if (options.on_diagnostic && c > 0 && in.cameras[c].has_pose && !jobs.empty()) {
-        // The hand camera's measurement against the truth, in the true camera's frame.
-        const sim::ValveTruth tr = m.world.valve_truth(valve_of[jobs.front()], static_cast<sim::CameraId>(c));
-        const Eigen::Vector3d e = in.cameras[c].p_cam - tr.T_cam_wheel.translation();
-        m.meas_sum += e;
-        m.meas_sq += e.squaredNorm();
-        m.meas_n += 1;
-        m.meas_last = e;
-        m.meas_dist = tr.T_cam_wheel.translation().norm();
-        const Eigen::Vector3d n_true = tr.T_cam_wheel.linear().col(2);
-        const double n_err = std::acos(std::clamp(in.cameras[c].n_cam.normalized().dot(n_true), -1.0, 1.0));
-        const Eigen::Vector3d n_mirror =
-            fsm::NormalVote::mirror_about(in.cameras[c].n_cam.normalized(), in.cameras[c].p_cam);
-        m.meas_normal_sum += n_err;
-        m.meas_mirror_sum += std::acos(std::clamp(n_mirror.dot(n_true), -1.0, 1.0));
-      }
-      if (options.on_frame) options.on_frame(t, c, frame, in.cameras[c]);
-    }
+    // Results that have arrived by this tick (each camera's newest, as its latest-value box).
+    for (int c = 0; c < 3; ++c) deliver(c);
 
     // The robot's reading and the tick.
     const sim::ArmReading l = m.world.read_arm(kinematics::Side::kLeft);
@@ -278,6 +289,7 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
     }
     m.core.tick(in, out);
     ++result.ticks;
+    if (options.on_tick) options.on_tick(t, out, m.core);
     m.world.set_arm_velocity(kinematics::Side::kLeft, out.qdot[0]);
     m.world.set_arm_velocity(kinematics::Side::kRight, out.qdot[1]);
     m.world.set_head_velocity(out.head_velocity);
@@ -386,6 +398,7 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
       if (judged[p.command]) continue;
       sim::TrialCriteria criteria;
       if (p.cut_short) criteria.rest_speed = std::numeric_limits<double>::infinity();
+      criteria.window_start_s = window_start;
       const sim::TrialVerdict v = sim::judge_trial(m.world, p.command, p.side, p.p_looking_hand, criteria);
       CommandOutcome& o = outcomes[p.command];
       o.success = p.machine_success && v.success;
@@ -393,21 +406,23 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
       o.arm = p.side == kinematics::Side::kLeft ? "left" : "right";
       o.turned_deg = v.turned_angle * kRad2Deg;
       o.collisions = v.collisions;
+      o.collision_after_turn = v.collision_after_turn;
       for (const sim::Collision& c : m.world.collisions()) {
-        if (c.valve != valve_of[p.command] && c.valve >= 0) continue;
+        if (c.time_s <= window_start) continue;
         char buf[96];
         std::snprintf(buf, sizeof buf, "t=%.2f %s/%s depth %.1f mm", c.time_s, sim::to_string(c.part),
                       sim::to_string(c.obstacle), 1000.0 * c.depth);
         o.first_collision = buf;
         break;
       }
+      window_start = t;
       o.finished_s = t;
       judged[p.command] = true;
       ++judged_count;
       if (options.on_outcome) options.on_outcome(o);
     }
 
-    m.world.step(dt);
+    advance(t + dt);
     least_clearance = std::min(least_clearance, m.world.arm_clearance());
     if (m.core.machine().state() == fsm::State::kApproach && !jobs.empty())
       m.track_entry(outcomes[jobs.front()], valve_of[jobs.front()]);
@@ -462,7 +477,15 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
   result.sim_time_s = t;
   result.arm_clearance_m = least_clearance;
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  result.all_succeeded = true;
+  // The whole run is judged, not only the jobs' windows: a contact after the last judgement (a
+  // run that goes on) fails the trial too.
+  result.collisions = m.world.collision_count();
+  for (const auto& o : outcomes) {
+    if (o.collisions == 0) continue;
+    result.first_collision_after_turn = o.collision_after_turn;
+    break;
+  }
+  result.all_succeeded = result.collisions == 0;
   for (const auto& o : outcomes) result.all_succeeded = result.all_succeeded && o.success;
   return result;
 }

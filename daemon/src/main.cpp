@@ -26,16 +26,18 @@ constexpr int kExitFailure = 1;
 constexpr int kExitUsage = 2;
 
 void usage(std::FILE* to) {
-  std::fprintf(to,
-               "usage: valved [--config FILE] [--demo] [--frames DIR] [--max-time S] [--time-scale X]\n"
-               "              [--scene FILE] [--seed N] [--no-dds] [--quiet]\n"
-               "       valved --check-config FILE   validate FILE and print the effective configuration\n"
-               "  --demo          run the scene's operator schedule, exit 0 only if every valve was turned\n"
-               "  --frames DIR    save annotated camera frames (LEDs, the ROI band of Fig. 8) into DIR\n"
-               "  --max-time S    stop after S wall seconds (the demo then fails)\n"
-               "  --time-scale X  simulator only: X simulated seconds per wall second (tests)\n"
-               "  --scene FILE    simulator scene instead of backend.scene\n"
-               "  --no-dds        no DDS endpoint (no operator commands but the schedule)\n");
+  std::fprintf(
+      to,
+      "usage: valved [--config FILE] [--demo] [--frames DIR] [--max-time S] [--time-scale X]\n"
+      "              [--scene FILE] [--seed N] [--no-dds] [--quiet]\n"
+      "       valved --check-config FILE   validate FILE and print the effective configuration\n"
+      "  --demo          run the scene's operator schedule; exit 0 only if every valve was turned by a\n"
+      "                  job the controller called done, with no collision and both arms at rest\n"
+      "  --frames DIR    save annotated camera frames (LEDs, the ROI band of Fig. 8) into DIR\n"
+      "  --max-time S    stop after S wall seconds (the demo then fails)\n"
+      "  --time-scale X  simulator only: X simulated seconds per wall second (tests)\n"
+      "  --scene FILE    simulator scene instead of backend.scene\n"
+      "  --no-dds        no DDS endpoint (no operator commands but the schedule)\n");
 }
 
 struct Args {
@@ -121,7 +123,7 @@ int main(int argc, char** argv) {
                    config.backend.kind.c_str());
       return kExitUsage;
     }
-    const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
+    const kinematics::RobotDescription robot = valved::load_robot(config);
     const sim::Scene scene = valved::load_scene(a.scene.empty() ? config.backend.scene : a.scene, robot);
     const valved::DaemonClock clock(config.backend.time_scale);
 
@@ -171,15 +173,26 @@ int main(int argc, char** argv) {
                 signal_number ? strsignal(signal_number) : "", r.last_command.max_abs(),
                 r.last_command.max_abs() == 0.0 ? "zero velocity" : "NOT ZERO");
     std::printf("valved: control loop: %s\n", rt::describe(r.loop).c_str());
+    static constexpr const char* kCameraNames[] = {"head", "left hand", "right hand"};
+    for (std::size_t c = 0; c < r.vision_latency.size(); ++c) {
+      const valved::VisionLatencySnapshot& v = r.vision_latency[c];
+      if (v.results == 0) continue;
+      std::printf("valved: %s camera: %llu results, capture to use p50 %.1f ms, p99 %.1f ms\n",
+                  kCameraNames[c], static_cast<unsigned long long>(v.results), v.p50_ms, v.p99_ms);
+    }
     if (!r.frames_dir.empty())
       std::printf("valved: %d annotated frames saved in %s\n", r.frames_saved, r.frames_dir.c_str());
     if (a.demo) {
-      const bool ok = r.finished_by_demo && r.progress.done == r.progress.total;
+      // Every scheduled valve turned, by a job the controller itself called done, no contact of
+      // either arm at any time, and both arms still at the end.
+      const valved::ScheduleProgress& p = r.progress;
+      const bool ok = r.finished_by_demo && p.done == p.total && r.jobs_failed == 0 &&
+                      r.jobs_succeeded == p.total && p.collisions == 0 && p.arms_at_rest;
       std::printf(
           "demo: %s: %d/%d scheduled valves turned (%d timed out), control core %d succeeded %d failed, "
-          "%d transitions%s\n",
-          ok ? "PASS" : "FAIL", r.progress.done, r.progress.total, r.progress.timed_out, r.jobs_succeeded,
-          r.jobs_failed, r.transitions, r.timed_out ? ", stopped at --max-time" : "");
+          "%d transitions, arms %s%s, collisions %d\n",
+          ok ? "PASS" : "FAIL", p.done, p.total, p.timed_out, r.jobs_succeeded, r.jobs_failed, r.transitions,
+          p.arms_at_rest ? "at rest" : "MOVING", r.timed_out ? ", stopped at --max-time" : "", p.collisions);
       std::fflush(stdout);
       return ok ? kExitOk : kExitFailure;
     }

@@ -83,15 +83,29 @@ kinematics::RobotDescription load_robot_description(const std::string& path) {
     d.finger_width = g.number("finger_width", Range::open_closed(0.0, 0.2));
     g.finish();
   }
-  const auto neutral = r.number_list("neutral", kinematics::kArmJoints, Range::closed(-2.0 * M_PI, 2.0 * M_PI));
+  const auto neutral =
+      r.number_list("neutral", kinematics::kArmJoints, Range::closed(-2.0 * M_PI, 2.0 * M_PI));
   for (int i = 0; i < kinematics::kArmJoints; ++i) {
     const auto& j = d.arms[0].joints[i];
     if (neutral[i] < j.lower || neutral[i] > j.upper) {
-      r.fail("neutral", "joint " + std::to_string(i) + " (" + std::to_string(neutral[i]) + ") is outside its limits");
+      r.fail("neutral",
+             "joint " + std::to_string(i) + " (" + std::to_string(neutral[i]) + ") is outside its limits");
     }
     d.neutral[i] = neutral[i];
   }
   r.finish();
+  return d;
+}
+
+kinematics::RobotDescription load_robot(const Config& config) {
+  kinematics::RobotDescription d = load_robot_description(config.robot.model);
+  auto mount = [](const CameraMountConfig& m, kinematics::ArmDescription& arm) {
+    if (!m.set) return;
+    arm.hand_to_camera.xyz = {m.xyz[0], m.xyz[1], m.xyz[2]};
+    arm.hand_to_camera.rpy = {m.rpy[0], m.rpy[1], m.rpy[2]};
+  };
+  mount(config.hand_camera.left, d.arms[0]);
+  mount(config.hand_camera.right, d.arms[1]);
   return d;
 }
 

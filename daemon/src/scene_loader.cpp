@@ -230,6 +230,17 @@ sim::Scene load_scene(const std::string& path, const kinematics::RobotDescriptio
     k.background_bgr = colour(*c, "background_bgr", k.background_bgr);
     c->finish();
   }
+  if (auto c = r.optional_child("camera_latency")) {
+    sim::FrameLatency& k = s.latency;
+    k.min_s = c->number("min_s", k.min_s, Range::closed(0.0, 1.0));
+    k.median_s = c->number("median_s", k.median_s, Range::closed(0.0, 1.0));
+    k.p95_s = c->number("p95_s", k.p95_s, Range::closed(0.0, 2.0));
+    if (k.median_s < k.min_s) c->fail("median_s", "must be >= min_s");
+    if (k.p95_s < k.median_s) c->fail("p95_s", "must be >= median_s");
+    if (k.p95_s > k.median_s && k.median_s == k.min_s)
+      c->fail("median_s", "must be > min_s when p95_s is (a spread needs a median above the floor)");
+    c->finish();
+  }
   lines.note(r, "randomize");
   if (auto z = r.optional_child("randomize")) {
     sim::Randomization& k = s.randomize;

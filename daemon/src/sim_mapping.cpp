@@ -1,5 +1,7 @@
 #include "daemon/sim_mapping.hpp"
 
+#include "daemon/driver_shell.hpp"
+
 namespace valved {
 
 sim::CameraIntrinsics to_sim_intrinsics(const CameraConfig& c) noexcept {
@@ -22,6 +24,13 @@ fsm::ValveId valve_id(const sim::Scene& scene, int flat) noexcept {
     }
   }
   return {};
+}
+
+fsm::Command lit_command(const sim::Scene& scene, const sim::OperatorEvent& lit) noexcept {
+  return target_command(valve_id(scene, lit.what.valve),
+                        lit.what.direction == sim::Direction::kClockwise ? fsm::Direction::kClockwise
+                                                                         : fsm::Direction::kCounterClockwise,
+                        lit.what.angle);
 }
 
 }  // namespace valved

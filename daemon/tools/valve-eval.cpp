@@ -3,7 +3,7 @@
 //
 //   valve-eval --scene etc/scenes/paper.yaml --trials N --seed S --out DIR
 //              [--config etc/valved.yaml] [--targets all|schedule] [--angle-deg 90] [--jobs 1]
-//              [--max-sim-s 300]
+//              [--max-sim-s 300] [--plots DIR] [--no-latency] [--trace] [--frames DIR]
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -23,6 +23,7 @@
 
 #include "daemon/config.hpp"
 #include "daemon/config_error.hpp"
+#include "daemon/eval_plots.hpp"
 #include "daemon/lockstep_runner.hpp"
 #include "daemon/robot_loader.hpp"
 #include "daemon/scene_loader.hpp"
@@ -45,7 +46,9 @@ struct Args {
   long jobs = 1;
   double max_sim_s = 300.0;
   bool trace = false;
-  std::string frames;  ///< save one frame a second per camera here (debugging)
+  bool latency = true;  ///< camera results delayed by the scene's camera_latency
+  std::string frames;   ///< save one frame a second per camera here (debugging)
+  std::string plots;    ///< PNGs of the run and of some trials' traces here
 };
 
 [[noreturn]] void usage_error(const std::string& what) {
@@ -53,7 +56,7 @@ struct Args {
                "valve-eval: %s\n"
                "usage: valve-eval --scene FILE --trials N --seed S --out DIR [--config FILE]\n"
                "                  [--targets all|schedule] [--angle-deg D] [--jobs J] [--max-sim-s T]\n"
-               "                  [--first-trial K] [--trace] [--frames DIR]\n",
+               "                  [--first-trial K] [--trace] [--frames DIR] [--no-latency]\n",
                what.c_str());
   std::exit(kExitUsage);
 }
@@ -87,17 +90,28 @@ Args parse(int argc, char** argv) {
       std::printf(
           "usage: valve-eval --scene FILE --trials N --seed S --out DIR [--config FILE] [--targets "
           "all|schedule]\n"
-          "                  [--angle-deg D] [--jobs J] [--max-sim-s T] [--first-trial K] [--trace]\n");
+          "                  [--angle-deg D] [--jobs J] [--max-sim-s T] [--first-trial K] [--trace]\n"
+          "                  [--frames DIR] [--no-latency] [--plots DIR]\n"
+          "  a trial succeeds when the wheel turned as asked, the controller called the job done, the\n"
+          "  arm is back at rest at its looking pose, and neither arm touched anything at any time\n"
+          "  --no-latency  camera results reach the core at their capture tick (default: the scene's\n"
+          "                camera_latency, drawn per frame)\n");
       std::exit(0);
     }
     if (f == "--trace") {
       a.trace = true;
       continue;
     }
+    if (f == "--no-latency") {
+      a.latency = false;
+      continue;
+    }
     if (i + 1 >= argc) usage_error("missing value after " + f);
     const std::string v = argv[++i];
     if (f == "--frames") {
       a.frames = v;
+    } else if (f == "--plots") {
+      a.plots = v;
     } else if (f == "--scene") {
       a.scene = v;
     } else if (f == "--config") {
@@ -169,7 +183,7 @@ int main(int argc, char** argv) {
   sim::Scene scene;
   try {
     config = valved::load_config(args.config);
-    robot = valved::load_robot_description(config.robot.model);
+    robot = valved::load_robot(config);
     scene = valved::load_scene(args.scene, robot);
   } catch (const valved::ConfigError& e) {
     std::fprintf(stderr, "valve-eval: %s\n", e.what());
@@ -190,6 +204,7 @@ int main(int argc, char** argv) {
 
   std::vector<Row> rows(static_cast<std::size_t>(args.trials));
   std::atomic<long> next{0};
+  std::atomic<int> plotted_failures{0};
   std::mutex print;
   const auto wall0 = std::chrono::steady_clock::now();
   auto worker = [&]() {
@@ -215,6 +230,7 @@ int main(int argc, char** argv) {
       valved::LockstepRunner runner(config, robot, s, static_cast<std::uint64_t>(row.seed));
       valved::RunOptions opt;
       opt.max_sim_time_s = args.max_sim_s;
+      opt.vision_latency = args.latency;
       if (!args.frames.empty()) {
         std::filesystem::create_directories(args.frames);
         opt.on_frame = [&, last = std::array<double, 3>{-10, -10, -10}](
@@ -240,7 +256,50 @@ int main(int argc, char** argv) {
                        m.active_arm() == kinematics::Side::kLeft ? "left" : "right", m.theta(), 0.0);
         };
       }
+      valved::TrialTrace trace;
+      if (!args.plots.empty()) {
+        auto traced = opt.on_transition;
+        opt.on_transition = [&trace, traced](double t, const fsm::Transition& tr,
+                                             const fsm::ControlCore& core) {
+          trace.transitions.emplace_back(t, fsm::to_string(tr.to));
+          if (traced) traced(t, tr, core);
+        };
+        opt.on_tick = [&trace](double t, const fsm::CoreOutputs& out, const fsm::ControlCore& core) {
+          valved::TraceSample x;
+          x.t = t;
+          const int a = static_cast<int>(core.machine().active_arm());
+          for (int i = 0; i < 3; ++i) {
+            x.e_p_m[i] = out.status.error[i];
+            x.e_o[i] = out.status.error[3 + i];
+          }
+          for (int j = 0; j < 7; ++j) {
+            x.u[j] = out.status.u[j];
+            x.u_opt[j] = out.status.u_opt[j];
+            x.qdot[j] = out.qdot[a][j];
+          }
+          trace.ticks.push_back(std::move(x));
+        };
+        opt.on_estimate = [&trace](double t, const Eigen::Vector3d& est, const Eigen::Vector3d& truth,
+                                   double n) {
+          trace.estimates.push_back(
+              {t, {est.x(), est.y(), est.z()}, {truth.x(), truth.y(), truth.z()}, n * 180.0 / M_PI});
+        };
+      }
       row.result = runner.run(opt);
+      if (!args.plots.empty() &&
+          (slot == 0 || (!row.result.all_succeeded && plotted_failures.fetch_add(1) < 10))) {
+        // Fig. 12-14 of the paper for the run's first trial and its first failures.
+        char title[160];
+        std::snprintf(title, sizeof title, "trial %ld (seed %ld): %s", i + 1, row.seed,
+                      row.result.all_succeeded ? "success" : "failure");
+        trace.title = title;
+        try {
+          (void)valved::write_trial_plots(args.plots, "trial-" + std::to_string(i + 1), trace);
+        } catch (const valved::PlotError& e) {
+          std::lock_guard<std::mutex> lock(print);
+          std::fprintf(stderr, "valve-eval: plots of trial %ld: %s\n", i + 1, e.what());
+        }
+      }
       std::lock_guard<std::mutex> lock(print);
       for (const auto& o : row.result.commands) {
         std::fprintf(
@@ -259,16 +318,20 @@ int main(int argc, char** argv) {
   for (auto& th : threads) th.join();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
-  long successes = 0;
+  long successes = 0, collision_trials = 0, collisions_after_turn = 0;
   double sim_time = 0.0;
   std::map<std::string, long> failures;
-  std::vector<double> pos, nrm, base_pos, entry_offset, entry_tilt, clearance;
+  std::vector<double> pos, nrm, base_pos, entry_offset, entry_tilt, clearance, latency;
   for (const Row& r : rows) {
     sim_time += r.result.sim_time_s;
     clearance.push_back(1000.0 * r.result.arm_clearance_m);
-    bool ok = true;
+    latency.insert(latency.end(), r.result.vision_latency_s.begin(), r.result.vision_latency_s.end());
+    const bool ok = r.result.all_succeeded;
+    if (r.result.collisions > 0) {
+      ++collision_trials;
+      if (r.result.first_collision_after_turn) ++collisions_after_turn;
+    }
     for (const auto& o : r.result.commands) {
-      ok = ok && o.success;
       if (!o.success) ++failures[o.reason];
       if (o.estimated) {
         pos.push_back(o.position_error_mm);
@@ -287,7 +350,8 @@ int main(int argc, char** argv) {
   {
     std::ofstream f(dir / "trials.csv");
     f << "trial,seed,target,direction,angle_deg,outcome,reason,arm,position_error_mm,normal_error_deg,"
-         "base_position_error_mm,turned_deg,collisions,sim_time_s,entry_offset_mm,entry_tilt_deg,"
+         "base_position_error_mm,turned_deg,collisions,collision_after_turn,sim_time_s,entry_offset_mm,entry_"
+         "tilt_deg,"
          "arm_clearance_mm\n";
     for (const Row& r : rows) {
       for (const auto& o : r.result.commands) {
@@ -296,7 +360,7 @@ int main(int argc, char** argv) {
           << o.arm << ',' << (o.estimated ? std::to_string(o.position_error_mm) : "") << ','
           << (o.estimated ? std::to_string(o.normal_error_deg) : "") << ','
           << (o.estimated ? std::to_string(o.base_position_error_mm) : "") << ',' << o.turned_deg << ','
-          << o.collisions << ',' << r.result.sim_time_s << ','
+          << o.collisions << ',' << (o.collision_after_turn ? 1 : 0) << ',' << r.result.sim_time_s << ','
           << (o.entered ? std::to_string(o.entry_offset_mm) : "") << ','
           << (o.entered ? std::to_string(o.entry_tilt_deg) : "") << ',' << 1000.0 * r.result.arm_clearance_m
           << '\n';
@@ -327,7 +391,8 @@ int main(int argc, char** argv) {
     f << "{\n  \"scene\": \"" << json_escape(args.scene) << "\",\n  \"seed\": " << args.seed
       << ",\n  \"trials\": " << args.trials << ",\n  \"successes\": " << successes
       << ",\n  \"success_rate\": " << static_cast<double>(successes) / static_cast<double>(args.trials)
-      << ",\n  \"failures\": {";
+      << ",\n  \"collision_trials\": " << collision_trials
+      << ",\n  \"collisions_after_turn\": " << collisions_after_turn << ",\n  \"failures\": {";
     bool first = true;
     for (const auto& [k, n] : failures) {
       f << (first ? "" : ", ") << "\"" << json_escape(k) << "\": " << n;
@@ -337,12 +402,28 @@ int main(int argc, char** argv) {
       << ",\n  \"base_position_error_mm\": " << stats(base_pos)
       << ",\n  \"entry_offset_mm\": " << stats(entry_offset)
       << ",\n  \"entry_tilt_deg\": " << stats(entry_tilt)
-      << ",\n  \"arm_clearance_mm\": " << low_stats(clearance) << ",\n  \"sim_time_s\": " << sim_time
+      << ",\n  \"arm_clearance_mm\": " << low_stats(clearance)
+      << ",\n  \"vision_latency_s\": " << stats(latency) << ",\n  \"sim_time_s\": " << sim_time
       << ",\n  \"wall_time_s\": " << wall
       << ",\n  \"speedup_vs_real_time\": " << (wall > 0 ? sim_time / wall : 0.0)
       << ",\n  \"jobs\": " << args.jobs << "\n}\n";
     if (!f) {
       std::fprintf(stderr, "valve-eval: cannot write %s\n", (dir / "summary.json").c_str());
+      return 1;
+    }
+  }
+  if (!args.plots.empty()) {
+    std::vector<valved::RunEstimate> estimates;
+    for (const Row& r : rows) {
+      for (const auto& o : r.result.commands) {
+        if (o.estimated)
+          estimates.push_back({r.trial + 1, o.position_error_mm, o.normal_error_deg, o.success});
+      }
+    }
+    try {
+      (void)valved::write_run_plots(args.plots, failures, args.trials, successes, estimates);
+    } catch (const valved::PlotError& e) {
+      std::fprintf(stderr, "valve-eval: %s\n", e.what());
       return 1;
     }
   }

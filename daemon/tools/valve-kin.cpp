@@ -130,7 +130,7 @@ int run(int argc, char** argv) {
 
   const valved::Config config =
       valved::load_config(opt.count("--config") ? opt["--config"] : "etc/valved.yaml");
-  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
+  const kinematics::RobotDescription robot = valved::load_robot(config);
   const kinematics::Arm arm(robot.arm(side));
   kinematics::ArmData data;
 

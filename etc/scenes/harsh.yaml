@@ -68,6 +68,11 @@ conditions:
   haze_bgr: [190, 195, 200]
   background_bgr: [60, 60, 65]
 
+camera_latency:            # capture -> result at the controller, drawn per frame (lock-step; the daemon
+  min_s: 0.020             # measures its own): a camera's transport (Baxter's hand cameras stream
+  median_s: 0.040          # 1280x800 at 20 fps over the robot's network, ~15-35 ms a frame) plus this
+  p95_s: 0.070             # machine's vision thread (render and detect, 3-10 ms); see docs/results.md
+
 randomize:
   panel_position: 0.05
   panel_yaw_deg: 8

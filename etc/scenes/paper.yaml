@@ -70,6 +70,11 @@ conditions:
   haze: 0.0
   background_bgr: [70, 75, 80]
 
+camera_latency:            # capture -> result at the controller, drawn per frame (lock-step; the daemon
+  min_s: 0.020             # measures its own): a camera's transport (Baxter's hand cameras stream
+  median_s: 0.040          # 1280x800 at 20 fps over the robot's network, ~15-35 ms a frame) plus this
+  p95_s: 0.070             # machine's vision thread (render and detect, 3-10 ms); see docs/results.md
+
 randomize:                 # each trial's seed draws the scene within these (uniform +-)
   panel_position: 0.03
   panel_yaw_deg: 5

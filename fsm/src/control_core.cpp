@@ -323,6 +323,9 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       status_.orientation_error_rad = s.orientation_error_rad;
       status_.damping = s.damping;
       status_.manipulability = s.manipulability;
+      status_.error = s.error;
+      status_.u = s.u;
+      status_.u_opt = s.u_opt;
       const bool converged = late >= 0.0 && s.position_error_m <= req.position_tolerance_m &&
                              s.orientation_error_rad <= req.orientation_tolerance_rad;
       converged_ticks_ = converged ? converged_ticks_ + 1 : 0;

@@ -24,12 +24,18 @@ TrialVerdict judge_trial(const World& world, int command, Side side, const Eigen
   v.turned_angle = end - s.start_angle;
   v.turned = std::abs(v.turned_angle - v.expected_angle) <= world.scene().angle_tolerance;
   v.right_direction = v.turned_angle * v.expected_angle > 0.0;
-  // Collisions while this command was the target (any arm: the other one may not bump either).
+  // Every contact in the window, whatever the arm was doing: the retract, the return and a park
+  // after the wheel was turned count as much as the approach.
   int count = 0;
   for (const Collision& col : world.collisions()) {
-    if (col.time_s >= s.lit_at_s && (s.ended_at_s < 0.0 || col.time_s <= s.ended_at_s + 1e-9)) ++count;
+    if (col.time_s <= criteria.window_start_s) continue;
+    if (count++ == 0) v.first_collision_s = col.time_s;
   }
+  // Records stop at the cap; the counter does not.
+  if (world.collision_count() > static_cast<int>(world.collisions().size()) && count > 0)
+    count += world.collision_count() - static_cast<int>(world.collisions().size());
   v.collisions = count;
+  v.collision_after_turn = count > 0 && s.done && v.first_collision_s > s.ended_at_s;
   v.collision_free = count == 0;
   v.hand_distance =
       (world.true_pose(side, kinematics::ToolFrame::kHand).translation() - p_looking_base).norm();

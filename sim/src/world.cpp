@@ -46,6 +46,7 @@ World::World(const kinematics::RobotDescription& nominal, const Scene& scene, st
       gripper_(GripperGeometry::from(truth_, scene.robot)),
       seed_(seed),
       rng_(seed * 0x9E3779B97F4A7C15ULL + 1),
+      latency_rng_(seed * 0xD1B54A32D192ED03ULL + 7),
       intrinsics_(cameras) {
   for (std::size_t p = 0; p < scene_.panels.size(); ++p) {
     for (const Valve& v : scene_.panels[p].valves) {
@@ -345,6 +346,16 @@ void World::run_operator() noexcept {
       push_event(OperatorEvent::Kind::kLit, best);
     }
   }
+}
+
+double World::draw_frame_latency() noexcept {
+  const FrameLatency& l = scene_.latency;
+  if (l.p95_s <= l.median_s) return l.median_s;
+  // Log-normal above the floor: median m and 95th percentile p at z = 1.645.
+  const double m = l.median_s - l.min_s, p = l.p95_s - l.min_s;
+  const double sigma = std::log(p / m) / 1.6448536269514722;
+  const double z = std::clamp(normal_latency_(latency_rng_), -6.0, 6.0);
+  return l.min_s + m * std::exp(sigma * z);
 }
 
 bool World::poll_event(OperatorEvent& out) noexcept {

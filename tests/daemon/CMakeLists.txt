@@ -5,7 +5,10 @@ valved_add_test(NAME daemon_runtime_test SOURCES daemon_runtime_test.cpp LIBS va
 valved_add_test(NAME daemon_process_test SOURCES daemon_process_test.cpp LIBS valved::daemon TIMEOUT 300 LABELS daemon)
 add_dependencies(daemon_process_test valved valvectl)
 valved_add_test(NAME daemon_camera_test SOURCES daemon_camera_test.cpp LIBS valved::daemon TIMEOUT 60 LABELS daemon)
+valved_add_test(NAME driver_shell_test SOURCES driver_shell_test.cpp LIBS valved::daemon TIMEOUT 60)
+valved_add_test(NAME lockstep_latency_test SOURCES lockstep_latency_test.cpp LIBS valved::daemon TIMEOUT 120)
 valved_add_test(NAME lockstep_trial_test SOURCES lockstep_trial_test.cpp LIBS valved::daemon TIMEOUT 300)
 # valve-eval and valve-vision as a user runs them.
 valved_add_test(NAME tools_test SOURCES tools_test.cpp TIMEOUT 120)
 add_dependencies(tools_test valve-eval valve-vision)
+valved_add_test(NAME eval_plots_test SOURCES eval_plots_test.cpp LIBS valved::daemon TIMEOUT 60)

@@ -15,6 +15,10 @@
 #include "daemon/core_params.hpp"
 #include "daemon/kinematics_params.hpp"
 #include "daemon/robot_loader.hpp"
+#include "daemon/scene_loader.hpp"
+#include "kinematics/arm.hpp"
+#include "kinematics/forward_kinematics.hpp"
+#include "sim/world.hpp"
 
 namespace fs = std::filesystem;
 
@@ -101,8 +105,8 @@ TEST(Config, ShippedFileLoadsWithThePapersValues) {
   EXPECT_DOUBLE_EQ(c.cameras.left_hand.cy, 404.3);
   EXPECT_EQ(c.cameras.head.width, 1280);
   EXPECT_EQ(c.cameras.head.height, 800);
-  EXPECT_DOUBLE_EQ(c.hand_camera.d_y, 0.034);
-  EXPECT_DOUBLE_EQ(c.hand_camera.d_z, -0.026);
+  EXPECT_FALSE(c.hand_camera.left.set);  // the robot model's mount stands
+  EXPECT_FALSE(c.hand_camera.right.set);
   EXPECT_DOUBLE_EQ(c.vision.canny_low, 100.0);
   EXPECT_DOUBLE_EQ(c.vision.canny_high, 200.0);
   EXPECT_DOUBLE_EQ(c.procedure.filter_gate_rad, 1.3);
@@ -243,8 +247,49 @@ TEST_F(ConfigFixture, RoiBandReversed) {
 }
 
 TEST_F(ConfigFixture, WrongLengthVector) {
-  const auto [p, line] = write_with("  r_ec_rpy: [0.0, 0.0, -1.5707963267948966]", "  r_ec_rpy: [0.0, 0.0]");
-  expect_error(p, line, "hand_camera.r_ec_rpy", "expected 3 numbers, got 2");
+  const auto [p, line] = write_with("  {}  ", "  left: {xyz: [0.04, 0.01], rpy: [0, 0, -1.5708]}  ");
+  expect_error(p, line, "hand_camera.left.xyz", "expected 3 numbers, got 2");
+}
+
+TEST_F(ConfigFixture, ACalibratedHandCameraMountMovesThatCameraForTheControllerAndTheSimulator) {
+  const valved::Config shipped = valved::load_config((dir_ / "valved.yaml").string());
+  const kinematics::RobotDescription model = valved::load_robot(shipped);
+  // The left camera 2 cm further along the hand's x than the model has it.
+  const kinematics::Origin m = model.arm(kinematics::Side::kLeft).hand_to_camera;
+  std::ostringstream mount;
+  mount << "  left: {xyz: [" << m.xyz.x() + 0.02 << ", " << m.xyz.y() << ", " << m.xyz.z() << "], rpy: ["
+        << m.rpy.x() << ", " << m.rpy.y() << ", " << m.rpy.z() << "]}  ";
+  const auto [p, line] = write_with("  {}  ", mount.str());
+  const valved::Config moved = valved::load_config(p);
+  ASSERT_TRUE(moved.hand_camera.left.set);
+  const kinematics::RobotDescription calibrated = valved::load_robot(moved);
+
+  const kinematics::JointVector q = Eigen::Map<const kinematics::JointVector>(model.neutral.data());
+  auto camera = [&q](const kinematics::RobotDescription& d, kinematics::Side s) {
+    const kinematics::Arm arm(d.arm(s));
+    kinematics::ArmData data;
+    return kinematics::forward(arm, data, q, kinematics::ToolFrame::kCamera);
+  };
+  auto hand = [&q](const kinematics::RobotDescription& d) {
+    const kinematics::Arm arm(d.arm(kinematics::Side::kLeft));
+    kinematics::ArmData data;
+    return kinematics::forward(arm, data, q, kinematics::ToolFrame::kHand);
+  };
+  const Eigen::Vector3d moved_by = camera(calibrated, kinematics::Side::kLeft).translation() -
+                                   camera(model, kinematics::Side::kLeft).translation();
+  EXPECT_NEAR((moved_by - 0.02 * hand(model).linear().col(0)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((camera(calibrated, kinematics::Side::kRight).translation() -
+               camera(model, kinematics::Side::kRight).translation())
+                  .norm(),
+              0.0, 1e-12);
+
+  // The simulator's true camera moves with it (it perturbs the same nominal robot).
+  const sim::Scene scene = valved::load_scene((dir_ / "scenes/paper.yaml").string(), model);
+  sim::World before(model, scene, 5), after(calibrated, scene, 5);
+  EXPECT_NEAR((after.true_camera(sim::CameraId::kLeftHand).translation() -
+               before.true_camera(sim::CameraId::kLeftHand).translation())
+                  .norm(),
+              0.02, 2e-3);
 }
 
 TEST_F(ConfigFixture, ParkPosturesAreSevenJointAnglesInRadians) {

@@ -122,7 +122,7 @@ TEST(DaemonVision, DeadVisionThreadIsReportedAndNothingCrashes) {
 
 TEST(ValveNames, SceneNamesAndNumbersMapToOneBasedIds) {
   const valved::Config config = testing_support::daemon_config();
-  const kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
+  const kinematics::RobotDescription robot = valved::load_robot(config);
   const sim::Scene scene = valved::load_scene(config.backend.scene, robot);
   const valved::ValveNames names(config.procedure, &scene);
   ASSERT_TRUE(names.find("left/b").has_value());
@@ -197,6 +197,14 @@ TEST(DaemonIntegration, TurnsOneEasyValveThroughTheRealThreads) {
   EXPECT_EQ(r.progress.total, 1);
   EXPECT_EQ(r.progress.done, 1) << trace;
   EXPECT_EQ(r.jobs_succeeded, 1) << trace;
+  EXPECT_EQ(r.jobs_failed, 0) << trace;
+  EXPECT_EQ(r.progress.collisions, 0) << trace;
+  EXPECT_TRUE(r.progress.arms_at_rest);  // the demo ends only once both arms are still
+  // The head camera's results as the core took them: measured, and within the age it may use.
+  EXPECT_GT(r.vision_latency[0].results, 0u);
+  EXPECT_GT(r.vision_latency[0].p50_ms, 0.0);
+  EXPECT_GE(r.vision_latency[0].p99_ms, r.vision_latency[0].p50_ms);
+  EXPECT_LT(r.vision_latency[0].p50_ms, 1e3 * config.control.max_measurement_age_s);
   EXPECT_EQ(r.last_command.max_abs(), 0.0);
 }
 

@@ -82,7 +82,7 @@ struct SimDaemon {
   SimDaemon(valved::Config c, const std::string& scene_file, valved::DaemonOptions options,
             std::array<std::atomic<int>*, 3> faults = {nullptr, nullptr, nullptr})
       : config(std::move(c)),
-        robot(valved::load_robot_description(config.robot.model)),
+        robot(valved::load_robot(config)),
         scene(valved::load_scene(scene_file, robot)),
         clock(config.backend.time_scale) {
     auto sim = std::make_unique<valved::SimBackend>(config, robot, scene, 1, clock);

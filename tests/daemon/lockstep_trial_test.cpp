@@ -23,7 +23,7 @@ std::uint64_t trial_seed() {
 struct Paper {
   std::string root = VALVED_SOURCE_DIR;
   valved::Config config = valved::load_config(root + "/etc/valved.yaml");
-  kinematics::RobotDescription robot = valved::load_robot_description(config.robot.model);
+  kinematics::RobotDescription robot = valved::load_robot(config);
   sim::Scene scene = valved::load_scene(root + "/etc/scenes/paper.yaml", robot);
 };
 
@@ -175,10 +175,13 @@ TEST(LockstepTrial, TheRightArmTurnsTheLeftPanelsOuterUpperValveAndGetsBackPastT
 }
 
 TEST(LockstepTrial, AWheelThatFellShortInABlindTurnIsMadeUpFromTheStandoff) {
-  // Seed 134's right/b: the fingers hid the LEDs all through the turn and turned 20.6 deg free
-  // before they pushed (the configured play is 10.5), so the wheel went 80 of 90 deg. Back at the
-  // standoff the camera sees it short and the arm goes in again for the rest (step 6c).
-  const Paper paper;
+  // The fingers mostly hide the LEDs while they turn, so a turn that takes up more free play
+  // between the spokes than turn_play_deg allows for ends short unseen. Here less play is allowed
+  // for than this wheel has (it turns 15-20 deg free), and the LEDs may not turn it on: the turn
+  // ends short, and back at the standoff the camera sees it and the arm goes in again (step 6c).
+  Paper paper;
+  paper.config.procedure.turn_play_deg = 8.0;
+  paper.config.procedure.max_turn_extra_deg = 0.0;
   const sim::Scene trial = one_job(paper, 134, "right/b", sim::Direction::kClockwise);
   ASSERT_GE(trial.schedule[0].valve, 0);
   valved::RunOptions options;
@@ -191,7 +194,7 @@ TEST(LockstepTrial, AWheelThatFellShortInABlindTurnIsMadeUpFromTheStandoff) {
   const valved::TrialResult r = runner.run(options);
   ASSERT_EQ(r.commands.size(), 1u);
   const valved::CommandOutcome& o = r.commands[0];
-  EXPECT_EQ(made_up, 1) << "the placement no longer turns short";
+  EXPECT_GE(made_up, 1) << "the turn did not end short";
   EXPECT_TRUE(o.success) << o.reason;
   EXPECT_NEAR(std::abs(o.turned_deg), 90.0, 5.0);
   EXPECT_EQ(o.collisions, 0);

@@ -21,7 +21,7 @@ class CoreFixture : public ::testing::Test {
  protected:
   CoreFixture()
       : config(valved::load_config(std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml")),
-        robot(valved::load_robot_description(config.robot.model)),
+        robot(valved::load_robot(config)),
         left(robot.arm(kinematics::Side::kLeft)),
         right(robot.arm(kinematics::Side::kRight)),
         head(robot.head),

@@ -25,7 +25,7 @@ using kinematics::ToolFrame;
 struct Fixture : ::testing::Test {
   Fixture()
       : config(valved::load_config(std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml")),
-        robot(valved::load_robot_description(config.robot.model)),
+        robot(valved::load_robot(config)),
         arm(robot.arm(kinematics::Side::kRight)),
         params(valved::to_core_params(config).control) {}
 

@@ -127,6 +127,40 @@ TEST(ScriptedTrial, EnterTurnWithdrawSucceeds) {
   EXPECT_EQ(w.collision_count(), 0);
 }
 
+TEST(ScriptedTrial, AContactOnTheWayBackAfterTheTurnFailsTheTrial) {
+  const Trial t = make_trial(45 * kDeg, sim::Direction::kClockwise);
+  sim::World w(sim_test::robot(), t.scene, 4);
+  const Eigen::Vector3d p_look = w.true_pose(Side::kLeft, ToolFrame::kHand).translation();
+  move_to(w, Side::kLeft, t.T_in, 3.0);
+  turn_last_joint(w, Side::kLeft, 0.6, 0, 90 * kDeg);
+  Eigen::Isometry3d back = w.true_pose(Side::kLeft, ToolFrame::kGripper);
+  back.translation() = t.T_start.translation();
+  move_to(w, Side::kLeft, back, 3.0);
+  ASSERT_TRUE(w.commands()[0].done);  // turned as asked: the operator has switched it off
+  ASSERT_EQ(w.collision_count(), 0);
+
+  // On the way back the palm brushes the rim: the wheel was turned, the trial still fails.
+  Eigen::Isometry3d brush = back;
+  brush.translation() += 0.06 * back.linear().col(2) + 0.055 * back.linear().col(0);
+  move_to(w, Side::kLeft, brush, 2.0);
+  ASSERT_GT(w.collision_count(), 0);
+  move_to(w, Side::kLeft, back, 3.0);
+  w.set_arm_velocity(Side::kLeft, JointVector::Zero());
+  w.step(0.5);
+  const sim::TrialVerdict v = sim::judge_trial(w, 0, Side::kLeft, p_look);
+  EXPECT_TRUE(v.turned);
+  EXPECT_TRUE(v.returned);
+  EXPECT_FALSE(v.collision_free);
+  EXPECT_FALSE(v.success);
+  EXPECT_TRUE(v.collision_after_turn);
+  EXPECT_GT(v.first_collision_s, w.commands()[0].ended_at_s);
+
+  // A window that starts after the contact (the next command's) does not see it.
+  sim::TrialCriteria later;
+  later.window_start_s = w.time();
+  EXPECT_TRUE(sim::judge_trial(w, 0, Side::kLeft, p_look, later).collision_free);
+}
+
 TEST(ScriptedTrial, TurningTheWrongWayFails) {
   const Trial t = make_trial(45 * kDeg, sim::Direction::kCounterClockwise);
   sim::World w(sim_test::robot(), t.scene, 4);

@@ -89,6 +89,14 @@ TEST(SceneLoader, RandomizedTrialsStayValidAndDifferPerSeed) {
   EXPECT_EQ(x.panels[1].T_base_panel.matrix(), y.panels[1].T_base_panel.matrix());
 }
 
+TEST(SceneLoader, CameraLatencyIsReadAndItsOrderChecked) {
+  const sim::Scene s = valved::load_scene(sim_test::etc("scenes/paper.yaml"), sim_test::robot());
+  EXPECT_GT(s.latency.min_s, 0.0);
+  EXPECT_GT(s.latency.median_s, s.latency.min_s);
+  EXPECT_GT(s.latency.p95_s, s.latency.median_s);
+  expect_error("  median_s: 0.040", "  median_s: 0.010", "camera_latency.median_s", "min_s", "latency");
+}
+
 TEST(SceneLoader, UnknownKeyIsNamed) {
   expect_error("  intensity: 1.0\n  placement_error", "  intensity: 1.0\n  colour: red\n  placement_error",
                "leds.colour", "colour", "unknown", "colour: red");

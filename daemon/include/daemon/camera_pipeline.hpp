@@ -37,6 +37,8 @@ class CameraPipeline {
   /// The last rim fit (hand cameras with vision.wheel_plane = rim).
   const vision::RimFit& last_rim() const noexcept { return processor_.last_rim(); }
   const vision::CameraModel& camera() const noexcept { return processor_.camera(); }
+  /// What the frame processor was built with (drivers must agree on it).
+  const vision::FrameProcessorParams& params() const noexcept { return processor_.params(); }
   /// Forgets tracking and the previous pose (a new target).
   void reset() noexcept { processor_.reset(); }
 

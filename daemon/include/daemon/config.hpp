@@ -61,11 +61,19 @@ struct CamerasConfig {
   CameraConfig right_hand;
 };
 
-/// sec. 4: the hand camera relative to the paper's end-effector frame.
+/// Where a hand camera sits on its hand: the hand -> camera optical frame of the robot model
+/// (`hand_to_camera` in robot/baxter.yaml), replaced here after a camera calibration. It is the
+/// one source of the camera's pose for the controller (R_bc = R_be R_ec of sec. 4, the offsets
+/// of eq. (5)) and for the simulator's camera.
+struct CameraMountConfig {
+  bool set = false;             ///< false: the robot model's numbers stand
+  std::array<double, 3> xyz{};  ///< [m], in the hand frame
+  std::array<double, 3> rpy{};  ///< [rad], fixed-axis roll, pitch, yaw (URDF)
+};
+
 struct HandCameraConfig {
-  std::array<double, 3> r_ec_rpy{0.0, 0.0, -1.5707963267948966};  ///< R_ec = Rz(-pi/2)
-  double d_y = 0.034;                                             ///< offset of eq. (5) [m]
-  double d_z = -0.026;                                            ///< offset of eq. (5) [m]
+  CameraMountConfig left;
+  CameraMountConfig right;
 };
 
 /// sec. 3.1 and 3.2.

@@ -36,6 +36,8 @@
 
 namespace valved {
 
+class DriverShell;
+
 /// The hardware the daemon drives.
 struct DaemonBackends {
   std::unique_ptr<RobotBackend> robot;
@@ -74,11 +76,12 @@ struct DaemonReport {
   std::uint64_t events_dropped = 0;
   RobotCommandSample last_command;  ///< the control thread's last command (zero after stop)
   std::uint64_t control_cycles = 0;
-  rt::LoopSummary loop;                   ///< the control loop's timing
-  std::string rt_outcome;                 ///< RtOutcome::describe()
-  std::array<std::uint64_t, 3> frames{};  ///< processed per camera
-  std::array<bool, 3> vision_died{};      ///< a vision thread ended on an exception
-  std::string frames_dir;                 ///< where annotated frames went ("" if none)
+  rt::LoopSummary loop;                                   ///< the control loop's timing
+  std::string rt_outcome;                                 ///< RtOutcome::describe()
+  std::array<std::uint64_t, 3> frames{};                  ///< processed per camera
+  std::array<bool, 3> vision_died{};                      ///< a vision thread ended on an exception
+  std::array<VisionLatencySnapshot, 3> vision_latency{};  ///< capture -> first use, per camera
+  std::string frames_dir;                                 ///< where annotated frames went ("" if none)
   int frames_saved = 0;
 };
 
@@ -108,6 +111,8 @@ class Daemon {
   std::vector<Event> events() const;
   /// The robot backend (tests).
   RobotBackend& robot() noexcept;
+  /// The control core and camera pipelines it drives (tests; read only while stopped).
+  const DriverShell& shell() const noexcept;
 
  private:
   struct Impl;

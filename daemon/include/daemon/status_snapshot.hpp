@@ -42,6 +42,12 @@ struct TimingSnapshot {
   double compute_p50_us = 0.0, compute_p99_us = 0.0, compute_max_us = 0.0;
 };
 
+/// One camera's results as the control core took them: capture stamp -> first use [ms].
+struct VisionLatencySnapshot {
+  std::uint64_t results = 0;
+  double p50_ms = 0.0, p99_ms = 0.0;
+};
+
 /// What the real-time set-up obtained (priority, affinity, memory locking) and what it was refused.
 struct RtSetupSnapshot {
   bool ok = false;
@@ -74,6 +80,7 @@ struct StatusSnapshot {
   double e_p_m = 0.0;              ///< eq. (11) position error
   double e_o_rad = 0.0;            ///< eq. (11) orientation error
   TimingSnapshot timing;
+  std::array<VisionLatencySnapshot, 3> vision{};  ///< head, left hand, right hand camera
   RtSetupSnapshot rt;
   std::uint8_t fault_count = 0;
   std::array<NameString, kMaxFaults> faults{};  ///< active faults as names

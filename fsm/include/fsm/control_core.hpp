@@ -85,6 +85,10 @@ struct CoreStatus {
   double orientation_error_rad = 0.0;
   double damping = 0.0;
   double manipulability = 0.0;
+  /// The active arm's last control step (eqs. (7), (8), (11), (14)), for plots like Fig. 12-13.
+  kinematics::Twist error = kinematics::Twist::Zero();              ///< e = [e_p; e_o], base frame
+  kinematics::JointVector u = kinematics::JointVector::Zero();      ///< J* K e [rad/s]
+  kinematics::JointVector u_opt = kinematics::JointVector::Zero();  ///< null-space term [rad/s]
   bool stale_hold = false;
   std::uint64_t ticks = 0;
   std::uint64_t held_for_missed_period = 0;

@@ -119,6 +119,16 @@ struct RobotSim {
   double start_head_pan = 0.0;      ///< [rad]
 };
 
+/// From a frame's exposure to its result reaching the controller: the camera's transport (its
+/// driver, USB or the robot's image topic) and the vision thread's work. Drawn per frame, a
+/// log-normal above min_s through median_s and p95_s (all equal: a fixed delay; all 0: none).
+/// What the lock-step runner delays results by; a real-time run has its own.
+struct FrameLatency {
+  double min_s = 0.020;
+  double median_s = 0.040;
+  double p95_s = 0.070;
+};
+
 struct Scene {
   std::string name;
   std::vector<Panel> panels;
@@ -126,6 +136,7 @@ struct Scene {
   std::vector<DistractorLight> lights;
   std::vector<Reflection> reflections;
   Conditions conditions;
+  FrameLatency latency;
   Randomization randomize;
   RobotSim robot;
   std::vector<OperatorCommand> schedule;  ///< in the file's order

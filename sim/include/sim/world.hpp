@@ -129,6 +129,10 @@ class World {
   /// the world seed and the frame count, so frames are reproducible.
   void render(CameraId c, cv::Mat& out);
 
+  /// How long after its capture the result of a frame rendered now reaches the controller [s]:
+  /// a draw from scene.latency, on a stream of its own (the scene's other noise is unchanged).
+  double draw_frame_latency() noexcept;
+
   // Operator (forwarded by the runner as operator commands).
   /// Pops the next operator event; false when there is none.
   bool poll_event(OperatorEvent& out) noexcept;
@@ -201,6 +205,8 @@ class World {
   std::uint64_t seed_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
+  std::mt19937_64 latency_rng_;
+  std::normal_distribution<double> normal_latency_{0.0, 1.0};
 
   double time_ = 0.0;
   std::array<Joint7, 2> arm_;

@@ -18,6 +18,8 @@ struct CameraModel {
   double cy = 404.3;
   std::array<double, 5> distortion{0.0, 0.0, 0.0, 0.0, 0.0};  ///< k1 k2 p1 p2 k3
 
+  bool operator==(const CameraModel&) const = default;
+
   /// True when any distortion coefficient is non-zero.
   bool distorted() const;
 

@@ -25,6 +25,8 @@ struct FrameProcessorParams {
   std::array<double, 2> roi_band{0.4, 0.6};  ///< region R of Fig. 8 (fractions of the width)
   bool estimate_pose = true;                 ///< false: detection only (e.g. head search)
   bool use_previous_pose = true;             ///< break the mirror ambiguity with the last pose
+
+  bool operator==(const FrameProcessorParams&) const = default;
 };
 
 class FrameProcessor {
@@ -51,6 +53,7 @@ class FrameProcessor {
   /// The last rim fit (valid when rim_refine and a pose was estimated).
   const RimFit& last_rim() const { return rim_.last(); }
   const CameraModel& camera() const { return camera_; }
+  const FrameProcessorParams& params() const { return params_; }
 
  private:
   CameraModel camera_;

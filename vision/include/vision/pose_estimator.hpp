@@ -36,6 +36,8 @@ struct PoseEstimatorParams {
   double ambiguity_ratio = 1.6;      ///< the mirror solution within this error ratio of the best,
   double ambiguity_px = 0.5;         ///< or within this many px of it, is "ambiguous"
   double max_reprojection_px = 6.0;  ///< worse fits are rejected (valid = false)
+
+  bool operator==(const PoseEstimatorParams&) const = default;
 };
 
 class PoseEstimator {

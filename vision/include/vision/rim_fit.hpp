@@ -38,6 +38,8 @@ struct RimFitParams {
   double max_normal_change_rad =
       0.40;  ///< the rim's normal this close to the LEDs' (a 5 mm LED error tilts them ~16 deg)
   double max_centre_change_m = 0.02;  ///< and its centre this close
+
+  bool operator==(const RimFitParams&) const = default;
 };
 
 /// Diagnostics of the last fit.

@@ -13,6 +13,17 @@
 //   kinematics.ik_multi_worst_target_us      the target that took most iterations, best of 50
 //                                            repetitions (its cost with the core to itself)
 //   kinematics.ik_multi_allocations          heap allocations per solve_ik_multi (counted)
+// The figures above give KDL 500 iterations against our 40 and take medians over failed solves
+// too. At equal work, single seed against single seed from the same seed (solve_ik, not the
+// 15-seed solve_ik_multi), both capped at kinematics.ik_equal_iter_cap = IkOptions::max_iterations
+// iterations (ours: one FK + Jacobian each; KDL's: one FK each, plus a Jacobian and its SVD when
+// the step is taken). Solved: 1e-6 m / 1e-5 rad, as above; KDL's answer may lie outside the
+// joint limits, ours never does, so "both solved" counts KDL's out-of-limit answers in its favour.
+//   kinematics.ik_ours_success_rate, .ik_kdl_success_rate      fraction of targets solved
+//   kinematics.ik_kdl_success_in_limits_rate                   ... by KDL inside the joint limits
+//   kinematics.ik_both_solved_rate                             fraction both solved
+//   kinematics.ik_both_solved_median_us_ours, _kdl             median time to success on those [us]
+//   kinematics.ik_speedup_vs_kdl_equal_work                    _kdl / _ours
 
 #include <chrono>
 #include <cstdio>
@@ -70,10 +81,12 @@ int main(int argc, char** argv) {
 
   kinematics::IkOptions good_enough = ik;
   good_enough.sufficient_margin = 0.3;
-  std::vector<double> t_ours, t_multi, t_kdl, t_quick;
+  std::vector<double> t_ours, t_multi, t_kdl, t_quick, t_both_ours, t_both_kdl;
   double multi_iterations = 0.0, multi_time = 0.0;
   int ours_ok = 0, multi_ok = 0, quick_ok = 0, kdl_ok = 0, kdl_ok_in_limits = 0, worst_iterations = 0,
       total = 0;
+  const int equal_cap = ik.max_iterations;
+  int kdl_eq_ok = 0, kdl_eq_ok_in_limits = 0, both_ok = 0;
   std::uint64_t allocations = 0;
   struct Case {
     kinematics::Side side;
@@ -86,6 +99,7 @@ int main(int argc, char** argv) {
     Eigen::Matrix<double, 6, 1> weights;
     weights << 1, 1, 1, ik.orientation_weight_m, ik.orientation_weight_m, ik.orientation_weight_m;
     KDL::ChainIkSolverPos_LMA lma(chain, weights, 1e-6, 500);
+    KDL::ChainIkSolverPos_LMA lma_equal(chain, weights, 1e-6, equal_cap);
     kinematics::ArmData d;
     std::mt19937_64 rng(side == kinematics::Side::kLeft ? 17 : 18);
     KDL::JntArray q_init(7), q_out(7);
@@ -96,8 +110,10 @@ int main(int argc, char** argv) {
       auto t0 = Clock::now();
       const kinematics::IkResult r =
           kinematics::solve_ik(arm, d, params, target, ToolFrame::kGripper, seed, ik);
-      t_ours.push_back(us_since(t0));
-      ours_ok += r.converged && solved(arm, d, r.q, target);
+      const double ours_us = us_since(t0);
+      t_ours.push_back(ours_us);
+      const bool ours_solved = r.converged && solved(arm, d, r.q, target);
+      ours_ok += ours_solved;
 
       const testing_support::AllocationScope scope;
       t0 = Clock::now();
@@ -134,6 +150,20 @@ int main(int argc, char** argv) {
       if (solved(arm, d, qk, target)) {
         ++kdl_ok;
         kdl_ok_in_limits += arm.within_limits(qk);
+      }
+
+      // Equal work: KDL from the same seed with our iteration cap.
+      t0 = Clock::now();
+      lma_equal.CartToJnt(q_init, goal, q_out);
+      const double kdl_us = us_since(t0);
+      for (int i = 0; i < 7; ++i) qk[i] = q_out(i);
+      const bool kdl_solved = solved(arm, d, qk, target);
+      kdl_eq_ok += kdl_solved;
+      kdl_eq_ok_in_limits += kdl_solved && arm.within_limits(qk);
+      if (ours_solved && kdl_solved) {
+        ++both_ok;
+        t_both_ours.push_back(ours_us);
+        t_both_kdl.push_back(kdl_us);
       }
     }
   }
@@ -173,5 +203,14 @@ int main(int argc, char** argv) {
   report.set("kinematics.ik_multi_worst_case_iterations",
              (kinematics::kIkStructuredSeeds + ik.random_seeds) * ik.max_iterations);
   report.set("kinematics.ik_multi_allocations", static_cast<double>(allocations) / n);
+  report.set("kinematics.ik_equal_iter_cap", equal_cap);
+  report.set("kinematics.ik_ours_success_rate", ours_ok / n);
+  report.set("kinematics.ik_kdl_success_rate", kdl_eq_ok / n);
+  report.set("kinematics.ik_kdl_success_in_limits_rate", kdl_eq_ok_in_limits / n);
+  report.set("kinematics.ik_both_solved_rate", both_ok / n);
+  const double both_ours = bench::percentile(t_both_ours, 0.5), both_kdl = bench::percentile(t_both_kdl, 0.5);
+  report.set("kinematics.ik_both_solved_median_us_ours", both_ours);
+  report.set("kinematics.ik_both_solved_median_us_kdl", both_kdl);
+  report.set("kinematics.ik_speedup_vs_kdl_equal_work", both_kdl / both_ours);
   return report.finish(options) ? 0 : 1;
 }

@@ -1,13 +1,29 @@
-// The vision benchmark: on the same rendered 1280x800 frames, one thread, the paper's pipeline
-// (the baseline) against the fast detector on the full frame and in its tracking window;
-// detection rates (found and within 1.5 px of the truth); pose microseconds per call.
+// The vision benchmark on 1280x800 frames, from one thread (OpenCV's own pool, left at its
+// default, may spread the paper pipeline's calls over more): the paper's pipeline (the baseline:
+// sec. 3.1's four steps, with the Gaussian before Canny) against the fast detector.
+// - Stills (random valve poses, red and green LEDs, lamps, glare, haze): the fast detector on the
+//   full frame (vision.fast_ms, .fast_speedup_vs_paper), detection rates (found and within 1.5 px
+//   of the truth: .paper_detect_rate, .fast_detect_rate) and pose microseconds per call. The
+//   tracker timed on the frame it has just detected (a still valve): .track_ms_same_frame,
+//   .track_speedup_vs_paper_same_frame, the old meaning of .track_speedup_vs_paper, which flatters
+//   it: the window holds exactly the LEDs it found.
+// - A recorded approach (etc/scenes/paper.yaml, one valve lit at a time): the hand camera moves
+//   in a straight line from 0.45 m to 0.2 m from the wheel, drifting 3 cm sideways, 50 frames per
+//   approach; the tracker detects frame after frame in the window of the previous frame, as the
+//   daemon's vision thread does, falling back to the full frame when it loses the LEDs.
+//   vision.track_ms (median over every frame, fallbacks included), .sequence_paper_ms (the paper
+//   pipeline on the same frames), .track_speedup_vs_paper (their ratio), .track_detect_rate and
+//   .sequence_paper_detect_rate (found and within 1.5 px), .track_window_rate (found in the window).
+// --paper-blur=off runs the paper pipeline without its Gaussian (cv::Canny alone), as before it.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <random>
+#include <string_view>
 #include <vector>
 
 #include "bench_report.hpp"
+#include "paper_scene_views.hpp"
 #include "valve_frames.hpp"
 #include "vision/led_detector.hpp"
 #include "vision/pose_estimator.hpp"
@@ -41,10 +57,50 @@ void print_stats(const char* what, std::vector<double> v) {
               bench::percentile(v, 0.99), *std::max_element(v.begin(), v.end()));
 }
 
+// One recorded approach of the paper scene: frames and the lit valve's true LED pixels.
+struct Approach {
+  std::vector<cv::Mat> frames;
+  std::vector<std::array<Eigen::Vector2d, 4>> truth;
+};
+
+constexpr int kApproachFrames = 50;
+
+// The hand camera in a straight line from 0.45 m to 0.2 m in front of valve v, up to 25 deg off
+// its axis, its orientation held (aimed at the wheel from the start) while it drifts 3 cm
+// sideways, so the wheel grows and slides across the image.
+Approach record_approach(PaperSceneViews& scene, int v, std::mt19937_64& rng, std::uint64_t seed) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  scene.light(v);
+  const Eigen::Isometry3d wheel = scene.wheel();
+  const double off_axis = 0.44 * u(rng), azimuth = 2 * M_PI * u(rng), drift_dir = 2 * M_PI * u(rng);
+  const Eigen::Vector3d dir =
+      wheel.linear() * Eigen::Vector3d(std::sin(off_axis) * std::cos(azimuth),
+                                       std::sin(off_axis) * std::sin(azimuth), std::cos(off_axis));
+  const Eigen::Vector3d start = wheel.translation() + 0.45 * dir;
+  const Eigen::Isometry3d cam0 = PaperSceneViews::look_at(start, wheel.translation(), 2 * M_PI * u(rng));
+  const Eigen::Vector3d drift =
+      cam0.linear() * Eigen::Vector3d(0.03 * std::cos(drift_dir), 0.03 * std::sin(drift_dir), 0.0);
+  Approach a;
+  for (int k = 0; k < kApproachFrames; ++k) {
+    const double s = static_cast<double>(k) / (kApproachFrames - 1);
+    Eigen::Isometry3d cam = cam0;
+    cam.translation() = wheel.translation() + (0.45 - 0.25 * s) * dir + s * drift;
+    cv::Mat img;
+    const SceneView view = scene.render(cam, seed + static_cast<std::uint64_t>(k), img);
+    a.frames.push_back(img);
+    a.truth.push_back(view.truth);
+  }
+  return a;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const bench::Options opt = bench::parse_options(argc, argv);
+  bool paper_blur = true;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string_view(argv[i]) == "--paper-blur=off") paper_blur = false;
+  }
   const int frames = opt.quick ? 40 : 200;
   const std::uint64_t seed = 2015;
   std::mt19937_64 rng(seed);
@@ -96,6 +152,7 @@ int main(int argc, char** argv) {
   const vision::CameraModel cam;
   vision::LedDetectorParams pp;
   pp.mode = vision::DetectorMode::kPaper;
+  if (!paper_blur) pp.paper_blur_kernel_px = 0;
   vision::LedDetector paper(cam, pp);
   vision::LedDetectorParams fp;
   fp.tracking = false;
@@ -139,6 +196,29 @@ int main(int argc, char** argv) {
       pose_us.push_back(ms_since(t0) * 1000.0 / kReps);
     }
   }
+  // The recorded approaches: the tracker frame after frame, the paper pipeline on the same frames.
+  PaperSceneViews paper_scene(seed);
+  const int approaches = opt.quick ? 2 : paper_scene.valve_count();
+  std::vector<double> seq_track_ms, seq_paper_ms;
+  int seq_frames = 0, seq_track_ok = 0, seq_windowed = 0, seq_paper_ok = 0;
+  for (int a = 0; a < approaches; ++a) {
+    const Approach ap =
+        record_approach(paper_scene, a, rng, seed * 1000 + 100 * static_cast<std::uint64_t>(a));
+    tracker.reset_tracking();
+    for (std::size_t k = 0; k < ap.frames.size(); ++k) {
+      auto t0 = Clock::now();
+      const auto dt = tracker.detect(ap.frames[k]);
+      seq_track_ms.push_back(ms_since(t0));
+      seq_track_ok += correct(dt, ap.truth[k]);
+      seq_windowed += dt.tracked;
+      t0 = Clock::now();
+      const auto dp = paper.detect(ap.frames[k]);
+      seq_paper_ms.push_back(ms_since(t0));
+      seq_paper_ok += correct(dp, ap.truth[k]);
+      ++seq_frames;
+    }
+  }
+
   std::printf("vision bench: %d frames 1280x800, seed %llu, one thread\n", frames,
               static_cast<unsigned long long>(seed));
   print_stats("render", render_ms);
@@ -146,6 +226,12 @@ int main(int argc, char** argv) {
   print_stats("fast", fast_ms);
   if (!track_ms.empty()) print_stats("track", track_ms);
   std::printf("tracked %d/%d, tracking-mode correct %d/%d\n", tracked, frames, track_ok, frames);
+  std::printf("approaches: %d x %d frames of etc/scenes/paper.yaml, 0.45 -> 0.2 m\n", approaches,
+              kApproachFrames);
+  print_stats("seq paper", seq_paper_ms);
+  print_stats("seq track", seq_track_ms);
+  std::printf("tracker correct %d/%d (%d in the window), paper correct %d/%d\n", seq_track_ok, seq_frames,
+              seq_windowed, seq_paper_ok, seq_frames);
 
   bench::Report rep;
   const double paper_med = bench::percentile(paper_ms, 0.5);
@@ -153,9 +239,18 @@ int main(int argc, char** argv) {
   const double track_med = track_ms.empty() ? std::nan("") : bench::percentile(track_ms, 0.5);
   rep.set("vision.paper_ms", paper_med);
   rep.set("vision.fast_ms", fast_med);
-  rep.set("vision.track_ms", track_med);
+  rep.set("vision.track_ms_same_frame", track_med);
   rep.set("vision.fast_speedup_vs_paper", paper_med / fast_med);
-  rep.set("vision.track_speedup_vs_paper", paper_med / track_med);
+  rep.set("vision.track_speedup_vs_paper_same_frame", paper_med / track_med);
+  const double seq_track_med = bench::percentile(seq_track_ms, 0.5);
+  const double seq_paper_med = bench::percentile(seq_paper_ms, 0.5);
+  const double n_seq = static_cast<double>(seq_frames);
+  rep.set("vision.track_ms", seq_track_med);
+  rep.set("vision.sequence_paper_ms", seq_paper_med);
+  rep.set("vision.track_speedup_vs_paper", seq_paper_med / seq_track_med);
+  rep.set("vision.track_detect_rate", seq_track_ok / n_seq);
+  rep.set("vision.track_window_rate", seq_windowed / n_seq);
+  rep.set("vision.sequence_paper_detect_rate", seq_paper_ok / n_seq);
   rep.set("vision.paper_detect_rate", static_cast<double>(paper_ok) / frames);
   rep.set("vision.fast_detect_rate", static_cast<double>(fast_ok) / frames);
   rep.set("vision.pose_us", pose_us.empty() ? std::nan("") : bench::percentile(pose_us, 0.5));

@@ -11,6 +11,8 @@ using namespace testing_support;
 
 namespace {
 
+using testing_support::match_error;
+
 enum class Condition {
   kClean,
   kNoiseAndBlur,
@@ -124,22 +126,6 @@ std::array<Eigen::Vector2d, 4> truth_px(const sim::CameraRenderer& r, const Valv
   const auto p = led_points_cam(s);
   for (int i = 0; i < 4; ++i) r.project_cam(p[i], px[i]);
   return px;
-}
-
-// Largest distance from a detected point to its nearest true LED; infinity if two detected
-// points share a true LED.
-double match_error(const std::array<Eigen::Vector2d, 4>& det, const std::array<Eigen::Vector2d, 4>& truth) {
-  double worst = 0.0;
-  std::array<int, 4> used{};
-  for (const auto& d : det) {
-    int best = 0;
-    for (int i = 1; i < 4; ++i) {
-      if ((truth[i] - d).norm() < (truth[best] - d).norm()) best = i;
-    }
-    if (used[best]++) return 1e9;
-    worst = std::max(worst, (truth[best] - d).norm());
-  }
-  return worst;
 }
 
 vision::LedDetector make_detector(vision::DetectorMode mode, bool tracking = false) {

@@ -17,6 +17,8 @@ using namespace testing_support;
 
 namespace {
 
+using testing_support::match_error;
+
 struct GlareFrame {
   sim::RenderScene scene;
   ValveFrameSpec spec;
@@ -76,22 +78,6 @@ double visible_edge(const cv::Mat& without_leds, const Eigen::Vector2d& c, doubl
     if (std::min({p[0], p[1], p[2]}) <= 255 - headroom) ++open;
   }
   return static_cast<double>(open) / kSamples;
-}
-
-// Largest distance from a detected point to its nearest true LED; infinity if two detected
-// points share a true LED.
-double match_error(const std::array<Eigen::Vector2d, 4>& det, const std::array<Eigen::Vector2d, 4>& truth) {
-  double worst = 0.0;
-  std::array<int, 4> used{};
-  for (const auto& d : det) {
-    int best = 0;
-    for (int i = 1; i < 4; ++i) {
-      if ((truth[i] - d).norm() < (truth[best] - d).norm()) best = i;
-    }
-    if (used[best]++) return 1e9;
-    worst = std::max(worst, (truth[best] - d).norm());
-  }
-  return worst;
 }
 
 /// Found / partly visible: the floor this test holds (see below).

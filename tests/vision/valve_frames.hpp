@@ -3,6 +3,7 @@
 /// camera renderer. The world frame is the camera frame (T_world_cam = identity), so the valve
 /// pose given here is the ground truth the vision module must recover.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -16,6 +17,23 @@
 #include "sim/render_scene.hpp"
 
 namespace testing_support {
+
+/// Largest distance from a detected LED to its nearest true one [px]; 1e9 if two detected LEDs
+/// share a true one.
+inline double match_error(const std::array<Eigen::Vector2d, 4>& det,
+                          const std::array<Eigen::Vector2d, 4>& truth) {
+  double worst = 0.0;
+  std::array<int, 4> used{};
+  for (const auto& d : det) {
+    int best = 0;
+    for (int i = 1; i < 4; ++i) {
+      if ((truth[i] - d).norm() < (truth[best] - d).norm()) best = i;
+    }
+    if (used[best]++) return 1e9;
+    worst = std::max(worst, (truth[best] - d).norm());
+  }
+  return worst;
+}
 
 inline const Eigen::Vector3d kRed{40.0, 40.0, 255.0};
 inline const Eigen::Vector3d kGreen{60.0, 255.0, 40.0};

@@ -126,6 +126,12 @@ LedDetector::LedDetector(const CameraModel& camera, const LedDetectorParams& par
   if (!(params_.led_square_side_m > 0.0) || !(params_.track_window_scale >= 1.0)) {
     throw std::invalid_argument("LedDetector: need led_square_side_m > 0 and track_window_scale >= 1");
   }
+  if (params_.paper_blur_kernel_px < 0 ||
+      (params_.paper_blur_kernel_px > 0 &&
+       (params_.paper_blur_kernel_px % 2 == 0 || !(params_.paper_blur_sigma_px > 0.0)))) {
+    throw std::invalid_argument(
+        "LedDetector: need paper_blur_kernel_px 0 or odd, with paper_blur_sigma_px > 0");
+  }
   if (!(params_.square_reprojection_sigmas >= 0.0) || !(params_.centroid_sigma_px > 0.0) ||
       !(params_.led_placement_sigma_m >= 0.0)) {
     throw std::invalid_argument(

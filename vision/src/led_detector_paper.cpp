@@ -11,8 +11,16 @@ LedDetection LedDetector::detect_paper(const cv::Mat& bgr) {
   // Step 1: CIE Luv. Step 2: the third ("V") channel.
   cv::cvtColor(bgr, luv_, cv::COLOR_BGR2Luv);
   cv::extractChannel(luv_, v_, 2);
-  // Step 3: Canny with mu1, mu2 (it smooths and takes the gradient itself).
-  cv::Canny(v_, edges_, params_.canny_low, params_.canny_high);
+  // Step 3: Canny with mu1, mu2. Its first stage, the 2D Gaussian that attenuates noise, is
+  // ours: cv::Canny starts at the gradient.
+  const cv::Mat* v = &v_;
+  if (params_.paper_blur_kernel_px > 0) {
+    const int k = params_.paper_blur_kernel_px;
+    cv::GaussianBlur(v_, smooth_, cv::Size(k, k), params_.paper_blur_sigma_px, params_.paper_blur_sigma_px,
+                     cv::BORDER_REPLICATE);
+    v = &smooth_;
+  }
+  cv::Canny(*v, edges_, params_.canny_low, params_.canny_high);
   // Step 4: contours kept by the feasible radius range and the solidity condition.
   cv::findContours(edges_, contours_, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
   centroids_.clear();

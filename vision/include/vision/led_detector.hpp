@@ -8,7 +8,8 @@
 ///   paper assumes one lit valve, A1, and has no geometric check). Known weakness, kept on
 ///   purpose: in 8-bit Luv a white-saturated core with a red halo gives Canny too small a step,
 ///   so red LEDs are often missed; distractors and reflections pass too. It allocates (OpenCV's
-///   cvtColor/Canny/findContours manage their own memory).
+///   cvtColor/Canny/findContours manage their own memory). Step 3 smooths first with the 2D
+///   Gaussian the paper's Canny begins with (cv::Canny does not).
 /// - kFast (default): saturated cores found by a strided scan and a flood fill at full
 ///   resolution; blobs kept by size, compactness and a coloured halo (red or green) against the
 ///   local background, so white lamps and specular reflections - even brighter than the LEDs -
@@ -42,6 +43,11 @@ enum class DetectorMode { kPaper, kFast };
 struct LedDetectorParams {
   DetectorMode mode = DetectorMode::kFast;
   // Paper mode (sec. 3.1).
+  /// Step 3's first stage (sec. 3.1: "a 2D Gaussian filter in order to attenuate noise"), which
+  /// cv::Canny leaves out; kernel 0 = none. Sigma 0.5, not the classic 1.4: at mu_1, mu_2 a lit
+  /// core's edge in V, a ~60-level step, sinks below mu_2 from about 1.0 (paper_detector_test).
+  int paper_blur_kernel_px = 5;
+  double paper_blur_sigma_px = 0.5;
   double canny_low = 100.0;        ///< mu_1
   double canny_high = 200.0;       ///< mu_2
   double led_radius_min_px = 1.5;  ///< feasible LED radius range (both modes)
@@ -75,6 +81,8 @@ struct LedDetectorParams {
   bool tracking = true;
   double track_window_scale = 2.0;  ///< window = this x the previous LEDs' bounding box
   int track_window_min_px = 64;
+
+  bool operator==(const LedDetectorParams&) const = default;
 };
 
 /// One LED-like blob (fast mode), for diagnostics.
@@ -150,7 +158,7 @@ class LedDetector {
   int last_support_ = 0;               ///< confirm_core's rays that saw the edge
 
   // Paper mode buffers.
-  cv::Mat luv_, v_, edges_;
+  cv::Mat luv_, v_, smooth_, edges_;
   std::vector<std::vector<cv::Point>> contours_;
   std::vector<cv::Point> hull_;
   std::vector<Eigen::Vector2d> centroids_;

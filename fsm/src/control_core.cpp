@@ -210,7 +210,7 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
     active_id_ = req.id;
     converged_ticks_ = 0;
     restart_progress(in.t);
-    feedback_ = {req.id, false, false};
+    feedback_ = {req.id, false, false, false, JointVector::Zero()};
     joint_move_ = false;
     joint_refused_ = false;
     if (req.mode == ArmMode::kJoint) {
@@ -284,6 +284,8 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       if (joint_move_ && !joint_path_checked_) {
         // The plan checked the path from where the arm stood; the retreat moved it since.
         joint_path_checked_ = true;
+        feedback_.joint_started = true;
+        feedback_.joint_from = q;
         legs_ = joint_legs(q, plan_q_, params_.swing);
         leg_ = 0;
         joint_refused_ = !legs_keep_clear(arm, q, other);

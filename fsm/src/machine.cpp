@@ -191,7 +191,8 @@ bool Machine::verify_turn(const Inputs& in, bool new_hand, const HandView& hand,
 
 bool Machine::request_return(const Inputs& in, bool start) noexcept {
   // Back to the posture step 5 started from, in joint space (the way a planned alignment came:
-  // from the standoff a servo on another wrist branch might not find its way), then the pose.
+  // from the standoff a servo on another wrist branch might not find its way), out along the
+  // camera's view axis as step 3 came in, then the looking pose.
   // The joint-space part starts a little further back along the wheel's axis, clear of it and
   // of its neighbours.
   if (start) return_phase_ = has_q_back_ ? 0 : 3;
@@ -209,6 +210,8 @@ bool Machine::request_return(const Inputs& in, bool start) noexcept {
     }
     return false;
   }
+  // Phases 1 and 2 end where step 5 began: the zoom pose of step 3.
+  const bool came_back_to_zoom = return_phase_ == 1 || return_phase_ == 2;
   if (return_phase_ == 1) {
     request(ArmMode::kJoint, ToolFrame::kGripper, looking_, 0.0, 0.0, false);
     if (!motion_reached(in) && !motion_unreachable(in)) return false;
@@ -224,6 +227,11 @@ bool Machine::request_return(const Inputs& in, bool start) noexcept {
     request(ArmMode::kPose, ToolFrame::kGripper, back_pose_, 0.0, 0.0, false);
     if (!motion_reached(in) && !motion_unreachable(in)) return false;
     return_phase_ = 3;
+  } else if (return_phase_ == 5) {
+    request(ArmMode::kLine, ToolFrame::kCamera, via_out_, params_.approach_speed_m_s * 2.0, 0.0, false);
+    const bool closing = kinematics::closing_on(in.arms_apart_m, return_apart_start_, params_.arm_near_m);
+    if (!motion_reached(in) && !motion_unreachable(in) && !closing) return false;
+    return_phase_ = 3;
   } else if (return_phase_ == 3 && !start && motion_unreachable(in)) {
     // No planned way (every posture's joint path passed the other arm, or the guard stopped its
     // retreat next to it): once more by the servo's own way, which the guard watches too.
@@ -234,6 +242,16 @@ bool Machine::request_return(const Inputs& in, bool start) noexcept {
     request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, start);
     arm_.plan = return_phase_ == 3;
     return !start;
+  }
+  if (return_phase_ == 3 && came_back_to_zoom && params_.zoom_via_m > 0.0) {
+    // Back where step 3 ended: out along the view axis first, the way step 3 came in. Its
+    // straight line to the looking pose can pass the wheel above a steep lower valve.
+    return_phase_ = 5;
+    via_out_ = in.arms[idx(side_)].camera;
+    via_out_.translation() -= params_.zoom_via_m * via_out_.linear().col(2);
+    return_apart_start_ = in.arms_apart_m;
+    request(ArmMode::kLine, ToolFrame::kCamera, via_out_, params_.approach_speed_m_s * 2.0, 0.0, true);
+    return false;
   }
   // Phase 3 begins: the looking pose, planned.
   request(ArmMode::kPose, ToolFrame::kCamera, looking_, 0.0, 0.0, true);
@@ -828,6 +846,11 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         return;
       }
       request_alignment(false);
+      if (in.motion.request_id == arm_.id && in.motion.joint_started && has_q_back_ && !turn_made_up_) {
+        // The way back retraces the joint-space part from its end to where it began (after the
+        // retreat), not a straight joint path to the zoom posture, which can sweep a neighbour.
+        q_back_ = in.motion.joint_from;
+      }
       if (motion_unreachable(in)) {
         // The wheel's symmetry offers other grips (the fingers a spoke gap further round): each
         // asks another posture, and another room for the turn, of the arm.

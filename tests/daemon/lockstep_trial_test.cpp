@@ -2,6 +2,7 @@
 // steps on the paper's scene until the scheduled valve is turned and the arm is back.
 #include <cmath>
 #include <cstdlib>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -198,4 +199,22 @@ TEST(LockstepTrial, AWheelThatFellShortInABlindTurnIsMadeUpFromTheStandoff) {
   EXPECT_TRUE(o.success) << o.reason;
   EXPECT_NEAR(std::abs(o.turned_deg), 90.0, 5.0);
   EXPECT_EQ(o.collisions, 0);
+}
+
+TEST(LockstepTrial, TheWayBackFromASteepLowerValveRetracesTheWayInAndTouchesNoNeighbour) {
+  // A lower valve facing up is zoomed on from below its upper neighbour, and step 3 comes in
+  // along its view axis to pass it. The way back must go out the same way: a straight joint path
+  // to the zoom posture (seed 96's right/d) or a straight servo from it to the looking pose
+  // (seed 60's left/d) brushed the upper wheel's rim after the turn.
+  const Paper paper;
+  for (const auto& [seed, valve] : {std::pair<std::uint64_t, const char*>{60, "left/d"}, {96, "right/d"}}) {
+    const sim::Scene trial = one_job(paper, seed, valve, sim::Direction::kCounterClockwise);
+    valved::RunOptions options;
+    options.max_sim_time_s = 240.0;
+    valved::LockstepRunner runner(paper.config, paper.robot, trial, seed);
+    const valved::TrialResult r = runner.run(options);
+    ASSERT_EQ(r.commands.size(), 1u);
+    EXPECT_EQ(r.collisions, 0) << "seed " << seed << ": " << r.commands[0].first_collision;
+    EXPECT_TRUE(r.all_succeeded) << "seed " << seed << ": " << r.commands[0].reason;
+  }
 }

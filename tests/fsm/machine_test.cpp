@@ -700,8 +700,8 @@ TEST(Machine, FullJobTurnsInTheCommandedDirectionAndReturns) {
     d.in.arms_apart_m = d.m.params().arm_near_m + 0.1;
     ASSERT_TRUE(d.until(State::kReturn));
     // Back off along the wheel's axis, then the way step 5 came (in joint space, to its starting
-    // posture), then the looking pose. The other arm is far: the back-off goes on to its end,
-    // though it closes on that arm.
+    // posture), out along the view axis as step 3 came in, then the looking pose. The other arm is far: the
+    // back-off goes on to its end, though it closes on that arm.
     EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
     d.reach_after = 1000000;
     d.in.arms_apart_m = d.m.params().arm_near_m + 0.01;
@@ -712,6 +712,13 @@ TEST(Machine, FullJobTurnsInTheCommandedDirectionAndReturns) {
     EXPECT_EQ(d.out.arm.mode, ArmMode::kJoint);
     EXPECT_EQ(d.out.arm.joint_target, aligned_from);
     for (int i = 0; i < 50 && d.out.arm.mode == ArmMode::kJoint; ++i) d.tick();
+    // Back where step 3 ended: out along the camera's view axis, the way step 3 came in.
+    ASSERT_EQ(d.out.arm.mode, ArmMode::kLine);
+    EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
+    const kinematics::Pose& cam = d.in.arms[1].camera;
+    EXPECT_TRUE(d.out.arm.target.translation().isApprox(cam.translation() -
+                                                        d.m.params().zoom_via_m * cam.linear().col(2)));
+    for (int i = 0; i < 50 && d.out.arm.mode == ArmMode::kLine; ++i) d.tick();
     EXPECT_EQ(d.out.arm.mode, ArmMode::kPose);
     EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
     EXPECT_EQ(d.m.state(), State::kReturn);
@@ -766,11 +773,39 @@ TEST(Machine, AReturnNearTheOtherArmBacksOutNoFurtherAndRetracesStep5ByTheServo)
   EXPECT_TRUE(d.out.arm.target.isApprox(aligned_from));
   d.unreachable = false;
   for (int i = 0; i < 10 && d.out.arm.frame == kinematics::ToolFrame::kGripper; ++i) d.tick();
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);  // out along the view axis, as step 3 came in
+  EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
+  for (int i = 0; i < 10 && d.out.arm.mode == ArmMode::kLine; ++i) d.tick();
   EXPECT_EQ(d.out.arm.mode, ArmMode::kPose);
   EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
   EXPECT_TRUE(d.out.arm.plan);
   ASSERT_TRUE(d.until(State::kWait));
   EXPECT_TRUE(d.last_result.success);
+}
+
+TEST(Machine, TheWayBackRetracesAPlannedAlignmentsJointPartToWhereItBegan) {
+  // Step 5's planned move backs out first and then goes in joint space from there: the return
+  // goes back in joint space to that posture, not on a straight joint path to the zoom posture,
+  // which can sweep a neighbouring wheel.
+  Driver d;
+  d.target(2, 4);
+  d.tick();
+  d.head_sees(1, true, -0.4);
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  d.hand_sees(Side::kRight);
+  d.in.arms[1].q.setConstant(0.1);  // the zoom posture
+  ASSERT_TRUE(d.until(State::kAlignment));
+  kinematics::JointVector joint_from = kinematics::JointVector::Constant(0.3);
+  d.in.motion.joint_started = true;  // the core: the joint part began here, after its retreat
+  d.in.motion.joint_from = joint_from;
+  d.tick(2);
+  d.in.motion.joint_started = false;
+  d.in.arms[1].q.setZero();
+  d.in.arms_apart_m = d.m.params().arm_near_m + 0.1;
+  ASSERT_TRUE(d.until(State::kReturn));
+  for (int i = 0; i < 200 && d.out.arm.mode == ArmMode::kLine; ++i) d.tick();
+  ASSERT_EQ(d.out.arm.mode, ArmMode::kJoint);
+  EXPECT_EQ(d.out.arm.joint_target, joint_from);
 }
 
 TEST(Machine, AWheelSeenShortFromTheStandoffIsGoneIntoAgainOnceForTheRest) {

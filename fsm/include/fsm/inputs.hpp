@@ -51,6 +51,9 @@ struct MotionFeedback {
   std::uint32_t request_id = 0;  ///< the request this refers to
   bool reached = false;          ///< converged (pose), at the end (line), done (turn)
   bool unreachable = false;      ///< stalled short of the target: out of reach or at a limit
+  /// A planned pose's joint-space part has begun (after its retreat), from joint_from [rad].
+  bool joint_started = false;
+  kinematics::JointVector joint_from = kinematics::JointVector::Zero();
 };
 
 enum class CommandKind : std::uint8_t { kNone = 0, kTarget, kPause, kResume, kAbort, kStop };

@@ -180,7 +180,9 @@ class Machine {
       Eigen::Vector3d::UnitZ();  ///< step 5: symmetric grips tried after the first was out of reach
   /// Return: 0 backing off, 1 joint space to q_back_, 2 the servo to back_pose_ (the joint path
   /// was refused), 3 the looking pose (planned), 4 the looking pose by the servo's own way.
-  int return_phase_ = 3;
+  int return_phase_ =
+      3;  ///< 0 back off, 1 joint way back, 2 servo way back, 5 out as step 3 came, 3-4 looking pose
+  kinematics::Pose via_out_ = kinematics::Pose::Identity();  ///< the return's way out along the view axis
   double return_apart_start_ = 0.0;  ///< the arms' distance when the return's back-off began
   NormalVote normal_vote_;           ///< steps 2-4: which of the mirror normals is the wheel's
   double wrist_roll_ = 0.0;

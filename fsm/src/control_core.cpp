@@ -260,6 +260,10 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
   JointVector desired = JointVector::Zero();
   bool reached = false;
   bool unreachable = false;
+  // Only a tick the law runs on reports its terms (joint moves and turns have none).
+  status_.error.setZero();
+  status_.u.setZero();
+  status_.u_opt.setZero();
   switch (req.mode) {
     case ArmMode::kHold:
       reached = true;

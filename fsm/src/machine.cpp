@@ -35,6 +35,9 @@ constexpr double kLedPeriodRad = M_PI / 2.0;
 constexpr double kAtPostureRad = 0.02;
 // A park's back-off that makes no progress this long has gone as far as the arm goes.
 constexpr double kBackoffStallS = 0.5;
+// A zoom converged this long without centring the wheel has gone as far as the arm goes [s]
+// (centring takes well under a second once converged).
+constexpr double kCentringSettleS = 3.0;
 
 bool job_valid(const Job& j, const MachineParams& p, const char** why) {
   if (j.valve.panel < 1 || j.valve.panel > p.panels) {
@@ -754,10 +757,21 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
         go(State::kHeadSearch, Reason::kLedsLost, in, out);
         return;
       }
+      if (motion_reached(in) && reached_t_ < 0.0) reached_t_ = in.t;
       if (motion_reached(in) && new_hand && valve_in_view(hand) &&
           std::hypot(hand.p_cam.x(), hand.p_cam.y()) < params_.centring_tolerance_m) {
         filter_.clear();
         go(State::kPoseEstimation, Reason::kCentred, in, out);
+        hold();
+        return;
+      }
+      if (reached_t_ >= 0.0 && in.t - reached_t_ > kCentringSettleS && new_hand && valve_in_view(hand) &&
+          hand.p_cam.norm() <= params_.zoom_limit_factor * params_.zoom_distance_m) {
+        // Converged within the coarse tolerance but not centred within the fine one, for good:
+        // the arm holds the pose a few mm short at a limit. Estimate from here, as a zoom
+        // stopped short does; waiting only ran into the step's timeout.
+        filter_.clear();
+        go(State::kPoseEstimation, Reason::kZoomLimited, in, out);
         hold();
       }
       return;

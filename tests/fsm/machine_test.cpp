@@ -908,6 +908,26 @@ TEST(Machine, ZoomShortOfItsDistanceEstimatesWhenCloseEnoughElseTriesTheOtherArm
   }
 }
 
+TEST(Machine, AZoomConvergedShortOfCentringEstimatesFromWhereItStandsInsteadOfTimingOut) {
+  // The pose servo converges within the coarse tolerance while a joint limit holds the camera a
+  // few mm off the wheel's axis: never centred within the fine tolerance, the step ran to its
+  // timeout and failed the job.
+  Driver d;
+  d.run_to(State::kZoom);
+  d.in.hands[0].p_cam = Eigen::Vector3d(0.006, 0.0, 0.26);  // converged, 6 mm off centre
+  int ticks = 0;
+  for (; ticks < 500 && d.m.state() == State::kZoom; ++ticks) d.tick();
+  EXPECT_GT(ticks, 100);  // 2 s: centring may still come
+  EXPECT_EQ(d.m.state(), State::kPoseEstimation) << fsm::to_string(d.m.state());
+  EXPECT_EQ(d.last_transition.reason, Reason::kZoomLimited) << fsm::to_string(d.last_transition.reason);
+  // A wheel seen centred goes on at once, as before.
+  Driver c;
+  c.run_to(State::kZoom);
+  for (int i = 0; i < 100 && c.m.state() == State::kZoom; ++i) c.tick();
+  EXPECT_EQ(c.m.state(), State::kPoseEstimation);
+  EXPECT_EQ(c.last_transition.reason, Reason::kCentred);
+}
+
 TEST(Machine, ZoomAsksWhetherTheArmCanAlignAndSwapsToTheOtherWhenOnlyItCan) {
   Driver d;
   d.run_to(State::kZoom);

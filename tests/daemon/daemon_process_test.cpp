@@ -112,6 +112,10 @@ std::string test_config(const std::string& robot_id) {
   replace("scene: scenes/paper.yaml", "scene: " VALVED_SOURCE_DIR "/etc/scenes/paper.yaml");
   replace("config: cyclonedds-loopback.xml", "config: " VALVED_SOURCE_DIR "/etc/cyclonedds-loopback.xml");
   replace("robot_id: baxter", "robot_id: " + robot_id);
+  // The simulator's thread runs at normal priority next to other tests: one stall of it over the
+  // shipped 0.1 s would be a robot_silent fault that holds the arm until an operator resumes, and
+  // end these tests' jobs early. That fault has tests of its own (control_core_test).
+  replace("robot_state_timeout_s: 0.1", "robot_state_timeout_s: 0.5");
   const std::string path =
       (std::filesystem::temp_directory_path() / (robot_id + "-" + std::to_string(::getpid()) + ".yaml"))
           .string();
@@ -147,22 +151,9 @@ TEST(ValvedProcess, SigtermWhileTheArmMovesZeroVelocityAndExit0WithinASecond) {
 TEST(ValvedProcess, SigtermMidApproachZeroVelocityAndExit0WithinASecond) {
   // The schedule's first valve (left/b) is reached on the straight line about 35 s in, so the test
   // runs in real time: --time-scale would save little and, on 2 shared cores, starve the hand
-  // camera's render + vision of daemon time. The joint-reading timeout is raised from 0.1 s to
-  // 0.5 s: the simulator's thread runs at normal priority next to other tests, and one stall of it
-  // would be a robot_silent fault that holds the arm until an operator resumes, ending the test
-  // long before the approach. SIGTERM handling does not read that timeout.
-  std::string config = test_config("daemon-approach-test");
-  {
-    std::ifstream in(config);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    std::string t = ss.str();
-    const std::string key = "robot_state_timeout_s: 0.1";
-    const std::size_t at = t.find(key);
-    ASSERT_NE(at, std::string::npos) << "etc/valved.yaml no longer has " << key;
-    t.replace(at, key.size(), "robot_state_timeout_s: 0.5");
-    std::ofstream(config) << t;
-  }
+  // camera's render + vision of daemon time. SIGTERM handling does not read the joint-reading
+  // timeout test_config raises.
+  const std::string config = test_config("daemon-approach-test");
   Child c({kValved, "--config", config, "--no-dds"});
   ASSERT_GT(c.pid(), 0);
   // A detour to the other arm (the first one cannot reach) adds up to 50 s.

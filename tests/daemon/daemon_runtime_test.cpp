@@ -179,6 +179,10 @@ TEST(DaemonIntegration, TurnsOneEasyValveThroughTheRealThreads) {
   // hand camera's render + vision cannot keep 20 fps of daemon time on 2 shared cores, and the
   // core rightly reports vision_down.
   valved::Config config = testing_support::daemon_config();
+  // The simulator's thread runs at normal priority beside the other tests: one stall of it over
+  // 0.1 s is a robot_silent fault that holds the arm until an operator resumes. That fault has
+  // tests of its own; this one is about the threads carrying a whole job.
+  config.control.robot_state_timeout_s = 0.5;
   const std::string scene = single_valve_scene("right/a");
   valved::DaemonOptions o = quiet_options();
   o.demo = true;

@@ -148,13 +148,18 @@ class Driver {
 
   /// A clockwise turn of `angle` on panel 2's valve 4 (the right arm), run to step 6's retract.
   bool right_arm_turns_to_retract(double angle) {
+    if (!right_arm_sees(angle)) return false;
+    led_before_turn = in.hands[1].led_base;
+    return until(State::kRetract);
+  }
+  /// A job for right/d (the right arm's side): the head finds it, the right hand camera sees it.
+  bool right_arm_sees(double angle = 1.57) {
     target(2, 4, Direction::kClockwise, angle);
     tick();
     head_sees(1, true, -0.4);
     if (!until(State::kArmSearch)) return false;
     hand_sees(Side::kRight);
-    led_before_turn = in.hands[1].led_base;
-    return until(State::kRetract);
+    return true;
   }
   /// The right hand camera's LED direction once the wheel went `turned` clockwise: as seen from
   /// the robot, negative about the normal (which points at the camera).
@@ -740,11 +745,7 @@ TEST(Machine, AReturnNearTheOtherArmBacksOutNoFurtherAndRetracesStep5ByTheServo)
   // trials stopped there). The back-off ends where it closes on that arm; the servo retraces
   // step 5's way.
   Driver d;
-  d.target(2, 4);
-  d.tick();
-  d.head_sees(1, true, -0.4);
-  ASSERT_TRUE(d.until(State::kArmSearch));
-  d.hand_sees(Side::kRight);
+  ASSERT_TRUE(d.right_arm_sees());
   kinematics::Pose aligned_from = kinematics::Pose::Identity();
   aligned_from.translation() = Eigen::Vector3d(0.5, -0.2, 0.3);
   aligned_from.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitY()).toRotationMatrix();
@@ -788,11 +789,7 @@ TEST(Machine, TheWayBackRetracesAPlannedAlignmentsJointPartToWhereItBegan) {
   // goes back in joint space to that posture, not on a straight joint path to the zoom posture,
   // which can sweep a neighbouring wheel.
   Driver d;
-  d.target(2, 4);
-  d.tick();
-  d.head_sees(1, true, -0.4);
-  ASSERT_TRUE(d.until(State::kArmSearch));
-  d.hand_sees(Side::kRight);
+  ASSERT_TRUE(d.right_arm_sees());
   d.in.arms[1].q.setConstant(0.1);  // the zoom posture
   ASSERT_TRUE(d.until(State::kAlignment));
   kinematics::JointVector joint_from = kinematics::JointVector::Constant(0.3);

@@ -14,11 +14,11 @@
 // Figures (all us unless named otherwise):
 //   rt.{idle,loaded}.{wake,compute,cyclictest}_{p50,p99,max}_us,
 //   rt.{idle,loaded}.wake_p99_ratio_vs_cyclictest, and the headline rt.wake_p99_us, rt.wake_max_us,
-//   rt.cyclictest_p99_us, rt.cyclictest_max_us, rt.wake_p99_ratio_vs_cyclictest, rt.compute_p99_us (worst of
-//   the two phases), rt.missed_periods (sum); what the core did: rt.{idle,loaded}.core_transitions,
-//   core_states_visited, replay_mismatched_ticks (commands that differ from the recorded trial's,
-//   0 unless a missed period made the core hold), core_tick_p99_us.STATE (core.tick() alone, by the
-//   state it started in), and rt.trial_record_s (wall time of the recording).
+//   rt.cyclictest_p99_us, rt.cyclictest_max_us, rt.wake_p99_ratio_vs_cyclictest, rt.compute_p99_us and
+//   rt.compute_max_us (worst of the two phases), rt.missed_periods (sum); what the core did:
+//   rt.{idle,loaded}.core_transitions, core_states_visited, replay_mismatched_ticks (commands that differ
+//   from the recorded trial's, 0 unless a missed period made the core hold), core_tick_p99_us.STATE
+//   (core.tick() alone, by the state it started in), and rt.trial_record_s (wall time of the recording).
 // The two grids are half a period apart (--offset-us): on a VM whose idle vCPU halts, the second of
 // two wake-ups less than a few ms apart finds the CPU awake and is 2-4x faster than the first, so a
 // chance offset between them (they start a few ms apart) decided which of the two looked better.
@@ -314,14 +314,16 @@ int main(int argc, char** argv) {
   bench::Report report;
   report.set("rt.trial_record_s", trial.wall_s);
   double worst_ratio = 0.0, worst_wake_p99 = 0.0, worst_wake_max = 0.0, worst_ct_p99 = 0.0,
-         worst_ct_max = 0.0, worst_compute_p99 = 0.0;
+         worst_ct_max = 0.0, worst_compute_p99 = 0.0, worst_compute_max = 0.0;
   std::uint64_t missed = 0;
   bool ok = true;
   for (const bool loaded : {false, true}) {
     const char* phase = loaded ? "loaded" : "idle";
     if (!only_phase.empty() && only_phase != phase) continue;
-    // A fresh core per phase, brought to the phase's start off the rt thread.
-    auto replay = std::make_unique<bench_rt::CoreReplay>(trial, robot, params);
+    // A fresh core per phase, brought to the phase's start off the rt thread; it plans on a
+    // planner thread off the rt CPU, as the daemon's does.
+    auto replay = std::make_unique<bench_rt::CoreReplay>(trial, robot, params, true);
+    replay->start_planner(cpu);
     replay->fast_forward(start);
     std::printf(
         "rt latency, %s, %d s at %.0f ms, SCHED_FIFO %d on CPU %d, cyclictest alongside %.3f ms later, "
@@ -368,6 +370,7 @@ int main(int argc, char** argv) {
     worst_wake_p99 = std::max(worst_wake_p99, us(f.wake.p99_ns));
     worst_wake_max = std::max(worst_wake_max, us(f.wake.max_ns));
     worst_compute_p99 = std::max(worst_compute_p99, us(f.compute.p99_ns));
+    worst_compute_max = std::max(worst_compute_max, us(f.compute.max_ns));
     missed += f.missed;
     if (replay->transitions() == 0) {
       std::fprintf(stderr, "bench_rt_latency: %s: the control core made no transition\n", phase);
@@ -391,6 +394,7 @@ int main(int argc, char** argv) {
   report.set("rt.wake_p99_us", worst_wake_p99);
   report.set("rt.wake_max_us", worst_wake_max);
   report.set("rt.compute_p99_us", worst_compute_p99);
+  report.set("rt.compute_max_us", worst_compute_max);
   report.set("rt.missed_periods", static_cast<double>(missed));
   report.set("rt.phase_seconds", seconds);
   report.set("rt.cpu", cpu);

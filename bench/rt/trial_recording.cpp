@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <deque>
+#include <thread>
 
 #include <opencv2/core.hpp>
 
@@ -138,16 +139,20 @@ bool load_recording(const char* path, TrialRecording& rec) {
 }
 
 CoreReplay::CoreReplay(const TrialRecording& recording, const kinematics::RobotDescription& robot,
-                       const fsm::CoreParams& params)
+                       const fsm::CoreParams& params, bool planner_thread)
     : rec_(recording),
       left_(robot.arm(kinematics::Side::kLeft)),
       right_(robot.arm(kinematics::Side::kRight)),
       head_(robot.head),
-      core_(left_, right_, head_, params) {}
+      planner_(planner_thread ? std::make_unique<valved::PlannerThread>(left_, right_, params) : nullptr),
+      core_(left_, right_, head_, params, planner_.get()) {}
 
 void CoreReplay::fast_forward(std::int64_t ticks) noexcept {
-  for (std::int64_t k = 0; k < ticks && k < static_cast<std::int64_t>(rec_.ticks.size()); ++k)
+  for (std::int64_t k = 0; k < ticks && k < static_cast<std::int64_t>(rec_.ticks.size()); ++k) {
     feed(k, 0, false);
+    // Ticks come faster than a period here: a plan is answered by the next tick, as at 20 ms.
+    while (planner_ && planner_->running() && !planner_->idle()) std::this_thread::yield();
+  }
   next_ = std::max<std::int64_t>(next_, ticks);
   // The phase's figures start here.
   mismatched_ = 0;

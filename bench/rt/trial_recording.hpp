@@ -14,9 +14,11 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "daemon/config.hpp"
+#include "daemon/planner_thread.hpp"
 #include "fsm/control_core.hpp"
 #include "kinematics/robot_description.hpp"
 #include "rt/clock.hpp"
@@ -83,8 +85,15 @@ class CoreReplay {
     fsm::Reason reason = fsm::Reason::kNone;
   };
 
+  /// `planner_thread`: the core plans on a valved::PlannerThread, as the daemon's does (start it
+  /// with start_planner); else in the tick that asks.
   CoreReplay(const TrialRecording& recording, const kinematics::RobotDescription& robot,
-             const fsm::CoreParams& params);
+             const fsm::CoreParams& params, bool planner_thread = false);
+
+  /// Starts the planner thread, off `rt_cpu`.
+  void start_planner(int rt_cpu) {
+    if (planner_) planner_->start(rt_cpu);
+  }
 
   /// Ticks the core through the recording's first `ticks` ticks here (set-up, not RT), so the rt
   /// thread goes on from there.
@@ -112,6 +121,7 @@ class CoreReplay {
   const TrialRecording& rec_;
   kinematics::Arm left_, right_;
   kinematics::Head head_;
+  std::unique_ptr<valved::PlannerThread> planner_;
   fsm::ControlCore core_;
   fsm::CoreInputs in_;
   fsm::CoreOutputs out_;

@@ -81,7 +81,7 @@ struct Daemon::Impl {
         backends(std::move(b)),
         clock(clk),
         options(std::move(o)),
-        shell(c, d) {
+        shell(c, d, Planning::kThread) {
     if (!backends.robot) throw std::invalid_argument("daemon: no robot backend");
     // Before any thread of ours exists (DDS's below, vision, status, the backend's): they inherit
     // this thread's CPUs, so the control thread has rt.cpu to itself and its caches are not the
@@ -606,6 +606,7 @@ Daemon::~Daemon() {
 void Daemon::start() {
   Impl& m = *impl_;
   m.backends.robot->start();
+  m.shell.start_planner();
   for (int c = 0; c < 3; ++c) {
     if (m.backends.cameras[static_cast<std::size_t>(c)])
       m.vision[static_cast<std::size_t>(c)] = std::thread([&m, c] { m.vision_loop(c); });
@@ -664,6 +665,7 @@ DaemonReport Daemon::stop() {
   while (m.control.running() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(1ms);
   m.control.stop();
   m.backends.robot->command(RobotCommandSample{});
+  m.shell.stop_planner();  // nothing asks for plans any more
   // 2. Vision.
   m.stop_vision.store(true, std::memory_order_release);
   for (auto& cam : m.backends.cameras) {

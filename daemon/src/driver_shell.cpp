@@ -4,14 +4,25 @@
 
 namespace valved {
 
-DriverShell::DriverShell(const Config& c, const kinematics::RobotDescription& nominal)
+DriverShell::DriverShell(const Config& c, const kinematics::RobotDescription& nominal, Planning planning)
     : left_(nominal.arm(kinematics::Side::kLeft)),
       right_(nominal.arm(kinematics::Side::kRight)),
       head_(nominal.head),
-      core_(left_, right_, head_, to_core_params(c)),
+      planner_(planning == Planning::kThread
+                   ? std::make_unique<PlannerThread>(left_, right_, to_core_params(c))
+                   : nullptr),
+      core_(left_, right_, head_, to_core_params(c), planner_.get()),
       pipelines_{CameraPipeline(c.cameras.head, c.vision, c.procedure, true),
                  CameraPipeline(c.cameras.left_hand, c.vision, c.procedure),
                  CameraPipeline(c.cameras.right_hand, c.vision, c.procedure)} {}
+
+void DriverShell::start_planner() {
+  if (planner_) planner_->start();
+}
+
+void DriverShell::stop_planner() noexcept {
+  if (planner_) planner_->stop();
+}
 
 bool DriverShell::camera_needed(int c) const noexcept {
   const fsm::Machine& m = core_.machine();

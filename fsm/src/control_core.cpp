@@ -17,8 +17,6 @@ using kinematics::Pose;
 
 namespace {
 
-// A joint-space path is checked against the other arm every tenth of a radian of its widest joint.
-constexpr double kJointPathStepRad = 0.1;
 // The arm guard looks this far ahead along the command: a joint at the speed limit brakes to rest
 // within it at the acceleration limit (1 rad/s at 6 rad/s^2: 0.17 s).
 constexpr double kGuardLookaheadS = 0.25;
@@ -53,11 +51,14 @@ MachineParams with_arm_model(MachineParams m, const kinematics::Arm& left, const
 }  // namespace
 
 ControlCore::ControlCore(const kinematics::Arm& left, const kinematics::Arm& right,
-                         const kinematics::Head& head, const CoreParams& params) noexcept
+                         const kinematics::Head& head, const CoreParams& params,
+                         PlannerPort* planner) noexcept
     : arms_{&left, &right},
       head_(&head),
       params_(params),
-      machine_(with_arm_model(params.machine, left, right, params.control)) {
+      machine_(with_arm_model(params.machine, left, right, params.control)),
+      inline_planner_(left, right, params),
+      planner_(planner != nullptr ? planner : &inline_planner_) {
   line_control_ = params.control;
   line_control_.damping_max = std::max(params.control.damping_min, params.line_damping_max);
   line_control_.kp = params.line_kp;
@@ -164,17 +165,68 @@ bool ControlCore::joint_step(const CoreInputs& in, const JointVector& q, const J
   return false;
 }
 
-bool ControlCore::legs_keep_clear(const kinematics::Arm& arm, const JointVector& q,
-                                  const kinematics::CentreLine& other) noexcept {
-  JointVector from = q;
-  for (int i = 0; i < legs_.count; ++i) {
-    if (!kinematics::joint_path_keeps_clear(arm, scratch_data_, from, legs_.q[i], other,
-                                            params_.arm_keep_out_m, kJointPathStepRad)) {
-      return false;
-    }
-    from = legs_.q[i];
-  }
+bool ControlCore::plan_answered(PlanAnswer& answer) noexcept {
+  if (!plan_posted_) plan_posted_ = planner_->post(plan_);
+  if (!plan_posted_ || !planner_->take(PlanChannel::kMotion, plan_.id, answer)) return false;
+  pending_plan_ = false;
   return true;
+}
+
+void ControlCore::ask_plan(PlanKind kind, const ArmRequest& req, const JointVector& q,
+                           const kinematics::CentreLine& other, double apart) noexcept {
+  plan_.id = ++plan_serial_;
+  plan_.kind = kind;
+  plan_.side = req.side;
+  plan_.q = q;
+  plan_.other = other;
+  plan_.apart_m = apart;
+  plan_.motion = req;
+  plan_.goal = plan_q_;
+  pending_plan_ = true;
+  plan_posted_ = false;
+}
+
+void ControlCore::apply_plan(const PlanAnswer& a) noexcept {
+  switch (a.kind) {
+    case PlanKind::kPosture:
+      no_posture_ = !a.plan.found;
+      status_.plan_request = plan_.motion.id;
+      status_.plan = a.plan;
+      joint_move_ = a.plan.found && a.plan.joint_move;
+      retreat_ = joint_move_ && a.retreat;
+      if (retreat_) {
+        retreat_pose_ = a.retreat_pose;
+        retreat_apart_start_ = plan_.apart_m;
+      }
+      joint_path_checked_ = false;
+      // In joint space only to the posture behind the target; the servo comes in from there.
+      plan_q_ = a.plan.has_backoff ? a.plan.q_backoff : a.plan.q;
+      break;
+    case PlanKind::kJointPath:
+      // A joint-space move that would pass through the other arm is not made: unreachable at once.
+      joint_refused_ = !a.clear;
+      break;
+    case PlanKind::kLegs:
+      joint_path_checked_ = true;
+      feedback_.joint_started = true;
+      feedback_.joint_from = plan_.q;
+      legs_ = a.legs;
+      leg_ = 0;
+      joint_refused_ = !a.clear;
+      break;
+    case PlanKind::kReach:
+      break;
+  }
+}
+
+void ControlCore::collect_reach() noexcept {
+  if (!pending_reach_) return;
+  if (!reach_posted_) reach_posted_ = planner_->post(reach_plan_);
+  PlanAnswer a;
+  if (!reach_posted_ || !planner_->take(PlanChannel::kReach, reach_plan_.id, a)) return;
+  pending_reach_ = false;
+  machine_in_.reach = a.reach;
+  status_.reach = a.reach;
 }
 
 kinematics::CentreLine ControlCore::centre_line_now(int side) const noexcept {
@@ -205,7 +257,6 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
   const int o = 1 - side;
   const kinematics::CentreLine other = centre_line_now(o);
   const double apart = machine_in_.arms_apart_m;  // the two lines' distance, from tick()
-  bool no_posture = false;
   if (req.id != active_id_) {
     active_id_ = req.id;
     converged_ticks_ = 0;
@@ -213,37 +264,12 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
     feedback_ = {req.id, false, false, false, JointVector::Zero()};
     joint_move_ = false;
     joint_refused_ = false;
-    if (req.mode == ArmMode::kJoint) {
-      // A joint-space move that would pass through the other arm is not made: unreachable at once.
-      joint_refused_ = !kinematics::joint_path_keeps_clear(arm, data_[side], q, req.joint_target, other,
-                                                           params_.arm_keep_out_m, kJointPathStepRad);
-    }
-    if (req.mode == ArmMode::kPose && req.plan) {
-      const PosturePlan plan =
-          plan_posture(arm, data_[side], cp, req.target, req.has_line_end ? &req.line_end : nullptr,
-                       req.frame, q, params_.plan_min_margin, req.turn_after_rad, params_.plan_backoff_m,
-                       req.joint_space, &other, params_.arm_keep_out_m);
-      no_posture = !plan.found;
-      status_.plan_request = req.id;
-      status_.plan = plan;
-      joint_move_ = plan.found && plan.joint_move;
-      retreat_ = joint_move_ && params_.plan_retreat_m > 0.0;
-      if (retreat_) {
-        retreat_pose_ = kinematics::forward(arm, data_[side], q, kinematics::ToolFrame::kGripper);
-        retreat_pose_.translation() -= params_.plan_retreat_m * retreat_pose_.linear().col(2);
-        retreat_apart_start_ = apart;
-        // Backing out closes on the other arm for one working across: the swing starts here.
-        const kinematics::IkResult r =
-            kinematics::solve_ik(arm, scratch_data_, cp, retreat_pose_, kinematics::ToolFrame::kGripper, q);
-        retreat_ = !(r.converged &&
-                     kinematics::closing_on(kinematics::centre_line_distance(
-                                                kinematics::centre_line(arm, scratch_data_, r.q), other),
-                                            retreat_apart_start_, params_.arm_near_m));
-      }
-      joint_path_checked_ = false;
-      // In joint space only to the posture behind the target; the servo comes in from there.
-      plan_q_ = plan.has_backoff ? plan.q_backoff : plan.q;
-    }
+    no_posture_ = false;
+    pending_plan_ = false;
+    const bool planned_pose = req.mode == ArmMode::kPose && req.plan;
+    // The plan is asked for here; the motion starts once it is answered.
+    if (req.mode == ArmMode::kJoint || planned_pose)
+      ask_plan(planned_pose ? PlanKind::kPosture : PlanKind::kJointPath, req, q, other, apart);
     if (req.mode == ArmMode::kLine) {
       const Pose start = kinematics::forward(arm, data_[side], q, req.frame);
       const Eigen::Vector3d d = req.target.translation() - start.translation();
@@ -257,19 +283,31 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
     }
   }
 
-  JointVector desired = JointVector::Zero();
-  bool reached = false;
-  bool unreachable = false;
   // Only a tick the law runs on reports its terms (joint moves and turns have none).
   status_.error.setZero();
   status_.u.setZero();
   status_.u_opt.setZero();
+  if (pending_plan_) {
+    PlanAnswer a;
+    if (!plan_answered(a)) {
+      // The arm holds (the ramp brings it to rest) until its plan is there.
+      feedback_.reached = false;
+      feedback_.unreachable = false;
+      out.qdot[side].setZero();
+      return;
+    }
+    apply_plan(a);
+  }
+
+  JointVector desired = JointVector::Zero();
+  bool reached = false;
+  bool unreachable = false;
   switch (req.mode) {
     case ArmMode::kHold:
       reached = true;
       break;
     case ArmMode::kPose:
-      if (no_posture) {
+      if (no_posture_) {
         unreachable = true;
         break;
       }
@@ -286,18 +324,12 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
         break;
       }
       if (joint_move_ && !joint_path_checked_) {
-        // The plan checked the path from where the arm stood; the retreat moved it since.
-        joint_path_checked_ = true;
-        feedback_.joint_started = true;
-        feedback_.joint_from = q;
-        legs_ = joint_legs(q, plan_q_, params_.swing);
-        leg_ = 0;
-        joint_refused_ = !legs_keep_clear(arm, q, other);
-        if (joint_refused_ && legs_.count > 1) {  // the lifted swing passes the other arm: straight
-          legs_.q[0] = plan_q_;
-          legs_.count = 1;
-          joint_refused_ = !legs_keep_clear(arm, q, other);
-        }
+        // The plan checked the path from where the arm stood; the retreat moved it since: the
+        // legs from here (the arm holds until they are planned).
+        if (!pending_plan_) ask_plan(PlanKind::kLegs, req, q, other, apart);
+        PlanAnswer a;
+        if (!plan_answered(a)) break;
+        apply_plan(a);
       }
       if (joint_move_ && joint_refused_) {
         unreachable = true;
@@ -452,30 +484,21 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
   machine_in_.command.kind = in.command.kind;
   if (in.command.kind != CommandKind::kNone) machine_in_.command = in.command;
 
+  collect_reach();  // an answer that came from another thread since the last tick
   machine_.step(machine_in_, out.machine);
   machine_in_.reach = {};
   if (out.machine.reach.ask) {
-    // Asked rarely (once or twice a job): a few IK runs in this tick, well inside the period.
-    const ReachQuery& rq = out.machine.reach;
-    const int s = static_cast<int>(rq.side);
-    machine_in_.reach.answered = true;
-    machine_in_.reach.side = rq.side;
-    // Every grip until one has room (a posture at the limits is not one to rely on).
-    for (int k = 0; k < std::max(1, rq.rolls) && machine_in_.reach.margin < rq.good_margin; ++k) {
-      const Eigen::AngleAxisd roll(k * rq.roll_step_rad, rq.target.linear().col(2));
-      Pose target = rq.target, end = rq.line_end;
-      target.linear() = roll.toRotationMatrix() * rq.target.linear();
-      end.linear() = target.linear();
-      const PosturePlan p = plan_posture(*arms_[s], scratch_data_, params_.control, target, &end,
-                                         kinematics::ToolFrame::kGripper, machine_in_.arms[s].q,
-                                         rq.good_margin, rq.turn_after_rad);
-      if (p.found && p.margin > machine_in_.reach.margin) {
-        machine_in_.reach.reachable = true;
-        machine_in_.reach.margin = p.margin;
-      }
-    }
-    status_.reach = machine_in_.reach;
+    // Answered into the next tick's inputs at the soonest (the machine waits for it).
+    const int s = static_cast<int>(out.machine.reach.side);
+    reach_plan_.id = ++plan_serial_;
+    reach_plan_.kind = PlanKind::kReach;
+    reach_plan_.side = out.machine.reach.side;
+    reach_plan_.q = machine_in_.arms[s].q;
+    reach_plan_.reach = out.machine.reach;
+    pending_reach_ = true;
+    reach_posted_ = false;
   }
+  collect_reach();
 
   // The requested motion; the other arm holds.
   const ArmRequest& req = out.machine.arm;

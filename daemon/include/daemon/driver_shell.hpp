@@ -6,14 +6,18 @@
 /// cameras' rim refinement), says which cameras the machine's state needs, and turns operator
 /// commands into the core's. A driver only moves data: readings and frames in, velocities out.
 /// Not thread-safe: the core belongs to the control thread, pipeline(c) to camera c's thread.
+/// Planning::kThread gives the core a PlannerThread (the daemon's), started by start_planner();
+/// Planning::kInline plans in the tick that asks (lock-step: deterministic trials).
 
 #include <array>
 #include <cstdint>
+#include <memory>
 
 #include "daemon/camera_pipeline.hpp"
 #include "daemon/config.hpp"
 #include "daemon/daemon_valve_names.hpp"
 #include "daemon/operator_command.hpp"
+#include "daemon/planner_thread.hpp"
 #include "fsm/control_core.hpp"
 #include "kinematics/arm.hpp"
 #include "kinematics/head.hpp"
@@ -21,9 +25,12 @@
 
 namespace valved {
 
+enum class Planning { kInline, kThread };
+
 class DriverShell {
  public:
-  DriverShell(const Config& config, const kinematics::RobotDescription& nominal);
+  DriverShell(const Config& config, const kinematics::RobotDescription& nominal,
+              Planning planning = Planning::kInline);
   DriverShell(const DriverShell&) = delete;
   DriverShell& operator=(const DriverShell&) = delete;
 
@@ -37,6 +44,14 @@ class DriverShell {
     return side == kinematics::Side::kLeft ? left_ : right_;
   }
 
+  /// Starts the planner thread (Planning::kThread; nothing otherwise). Call it once the process's
+  /// CPU affinity is set, so the thread inherits it.
+  void start_planner();
+  /// Joins the planner thread once the control thread no longer ticks the core.
+  void stop_planner() noexcept;
+  /// The planner thread, or null with Planning::kInline.
+  const PlannerThread* planner() const noexcept { return planner_.get(); }
+
   /// Whether camera c is worth grabbing in the machine's current state: the head camera in Head
   /// Search, the active arm's hand camera while a job (or T_wait) needs it. RT-safe.
   bool camera_needed(int c) const noexcept;
@@ -46,6 +61,7 @@ class DriverShell {
  private:
   kinematics::Arm left_, right_;
   kinematics::Head head_;
+  std::unique_ptr<PlannerThread> planner_;  ///< before core_: it outlives the core's use of it
   fsm::ControlCore core_;
   std::array<CameraPipeline, fsm::kCameras> pipelines_;
 };

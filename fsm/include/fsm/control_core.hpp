@@ -5,15 +5,19 @@
 /// the Machine, runs the kinematic controller (sec. 5.2) for the requested motion and returns
 /// joint velocity commands that are finite, inside the position and velocity limits and
 /// acceleration-limited (they ramp, they never jump). No allocation, no locks, no I/O: the
-/// real-time daemon and the lock-step runner call the very same code.
+/// real-time daemon and the lock-step runner call the very same code. Planning (postures, reach,
+/// joint-path clearance) is asked of a PlannerPort (fsm/planner.hpp): the daemon's answers from
+/// its own thread, the lock-step runner's in the tick that asks.
 
 #include <array>
 #include <cstdint>
 
 #include "fsm/camera_observation.hpp"
+#include "fsm/core_params.hpp"
 #include "fsm/faults.hpp"
 #include "fsm/joint_legs.hpp"
 #include "fsm/machine.hpp"
+#include "fsm/planner.hpp"
 #include "fsm/posture_plan.hpp"
 #include "kinematics/arm.hpp"
 #include "kinematics/arm_clearance.hpp"
@@ -24,40 +28,6 @@
 #include "kinematics/line_reference.hpp"
 
 namespace fsm {
-
-struct CoreParams {
-  kinematics::ControllerParams control;
-  MachineParams machine;
-  double max_measurement_age_s = 0.3;  ///< older camera results are stale
-  double robot_state_timeout_s = 0.1;  ///< no joint reading this long: fault
-  double vision_down_s = 2.0;          ///< the active camera silent this long: fault
-  double joint_accel_limit = 6.0;      ///< |d qdot / dt| cap [rad/s^2]: commands ramp
-  double stall_timeout_s = 4.0;        ///< no progress this long toward a pose: unreachable
-  double line_accel_m_s2 = 0.1;        ///< approach/retreat acceleration
-  double line_damping_max = 0.01;      ///< damping cap on lines: the cap bends a tracked line sideways
-  double line_kp = 0.8;                ///< position gain tracking a line [1/s]
-  double head_fx_px = 402.3;           ///< head camera intrinsics, for the bearing of a set
-  double head_cx_px = 669.6;
-  double head_fy_px = 402.3;
-  double head_cy_px = 404.3;
-  int reached_ticks = 5;  ///< converged this many ticks in a row = reached
-  /// Planned poses (ArmRequest::plan): a posture whose joints all keep this normalized margin
-  /// (0 at a limit, 1 at mid-range) at the target and at the line's end is good enough.
-  double plan_min_margin = 0.05;
-  double plan_joint_speed = 0.6;  ///< fastest joint of a planned joint-space move [rad/s]
-  double plan_backoff_m = 0.1;    ///< a planned joint-space move ends this far behind its target
-  /// ... and starts this far behind where the gripper is, backed straight out along its axis: a
-  /// joint-space path swings the hand, which near the wheel is a neighbouring wheel's layer.
-  double plan_retreat_m = 0.1;
-  /// ... but stops where it closes on the other arm inside this (kinematics::closing_on) [m].
-  double arm_near_m = 0.3;
-  /// A planned joint-space move keeps the arms' centre lines this far apart on its way [m]: the
-  /// links are about 0.1 m thick.
-  double arm_keep_out_m = 0.15;
-  /// No command ever brings the arms' centre lines closer than this [m] (0: no guard).
-  double arm_guard_m = 0.11;
-  SwingPosture swing;  ///< how a planned joint-space move swings the arm across (fsm::joint_legs)
-};
 
 /// The robot's joint reading as the backend gives it.
 struct RobotReading {
@@ -110,8 +80,10 @@ struct CoreOutputs {
 class ControlCore {
  public:
   /// The arms and head are the controller's nominal model; they must outlive the core.
+  /// `planner` (may be null: the core's own InlinePlanner, answering in the tick that asks) is
+  /// where plans are asked for; it must outlive the core.
   ControlCore(const kinematics::Arm& left, const kinematics::Arm& right, const kinematics::Head& head,
-              const CoreParams& params) noexcept;
+              const CoreParams& params, PlannerPort* planner = nullptr) noexcept;
 
   /// One control period. RT-safe: noexcept, no allocation, no locks, no I/O.
   void tick(const CoreInputs& in, CoreOutputs& out) noexcept;
@@ -132,9 +104,14 @@ class ControlCore {
   /// One tick of a joint-space move to `goal`; true once there.
   bool joint_step(const CoreInputs& in, const kinematics::JointVector& q, const kinematics::JointVector& goal,
                   kinematics::JointVector& qdot, bool& unreachable) noexcept;
-  /// Whether every leg of legs_, from `q`, keeps clear of `other`.
-  bool legs_keep_clear(const kinematics::Arm& arm, const kinematics::JointVector& q,
-                       const kinematics::CentreLine& other) noexcept;
+  /// Asks for the motion's plan (plan_); the arm holds until it is answered.
+  void ask_plan(PlanKind kind, const ArmRequest& req, const kinematics::JointVector& q,
+                const kinematics::CentreLine& other, double apart) noexcept;
+  void apply_plan(const PlanAnswer& answer) noexcept;
+  /// Posts `plan_` (again, when the port was full) and takes its answer once it is there.
+  bool plan_answered(PlanAnswer& answer) noexcept;
+  /// Posts the machine's reach question, or takes its answer, into machine_in_.reach.
+  void collect_reach() noexcept;
   void finish(const CoreInputs& in, CoreOutputs& out) noexcept;
   /// A new best error toward the current target (or a target still moving) restarts the stall
   /// clock that calls it unreachable.
@@ -175,8 +152,17 @@ class ControlCore {
   Eigen::Vector3d line_end_ = Eigen::Vector3d::Zero();  ///< the line's end as planned
   kinematics::ControllerParams line_control_;           ///< control with line_damping_max
   bool joint_move_ = false;                             ///< a planned pose: in joint space first
-  kinematics::ArmData
-      scratch_data_;  ///< the reach question's IK and the arm guard's look-ahead: data_ keeps the reading
+  kinematics::ArmData scratch_data_;  ///< the arm guard's look-ahead: data_ keeps the reading
+  InlinePlanner inline_planner_;
+  PlannerPort* planner_;
+  std::uint32_t plan_serial_ = 0;
+  PlanRequest plan_;           ///< the motion's plan request, while pending_plan_
+  bool pending_plan_ = false;  ///< the motion waits for plan_'s answer (the arm holds)
+  bool plan_posted_ = false;
+  PlanRequest reach_plan_;  ///< the machine's reach question, while pending_reach_
+  bool pending_reach_ = false;
+  bool reach_posted_ = false;
+  bool no_posture_ = false;     ///< a planned pose for which no posture was found: unreachable
   bool joint_refused_ = false;  ///< a joint-space move (or part) whose path passes the other arm: not made
   bool retreat_ = false;        ///< ... after backing out to retreat_pose_
   kinematics::Pose retreat_pose_ = kinematics::Pose::Identity();

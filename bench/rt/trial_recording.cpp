@@ -7,6 +7,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "daemon/camera_pipeline.hpp"
 #include "daemon/driver_shell.hpp"
 #include "daemon/scene_loader.hpp"
 #include "daemon/sim_mapping.hpp"
@@ -29,8 +30,8 @@ TrialRecording record_trial(const valved::Config& config, const kinematics::Robo
   const sim::Scene scene = valved::load_scene(config.backend.scene, robot);
   sim::World world(
       robot, scene, static_cast<std::uint64_t>(config.backend.seed),
-      {valved::to_sim_intrinsics(config.cameras.head), valved::to_sim_intrinsics(config.cameras.left_hand),
-       valved::to_sim_intrinsics(config.cameras.right_hand)});
+      {valved::to_camera_model(config.cameras.head), valved::to_camera_model(config.cameras.left_hand),
+       valved::to_camera_model(config.cameras.right_hand)});
   valved::DriverShell shell(config, robot);
   fsm::ControlCore& core = shell.core();
   const double dt = config.control.period_s;

@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
   const std::uint64_t seed = 2015;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  sim::CameraRenderer renderer{sim::CameraIntrinsics{}};
+  sim::CameraRenderer renderer{vision::CameraModel{}};
   std::vector<Item> items;
   std::vector<double> render_ms;
   for (int i = 0; i < frames; ++i) {

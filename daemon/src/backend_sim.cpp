@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "daemon/camera_pipeline.hpp"
 #include "daemon/sim_mapping.hpp"
 #include "sim/camera_renderer.hpp"
 #include "sim/render_scene.hpp"
@@ -23,7 +24,7 @@ class SimBackend::Camera final : public CameraBackend {
   Camera(SimBackend& backend, fsm::CameraId id)
       : backend_(backend),
         id_(id),
-        renderer_(to_sim_intrinsics(backend.cameras_[static_cast<int>(id)])),
+        renderer_(to_camera_model(backend.cameras_[static_cast<int>(id)])),
         period_s_(1.0 / backend.cameras_[static_cast<int>(id)].fps) {}
 
   bool grab(cv::Mat& out, double& capture_t) override {
@@ -73,9 +74,9 @@ SimBackend::SimBackend(const Config& config, const kinematics::RobotDescription&
       cameras_{config.cameras.head, config.cameras.left_hand, config.cameras.right_hand},
       world_(std::make_unique<sim::World>(
           nominal, scene, seed,
-          std::array<sim::CameraIntrinsics, 3>{to_sim_intrinsics(config.cameras.head),
-                                               to_sim_intrinsics(config.cameras.left_hand),
-                                               to_sim_intrinsics(config.cameras.right_hand)})),
+          std::array<vision::CameraModel, 3>{to_camera_model(config.cameras.head),
+                                             to_camera_model(config.cameras.left_hand),
+                                             to_camera_model(config.cameras.right_hand)})),
       seed_(seed) {}
 
 SimBackend::~SimBackend() {

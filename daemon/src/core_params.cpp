@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "daemon/camera_pipeline.hpp"
 #include "daemon/kinematics_params.hpp"
 
 namespace valved {
@@ -22,10 +23,7 @@ fsm::CoreParams to_core_params(const Config& c) noexcept {
   p.arm_guard_m = c.control.arm_guard_m;
   p.swing = {c.control.swing_s0_rad, c.control.swing_s1_rad, c.control.swing_e1_rad};
   p.plan_joint_speed = c.control.plan_joint_speed;
-  p.head_fx_px = c.cameras.head.fx;
-  p.head_cx_px = c.cameras.head.cx;
-  p.head_fy_px = c.cameras.head.fy;
-  p.head_cy_px = c.cameras.head.cy;
+  p.head_camera = to_camera_model(c.cameras.head);
 
   const ProcedureConfig& s = c.procedure;
   fsm::MachineParams& m = p.machine;

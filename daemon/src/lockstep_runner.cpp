@@ -6,6 +6,7 @@
 #include <deque>
 #include <limits>
 
+#include "daemon/camera_pipeline.hpp"
 #include "daemon/driver_shell.hpp"
 #include "daemon/sim_mapping.hpp"
 #include "fsm/alignment.hpp"
@@ -28,8 +29,8 @@ struct LockstepRunner::Impl {
       : config(c),
         scene(s),
         world(d, s, seed,
-              {to_sim_intrinsics(c.cameras.head), to_sim_intrinsics(c.cameras.left_hand),
-               to_sim_intrinsics(c.cameras.right_hand)}),
+              {to_camera_model(c.cameras.head), to_camera_model(c.cameras.left_hand),
+               to_camera_model(c.cameras.right_hand)}),
         shell(c, d) {}
 
   const kinematics::Arm& arm(kinematics::Side s) const { return shell.arm(s); }

@@ -4,18 +4,6 @@
 
 namespace valved {
 
-sim::CameraIntrinsics to_sim_intrinsics(const CameraConfig& c) noexcept {
-  sim::CameraIntrinsics k;
-  k.width = c.width;
-  k.height = c.height;
-  k.fx = c.fx;
-  k.fy = c.fy;
-  k.cx = c.cx;
-  k.cy = c.cy;
-  k.distortion = c.distortion;
-  return k;
-}
-
 fsm::ValveId valve_id(const sim::Scene& scene, int flat) noexcept {
   int i = 0;
   for (std::size_t p = 0; p < scene.panels.size(); ++p) {

@@ -468,8 +468,8 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
   // set in view, the one case anything reads it: the arm steps skip the head's pose and atan2.
   hv.bearing_rad = 0.0;
   if (hv.lit_sets > 0) {
-    const Eigen::Vector3d ray_cam((h.centre_u_px - params_.head_cx_px) / params_.head_fx_px,
-                                  (h.centre_v_px - params_.head_cy_px) / params_.head_fy_px, 1.0);
+    const Eigen::Vector2d xy = params_.head_camera.normalize({h.centre_u_px, h.centre_v_px});
+    const Eigen::Vector3d ray_cam(xy.x(), xy.y(), 1.0);
     const Eigen::Vector3d ray = head_->camera_pose(head_pan_at(h.capture_t)).linear() * ray_cam;
     hv.bearing_rad = std::atan2(ray.y(), ray.x());
   }

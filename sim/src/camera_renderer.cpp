@@ -84,7 +84,7 @@ inline std::uint8_t sat_u8(double v) {
 
 }  // namespace
 
-CameraRenderer::CameraRenderer(const CameraIntrinsics& intrinsics) : k_(intrinsics) {
+CameraRenderer::CameraRenderer(const vision::CameraModel& intrinsics) : k_(intrinsics) {
   if (k_.width <= 0 || k_.height <= 0 || !(k_.fx > 0.0) || !(k_.fy > 0.0)) {
     throw std::invalid_argument("CameraRenderer: width, height, fx and fy must be positive");
   }

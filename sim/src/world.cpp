@@ -38,7 +38,7 @@ const char* to_string(CameraId c) noexcept {
 }
 
 World::World(const kinematics::RobotDescription& nominal, const Scene& scene, std::uint64_t seed,
-             const std::array<CameraIntrinsics, kCameras>& cameras)
+             const std::array<vision::CameraModel, kCameras>& cameras)
     : scene_(scene),
       truth_(perturb_description(nominal, scene.robot.errors, seed)),
       arms_{kinematics::Arm(truth_.arms[0]), kinematics::Arm(truth_.arms[1])},

@@ -65,8 +65,8 @@ class CoreFixture : public ::testing::Test {
     o.frame_ok = true;
     o.lit_sets = 1;
     o.in_roi = in_roi;
-    o.centre_u_px = params.head_cx_px + du_px;
-    o.centre_v_px = params.head_cy_px;
+    o.centre_u_px = params.head_camera.cx + du_px;
+    o.centre_v_px = params.head_camera.cy;
     return o;
   }
 

@@ -120,8 +120,8 @@ class PlannerFixture : public ::testing::Test {
         o.lit_sets = 1;
         if (c == 0) {
           o.in_roi = true;
-          o.centre_u_px = params.head_cx_px - 200.0;
-          o.centre_v_px = params.head_cy_px;
+          o.centre_u_px = params.head_camera.cx - 200.0;
+          o.centre_v_px = params.head_camera.cy;
         } else {
           o.has_pose = true;
           o.p_cam = Eigen::Vector3d(0.01, -0.02, 0.35);

@@ -42,7 +42,7 @@ TEST(RenderOrder, EveryWheelTheHeadCameraHasInViewShowsItsHub) {
     world.render(sim::CameraId::kHead, img);
     const sim::RenderScene& rs = world.render_scene();
     const Eigen::Isometry3d T_cam_world = world.true_camera(sim::CameraId::kHead).inverse();
-    const sim::CameraRenderer projector{sim::CameraIntrinsics{}};
+    const sim::CameraRenderer projector{vision::CameraModel{}};
     for (std::size_t i = 0; i < rs.wheels.size(); ++i) {
       const Eigen::Vector3d hub = T_cam_world * rs.wheels[i].T_world_valve.translation();
       Eigen::Vector2d px;

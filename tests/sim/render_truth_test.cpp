@@ -48,7 +48,7 @@ TEST(RenderTruth, LedCentroidsMatchTheirProjectionWithinHalfAPixel) {
     w.render(sim::CameraId::kHead, img);
     ASSERT_EQ(img.cols, 1280);
     ASSERT_EQ(img.rows, 800);
-    const sim::CameraIntrinsics k;
+    const vision::CameraModel k;
     int found = 0;
     double worst = 0.0;
     const int first = pan > 0 ? 0 : 4;
@@ -75,7 +75,7 @@ TEST(RenderTruth, DarkValvesShowNoCores) {
   w.set_head_position(0.61);
   cv::Mat img;
   w.render(sim::CameraId::kHead, img);
-  const sim::CameraIntrinsics k;
+  const vision::CameraModel k;
   for (int v = 0; v < 4; ++v) {
     for (const Eigen::Vector3d& p : w.valve_truth(v, sim::CameraId::kHead).leds_cam) {
       const Eigen::Vector2d px(k.fx * p.x() / p.z() + k.cx, k.fy * p.y() / p.z() + k.cy);

@@ -32,7 +32,7 @@ Eigen::Vector2d core_centroid(const cv::Mat& img, const Eigen::Vector2d& near, i
 TEST(CameraRenderer, LedCentroidsMatchProjectionWithinHalfPixel) {
   const std::uint64_t seed = 11;
   std::mt19937_64 rng(seed);
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   cv::Mat img;
   for (int trial = 0; trial < 12; ++trial) {
     ValveFrameSpec s;
@@ -50,7 +50,7 @@ TEST(CameraRenderer, LedCentroidsMatchProjectionWithinHalfPixel) {
 }
 
 TEST(CameraRenderer, IsDeterministicPerSeed) {
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   ValveFrameSpec s;
   s.T_cam_valve = valve_pose(0.5, 0.1, 0.0, 0.3, 0.0, 0.0);
   s.conditions.noise_sigma = 3.0;
@@ -64,7 +64,7 @@ TEST(CameraRenderer, IsDeterministicPerSeed) {
 }
 
 TEST(CameraRenderer, NoiseHasTheConfiguredSigma) {
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   sim::RenderScene scene;
   scene.background_bgr = Eigen::Vector3d(100, 100, 100);
   scene.conditions.noise_sigma = 4.0;
@@ -77,7 +77,7 @@ TEST(CameraRenderer, NoiseHasTheConfiguredSigma) {
 }
 
 TEST(CameraRenderer, NoiseSaturatesAtBlackAndWhiteInsteadOfWrapping) {
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   for (const double level : {2.0, 253.0}) {
     sim::RenderScene scene;
     scene.background_bgr = Eigen::Vector3d(level, level, level);
@@ -95,7 +95,7 @@ TEST(CameraRenderer, NoiseSaturatesAtBlackAndWhiteInsteadOfWrapping) {
 }
 
 TEST(CameraRenderer, ReflectionIsItsRotatedGaussianOnADarkBackground) {
-  const sim::CameraIntrinsics k;
+  const vision::CameraModel k;
   sim::CameraRenderer r{k};
   sim::RenderScene scene;
   scene.background_bgr = Eigen::Vector3d(0, 0, 0);
@@ -135,7 +135,7 @@ TEST(CameraRenderer, ReflectionIsItsRotatedGaussianOnADarkBackground) {
 }
 
 TEST(CameraRenderer, NearerPanelHidesLedsBehindIt) {
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   ValveFrameSpec s;
   s.T_cam_valve = valve_pose(0.6, 0.0, 0.0, 0.0, 0.0, 0.0);
   s.conditions.noise_sigma = 0.0;
@@ -159,7 +159,7 @@ TEST(CameraRenderer, NearerPanelHidesLedsBehindIt) {
 }
 
 TEST(CameraRenderer, DistortedProjectionMatchesOpenCv) {
-  sim::CameraIntrinsics k;
+  vision::CameraModel k;
   k.distortion = {-0.28, 0.09, 0.001, -0.0005, -0.012};
   sim::CameraRenderer r(k);
   const cv::Matx33d K(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
@@ -177,7 +177,7 @@ TEST(CameraRenderer, DistortedProjectionMatchesOpenCv) {
 }
 
 TEST(CameraRenderer, DistortedFrameKeepsLedsAtTheirDistortedProjection) {
-  sim::CameraIntrinsics k;
+  vision::CameraModel k;
   k.distortion = {-0.2, 0.05, 0.0, 0.0, 0.0};
   sim::CameraRenderer r(k);
   ValveFrameSpec s;
@@ -193,7 +193,7 @@ TEST(CameraRenderer, DistortedFrameKeepsLedsAtTheirDistortedProjection) {
 }
 
 TEST(CameraRenderer, ReusesItsOutputAndDoesNotAllocateWithoutBlur) {
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   ValveFrameSpec s;
   s.T_cam_valve = valve_pose(0.5, 0.0, 0.0, 0.4, 0.0, 0.0);
   s.conditions.noise_sigma = 2.0;
@@ -208,7 +208,7 @@ TEST(CameraRenderer, ReusesItsOutputAndDoesNotAllocateWithoutBlur) {
 }
 
 TEST(CameraRenderer, RejectsBadIntrinsics) {
-  sim::CameraIntrinsics k;
+  vision::CameraModel k;
   k.fx = 0.0;
   EXPECT_THROW(sim::CameraRenderer{k}, std::invalid_argument);
 }

@@ -22,7 +22,7 @@ vision::FrameProcessor make_processor() {
 TEST(FrameProcessor, RenderedFramesGiveTheTruePose) {
   const std::uint64_t seed = 41;
   std::mt19937_64 rng(seed);
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   auto proc = make_processor();
   std::vector<double> pe, ne;
   cv::Mat img;
@@ -52,7 +52,7 @@ TEST(FrameProcessor, RenderedFramesGiveTheTruePose) {
 }
 
 TEST(FrameProcessor, ReportsWhetherTheValveIsInTheRoiBand) {
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   auto proc = make_processor();
   cv::Mat img;
   // (669.6 - ...) / 402.3: centre column at 0.5 of the width needs x ~ 0 at cx = 669.6 (0.523).
@@ -73,7 +73,7 @@ TEST(FrameProcessor, ReportsWhetherTheValveIsInTheRoiBand) {
 }
 
 TEST(FrameProcessor, AWrongSizedFrameIsNotAMiss) {
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   auto proc = make_processor();
   ValveFrameSpec s;
   s.T_cam_valve = valve_pose(0.5, 0.05, 0.0, 0.3, 0.5, 0.2);

@@ -143,7 +143,7 @@ TEST_P(LedDetectorConditions, FastFindsAtLeastAsOftenAsPaperAndIsNeverWrong) {
   const Condition c = GetParam();
   const std::uint64_t seed = 1000 + static_cast<std::uint64_t>(c);
   std::mt19937_64 rng(seed);
-  sim::CameraRenderer renderer{sim::CameraIntrinsics{}};
+  sim::CameraRenderer renderer{vision::CameraModel{}};
   auto fast = make_detector(vision::DetectorMode::kFast);
   auto paper = make_detector(vision::DetectorMode::kPaper);
   const int frames = 14;
@@ -183,7 +183,7 @@ INSTANTIATE_TEST_SUITE_P(AllConditions, LedDetectorConditions,
                          [](const auto& info) { return std::string(name(info.param)); });
 
 TEST(LedDetector, UnlitLedsAreNotFound) {
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   ValveFrameSpec s;
   s.T_cam_valve = valve_pose(0.5, 0.1, 0.0, 0.3, 0.0, 0.0);
   s.lit = false;
@@ -196,7 +196,7 @@ TEST(LedDetector, UnlitLedsAreNotFound) {
 }
 
 TEST(LedDetector, TwoLitValvesAreAmbiguous) {
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   ValveFrameSpec a, b;
   a.T_cam_valve = valve_pose(0.6, -0.15, 0.0, 0.2, 0.0, 0.0);
   b.T_cam_valve = valve_pose(0.6, 0.15, 0.0, 0.2, 0.0, 0.3);
@@ -211,7 +211,7 @@ TEST(LedDetector, TwoLitValvesAreAmbiguous) {
 }
 
 TEST(LedDetector, OccludedLedGivesNotFound) {
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   ValveFrameSpec s;
   s.T_cam_valve = valve_pose(0.6, 0.0, 0.0, 0.0, 0.0, 0.0);
   auto scene = make_valve_scene(s);
@@ -249,7 +249,7 @@ TEST(LedDetector, RedLampsInANonSquareLayoutAreNotASquare) {
   // turned about its diagonal as weak perspective sees it: only the perspective, about a pixel
   // here and less than hand-fitted LEDs' placement noise, tells them apart, so only the metric
   // check alone refuses it.
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   for (int layout = 0; layout < 3; ++layout) {
     sim::RenderScene scene;
     scene.conditions.noise_sigma = 2.0;
@@ -287,7 +287,7 @@ TEST(LedDetector, FindsSmallFarSquaresOfHandFittedLedsAtTheImageEdge) {
   const std::uint64_t seed = 4051;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   vision::LedDetectorParams p;
   p.tracking = false;
   p.square_tolerance = 0.6;  // etc/valved.yaml: vision.head_square_tolerance
@@ -331,7 +331,7 @@ TEST(LedDetector, WrongSizeOrTypeIsBadImage) {
 }
 
 TEST(LedDetector, TracksInAWindowAfterASuccessAndAgreesWithFullSearch) {
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   auto tracker = make_detector(vision::DetectorMode::kFast, true);
   auto full = make_detector(vision::DetectorMode::kFast, false);
   cv::Mat img;
@@ -352,7 +352,7 @@ TEST(LedDetector, TracksInAWindowAfterASuccessAndAgreesWithFullSearch) {
 }
 
 TEST(LedDetector, FastModeDoesNotAllocateAfterConstruction) {
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   std::mt19937_64 rng(77);
   std::vector<cv::Mat> frames;
   for (auto c : {Condition::kClean, Condition::kBrighterDistractors, Condition::kReflections}) {

@@ -27,7 +27,7 @@ struct GlareFrame {
 
 /// Where the ray through pixel px meets the plane through p0 with normal n (camera frame).
 Eigen::Vector3d on_plane(const Eigen::Vector2d& px, const Eigen::Vector3d& p0, const Eigen::Vector3d& n) {
-  const sim::CameraIntrinsics k;
+  const vision::CameraModel k;
   const Eigen::Vector3d ray((px.x() - k.cx) / k.fx, (px.y() - k.cy) / k.fy, 1.0);
   return ray * (n.dot(p0) / n.dot(ray));
 }
@@ -90,7 +90,7 @@ struct Tally {
 /// Renders `frames` glare frames and runs a fresh fast detector (no tracking) on each.
 Tally run(std::uint64_t seed, int frames, double square_tolerance) {
   std::mt19937_64 rng(seed);
-  sim::CameraRenderer renderer{sim::CameraIntrinsics{}};
+  sim::CameraRenderer renderer{vision::CameraModel{}};
   vision::LedDetectorParams p;
   p.tracking = false;
   p.square_tolerance = square_tolerance;

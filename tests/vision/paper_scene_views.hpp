@@ -42,7 +42,7 @@ class PaperSceneViews {
         scene_(sim::randomize_scene(valved::load_scene(VALVED_SOURCE_DIR "/etc/scenes/paper.yaml", robot_),
                                     scene_seed)),
         world_(std::make_unique<sim::World>(robot_, scene_, scene_seed)),
-        renderer_(sim::CameraIntrinsics{}) {}
+        renderer_(vision::CameraModel{}) {}
 
   int valve_count() const { return world_->valve_count(); }
 

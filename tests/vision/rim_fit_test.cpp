@@ -59,7 +59,7 @@ ValveFrameSpec placement_error_frame(std::mt19937_64& rng, double range_min, dou
 TEST(RimFitter, RemovesTheTiltThatLedPlacementErrorsCause) {
   const std::uint64_t seed = 1234;
   std::mt19937_64 rng(seed);
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   Pipeline p;
   std::vector<double> led_n, rim_n, led_p, rim_p, roll;
   int frames = 0, fitted = 0;
@@ -110,7 +110,7 @@ TEST(RimFitter, RemovesTheTiltThatLedPlacementErrorsCause) {
 TEST(RimFitter, FilteredEstimateOfOneValveMeetsTheProcedureBudget) {
   const std::uint64_t seed = 77;
   std::mt19937_64 rng(seed);
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   Pipeline p;
   std::vector<double> ne, pe;
   cv::Mat img;
@@ -136,7 +136,7 @@ TEST(RimFitter, FilteredEstimateOfOneValveMeetsTheProcedureBudget) {
 }
 
 TEST(RimFitter, WithoutAVisibleRimTheLedPoseStands) {
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   Pipeline p;
   ValveFrameSpec s;
   s.T_cam_valve = valve_pose(0.3, 0.0, 0.0, 0.5, 0.3, 0.2);
@@ -185,7 +185,7 @@ TEST(RimFitter, RejectsGreyPaintAndBadGeometry) {
 }
 
 TEST(RimFitter, DoesNotAllocate) {
-  sim::CameraRenderer r{sim::CameraIntrinsics{}};
+  sim::CameraRenderer r{vision::CameraModel{}};
   Pipeline p;
   ValveFrameSpec s;
   s.T_cam_valve = valve_pose(0.3, 0.0, 0.0, 0.5, 0.3, 0.2);

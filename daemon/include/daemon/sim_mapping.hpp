@@ -1,7 +1,6 @@
 #pragma once
 /// What the simulator's backends (the daemon's sim backend and the lock-step runner) translate:
-/// camera config to the renderer's intrinsics, and the scene's flat valve index to the operator's
-/// PANEL/VALVE numbers.
+/// the scene's flat valve index to the operator's PANEL/VALVE numbers.
 
 #include "daemon/config.hpp"
 #include "fsm/inputs.hpp"
@@ -11,9 +10,6 @@
 #include "sim/scene.hpp"
 
 namespace valved {
-
-/// The renderer's intrinsics of a camera's config section.
-sim::CameraIntrinsics to_sim_intrinsics(const CameraConfig& camera) noexcept;
 
 /// (panel, valve) numbers, 1-based, of a flat valve index; {0, 0} when there is no such valve.
 fsm::ValveId valve_id(const sim::Scene& scene, int flat) noexcept;

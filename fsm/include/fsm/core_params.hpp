@@ -4,6 +4,7 @@
 #include "fsm/joint_legs.hpp"
 #include "fsm/params.hpp"
 #include "kinematics/control_law.hpp"
+#include "vision/camera_model.hpp"
 
 namespace fsm {
 
@@ -18,11 +19,8 @@ struct CoreParams {
   double line_accel_m_s2 = 0.1;        ///< approach/retreat acceleration
   double line_damping_max = 0.01;      ///< damping cap on lines: the cap bends a tracked line sideways
   double line_kp = 0.8;                ///< position gain tracking a line [1/s]
-  double head_fx_px = 402.3;           ///< head camera intrinsics, for the bearing of a set
-  double head_cx_px = 669.6;
-  double head_fy_px = 402.3;
-  double head_cy_px = 404.3;
-  int reached_ticks = 5;  ///< converged this many ticks in a row = reached
+  vision::CameraModel head_camera;     ///< the head camera, for the bearing of a set
+  int reached_ticks = 5;               ///< converged this many ticks in a row = reached
   /// Planned poses (ArmRequest::plan): a posture whose joints all keep this normalized margin
   /// (0 at a limit, 1 at mid-range) at the target and at the line's end is good enough.
   double plan_min_margin = 0.05;

@@ -15,6 +15,8 @@
 /// model) is applied to every projected vertex and emitter centre (edges subdivided), so
 /// distorted frames need no remap.
 ///
+/// The camera is a vision::CameraModel, the one the vision pipeline and the core use.
+///
 /// Threading: render() uses no shared state; one renderer must not be used by two threads.
 
 #include <array>
@@ -27,24 +29,14 @@
 #include <opencv2/core.hpp>
 
 #include "sim/render_scene.hpp"
+#include "vision/camera_model.hpp"
 
 namespace sim {
-
-/// Pinhole intrinsics [px] with OpenCV's distortion coefficients k1 k2 p1 p2 k3.
-struct CameraIntrinsics {
-  int width = 1280;
-  int height = 800;
-  double fx = 402.3;
-  double fy = 402.3;
-  double cx = 669.6;
-  double cy = 404.3;
-  std::array<double, 5> distortion{0.0, 0.0, 0.0, 0.0, 0.0};
-};
 
 class CameraRenderer {
  public:
   /// Throws std::invalid_argument on a non-positive size or focal length.
-  explicit CameraRenderer(const CameraIntrinsics& intrinsics);
+  explicit CameraRenderer(const vision::CameraModel& intrinsics);
 
   /// Renders the scene seen from T_world_cam, the camera's OpenCV optical frame in the world
   /// (z forward along the view, x right, y down in the image), into out_bgr (CV_8UC3,
@@ -60,7 +52,7 @@ class CameraRenderer {
   /// Pixel of a point given in the camera frame; false when z <= 0.
   bool project_cam(const Eigen::Vector3d& p_cam, Eigen::Vector2d& px) const;
 
-  const CameraIntrinsics& intrinsics() const { return k_; }
+  const vision::CameraModel& intrinsics() const { return k_; }
 
  private:
   /// A panel or a wheel in the camera frame (for ordering and occlusion).
@@ -91,7 +83,7 @@ class CameraRenderer {
                         const Eigen::Vector3d& light_cam, double depth) const;
   Eigen::Vector3d haze_mix(const Eigen::Vector3d& bgr, double depth) const;
 
-  CameraIntrinsics k_;
+  vision::CameraModel k_;
   bool distorted_ = false;
   double max_tan_ = 0.0;  ///< frustum half-width (normalized coords) used for clipping
   /// Unit field, sigma = 32 levels, clipped to +-127; shared by every renderer (one seed), of

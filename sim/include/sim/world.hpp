@@ -105,7 +105,7 @@ class World {
   /// scene.robot.errors with `seed`. `cameras` are the three cameras' intrinsics (head, left,
   /// right). Throws std::invalid_argument when the scene's schedule names no valve.
   World(const kinematics::RobotDescription& nominal, const Scene& scene, std::uint64_t seed,
-        const std::array<CameraIntrinsics, kCameras>& cameras = {});
+        const std::array<vision::CameraModel, kCameras>& cameras = {});
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;
@@ -229,7 +229,7 @@ class World {
   std::vector<OperatorEvent> events_;
   std::size_t events_read_ = 0;
 
-  std::array<CameraIntrinsics, kCameras> intrinsics_;
+  std::array<vision::CameraModel, kCameras> intrinsics_;
   std::array<std::unique_ptr<CameraRenderer>, kCameras> renderers_;
   RenderScene render_scene_;
   std::uint64_t frames_ = 0;

@@ -7,25 +7,15 @@
 
 #include <gtest/gtest.h>
 
-#include "daemon/core_params.hpp"
-#include "daemon/robot_loader.hpp"
+#include "core_model.hpp"
 #include "kinematics/forward_kinematics.hpp"
 
 namespace {
 
 using kinematics::JointVector;
 
-class PlannerThreadTest : public ::testing::Test {
+class PlannerThreadTest : public ::testing::Test, protected testing_support::CoreModel {
  protected:
-  PlannerThreadTest()
-      : config(valved::load_config(std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml")),
-        robot(valved::load_robot(config)),
-        left(robot.arm(kinematics::Side::kLeft)),
-        right(robot.arm(kinematics::Side::kRight)),
-        params(valved::to_core_params(config)) {
-    neutral = Eigen::Map<const JointVector>(robot.neutral.data());
-  }
-
   /// The left gripper's pose `ahead_m` in front of where it is at neutral.
   kinematics::Pose ahead(double ahead_m) {
     kinematics::ArmData data;
@@ -79,12 +69,6 @@ class PlannerThreadTest : public ::testing::Test {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     return p.idle();
   }
-
-  valved::Config config;
-  kinematics::RobotDescription robot;
-  kinematics::Arm left, right;
-  fsm::CoreParams params;
-  JointVector neutral;
 };
 
 }  // namespace

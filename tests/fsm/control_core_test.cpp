@@ -10,24 +10,16 @@
 #include <gtest/gtest.h>
 
 #include "alloc_counter.hpp"
-#include "daemon/core_params.hpp"
-#include "daemon/robot_loader.hpp"
+#include "core_model.hpp"
 #include "kinematics/arm_clearance.hpp"
 #include "kinematics/forward_kinematics.hpp"
 
 namespace {
 
-class CoreFixture : public ::testing::Test {
+class CoreFixture : public ::testing::Test, protected testing_support::CoreModel {
  protected:
-  CoreFixture()
-      : config(valved::load_config(std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml")),
-        robot(valved::load_robot(config)),
-        left(robot.arm(kinematics::Side::kLeft)),
-        right(robot.arm(kinematics::Side::kRight)),
-        head(robot.head),
-        params(valved::to_core_params(config)),
-        core(left, right, head, params) {
-    q[0] = Eigen::Map<const kinematics::JointVector>(robot.neutral.data());
+  CoreFixture() : core(left, right, head, params) {
+    q[0] = neutral;
     q[1] = q[0];
     q[1][0] = -q[0][0];
   }
@@ -78,11 +70,6 @@ class CoreFixture : public ::testing::Test {
     in.command.jobs[0].angle_rad = 1.5;
   }
 
-  valved::Config config;
-  kinematics::RobotDescription robot;
-  kinematics::Arm left, right;
-  kinematics::Head head;
-  fsm::CoreParams params;
   fsm::ControlCore core;
   std::array<kinematics::JointVector, 2> q;
   fsm::CoreInputs in;

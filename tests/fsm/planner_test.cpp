@@ -6,8 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "daemon/core_params.hpp"
-#include "daemon/robot_loader.hpp"
+#include "core_model.hpp"
 #include "fsm/control_core.hpp"
 #include "kinematics/forward_kinematics.hpp"
 
@@ -55,18 +54,8 @@ class LatePlanner final : public fsm::PlannerPort {
   Slot slots_[fsm::kPlanChannels];
 };
 
-class PlannerFixture : public ::testing::Test {
+class PlannerFixture : public ::testing::Test, protected testing_support::CoreModel {
  protected:
-  PlannerFixture()
-      : config(valved::load_config(std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml")),
-        robot(valved::load_robot(config)),
-        left(robot.arm(kinematics::Side::kLeft)),
-        right(robot.arm(kinematics::Side::kRight)),
-        head(robot.head),
-        params(valved::to_core_params(config)) {
-    neutral = Eigen::Map<const JointVector>(robot.neutral.data());
-  }
-
   /// A reach question for the left arm: hold a pose 0.15 m in front of where its gripper is now.
   fsm::PlanRequest reach_request(std::uint32_t id) {
     kinematics::ArmData data;
@@ -149,13 +138,6 @@ class PlannerFixture : public ::testing::Test {
     }
     return r;
   }
-
-  valved::Config config;
-  kinematics::RobotDescription robot;
-  kinematics::Arm left, right;
-  kinematics::Head head;
-  fsm::CoreParams params;
-  JointVector neutral;
 };
 
 }  // namespace

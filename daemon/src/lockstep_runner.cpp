@@ -353,7 +353,7 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
         m.track_entry(outcomes[jobs.front()], valve_of[jobs.front()]);
       if (options.on_diagnostic && !jobs.empty() &&
           (to == fsm::State::kApproach || to == fsm::State::kTurn || to == fsm::State::kRetract ||
-           mo.transition.reason == fsm::Reason::kUnreachable ||
+           fsm::is_reach_limit(mo.transition.reason) ||
            mo.transition.reason == fsm::Reason::kNoArmCanReach)) {
         const int k = jobs.front();
         options.on_diagnostic(t, m.diagnose(valve_of[k], m.world.commands()[k].start_angle));

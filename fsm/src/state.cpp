@@ -76,8 +76,26 @@ const char* to_string(Reason r) noexcept {
       return "wait_over";
     case Reason::kValveOnSamePanel:
       return "valve_on_same_panel";
-    case Reason::kUnreachable:
-      return "unreachable";
+    case Reason::kLookingPoseUnreachable:
+      return "looking_pose_unreachable";
+    case Reason::kOtherArmRoomier:
+      return "other_arm_roomier";
+    case Reason::kZoomUnreachable:
+      return "zoom_unreachable";
+    case Reason::kNoGripReachable:
+      return "no_grip_reachable";
+    case Reason::kLastGripBlocked:
+      return "last_grip_blocked";
+    case Reason::kLineBlocked:
+      return "line_blocked";
+    case Reason::kNextGrip:
+      return "next_grip";
+    case Reason::kNoArmCanInsert:
+      return "no_arm_can_insert";
+    case Reason::kRetractBlocked:
+      return "retract_blocked";
+    case Reason::kParkUnreachable:
+      return "park_unreachable";
     case Reason::kNoArmCanReach:
       return "no_arm_can_reach";
     case Reason::kValveSwitchedOff:
@@ -104,6 +122,10 @@ const char* to_string(Reason r) noexcept {
       return "job_done";
     case Reason::kZoomLimited:
       return "zoom_limited";
+    case Reason::kZoomSettledOffCentre:
+      return "zoom_settled_off_centre";
+    case Reason::kSeenNearEnough:
+      return "seen_near_enough";
     case Reason::kArmParked:
       return "arm_parked";
     case Reason::kTurnShort:
@@ -112,6 +134,100 @@ const char* to_string(Reason r) noexcept {
       return "no_more_jobs";
   }
   return "unknown";
+}
+
+const char* to_string(Phase p) noexcept {
+  switch (p) {
+    case Phase::kNone:
+      return "none";
+    case Phase::kArmSearchRetreat:
+      return "arm_search/retreat";
+    case Phase::kArmSearchLooking:
+      return "arm_search/looking";
+    case Phase::kArmSearchBeside:
+      return "arm_search/beside";
+    case Phase::kZoomVia:
+      return "zoom_centralization/via";
+    case Phase::kZoomIn:
+      return "zoom_centralization/in";
+    case Phase::kAlignmentWristTurn:
+      return "alignment_corrections/wrist_turn";
+    case Phase::kAlignmentPose:
+      return "alignment_corrections/pose";
+    case Phase::kRetractOut:
+      return "retract/out";
+    case Phase::kRetractForNextGrip:
+      return "retract/for_next_grip";
+    case Phase::kRetractForOtherArm:
+      return "retract/for_other_arm";
+    case Phase::kRetractVerify:
+      return "retract/verify";
+    case Phase::kReturnBackOff:
+      return "return/back_off";
+    case Phase::kReturnJointWayBack:
+      return "return/joint_way_back";
+    case Phase::kReturnServoWayBack:
+      return "return/servo_way_back";
+    case Phase::kReturnOutAlongView:
+      return "return/out_along_view";
+    case Phase::kReturnLookingPlanned:
+      return "return/looking_planned";
+    case Phase::kReturnLookingServo:
+      return "return/looking_servo";
+    case Phase::kAbortingAlongLine:
+      return "aborting/along_line";
+    case Phase::kAbortingBackOff:
+      return "aborting/back_off";
+    case Phase::kAbortingJointWayBack:
+      return "aborting/joint_way_back";
+    case Phase::kAbortingServoWayBack:
+      return "aborting/servo_way_back";
+    case Phase::kAbortingOutAlongView:
+      return "aborting/out_along_view";
+    case Phase::kAbortingLookingPlanned:
+      return "aborting/looking_planned";
+    case Phase::kAbortingLookingServo:
+      return "aborting/looking_servo";
+    case Phase::kParkBackOut:
+      return "park/back_out";
+    case Phase::kParkJointWayBack:
+      return "park/joint_way_back";
+    case Phase::kParkFold:
+      return "park/fold";
+    case Phase::kParkToPosture:
+      return "park/to_posture";
+  }
+  return "unknown";
+}
+
+const char* status_name(State s, Phase p) noexcept {
+  return p == Phase::kNone ? to_string(s) : to_string(p);
+}
+
+bool swaps_arm(Reason r) noexcept {
+  switch (r) {
+    case Reason::kLookingPoseUnreachable:
+    case Reason::kOtherArmRoomier:
+    case Reason::kZoomUnreachable:
+    case Reason::kNoGripReachable:
+    case Reason::kLastGripBlocked:
+      return true;
+    default:
+      return false;
+  }
+}
+
+bool is_reach_limit(Reason r) noexcept {
+  switch (r) {
+    case Reason::kLineBlocked:
+    case Reason::kNextGrip:
+    case Reason::kNoArmCanInsert:
+    case Reason::kRetractBlocked:
+    case Reason::kParkUnreachable:
+      return true;
+    default:
+      return swaps_arm(r);
+  }
 }
 
 int paper_step(State s) noexcept {

@@ -112,7 +112,7 @@ TEST(LockstepTrial, TheOperatorsScheduleTurnsEveryValveWhereTheArmsSwapSides) {
     std::vector<std::string> arms_swapped;
     options.on_transition = [&](double, const fsm::Transition& t, const fsm::ControlCore&) {
       // A swap parks the arm that could not, then sends the other across.
-      if (t.to == fsm::State::kPark && t.reason == fsm::Reason::kUnreachable) arms_swapped.push_back("x");
+      if (t.to == fsm::State::kPark && fsm::swaps_arm(t.reason)) arms_swapped.push_back("x");
     };
     valved::LockstepRunner runner(config, robot, trial, seed);
     const valved::TrialResult r = runner.run(options);

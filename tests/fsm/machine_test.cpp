@@ -353,7 +353,7 @@ TEST(Machine, ZoomLosingTheWheelOnceLooksAgainAndEstimatesFromThereIfNearEnough)
   EXPECT_EQ(d.m.active_arm(), Side::kLeft);
   d.hand_sees(Side::kLeft);  // 0.4 m away: within zoom_limit_factor * d
   ASSERT_TRUE(d.until(State::kPoseEstimation, 500));
-  EXPECT_EQ(d.last_transition.reason, Reason::kZoomLimited);
+  EXPECT_EQ(d.last_transition.reason, Reason::kSeenNearEnough);
 }
 
 TEST(Machine, ZoomLosingTheWheelTwiceIsALostValve) {
@@ -407,11 +407,11 @@ TEST(Machine, ALineThatRunsIntoALimitBacksOutAndAlignsWithTheNextGrip) {
   const Eigen::Matrix3d first = d.out.arm.target.linear();
   d.unreachable = true;
   ASSERT_TRUE(d.until(State::kRetract, 200));
-  EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+  EXPECT_EQ(d.last_transition.reason, Reason::kLineBlocked);
   EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
   d.unreachable = false;
   ASSERT_TRUE(d.until(State::kAlignment, 200));
-  EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+  EXPECT_EQ(d.last_transition.reason, Reason::kNextGrip);
   // The next grip: the same axis into the wheel, the fingers a spoke further round.
   const Eigen::Matrix3d next = d.out.arm.target.linear();
   EXPECT_LT((next.col(2) - first.col(2)).norm(), 1e-9);
@@ -442,7 +442,7 @@ TEST(Machine, ALineThatRunsIntoALimitWithEveryGripBacksOutForTheOtherArm) {
   ASSERT_TRUE(exhaust_grips(d));
   ASSERT_TRUE(d.until(State::kPark, 500));
   EXPECT_EQ(d.last_transition.from, State::kRetract);  // out of the wheel first, then parked
-  EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+  EXPECT_EQ(d.last_transition.reason, Reason::kLastGripBlocked);
   ASSERT_TRUE(d.until(State::kArmSearch, 500));
   EXPECT_EQ(d.last_transition.reason, Reason::kArmParked);
   EXPECT_NE(d.m.active_arm(), first);
@@ -897,7 +897,7 @@ TEST(Machine, ZoomShortOfItsDistanceEstimatesWhenCloseEnoughElseTriesTheOtherArm
     } else {
       // This arm is parked out of the way, then the other works across.
       EXPECT_EQ(d.m.state(), State::kPark) << distance;
-      EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+      EXPECT_EQ(d.last_transition.reason, Reason::kZoomUnreachable);
       d.unreachable = false;
       ASSERT_TRUE(d.until(State::kArmSearch, 500));
       EXPECT_EQ(d.m.active_arm(), Side::kRight);
@@ -916,7 +916,7 @@ TEST(Machine, AZoomConvergedShortOfCentringEstimatesFromWhereItStandsInsteadOfTi
   for (; ticks < 500 && d.m.state() == State::kZoom; ++ticks) d.tick();
   EXPECT_GT(ticks, 100);  // 2 s: centring may still come
   EXPECT_EQ(d.m.state(), State::kPoseEstimation) << fsm::to_string(d.m.state());
-  EXPECT_EQ(d.last_transition.reason, Reason::kZoomLimited) << fsm::to_string(d.last_transition.reason);
+  EXPECT_EQ(d.last_transition.reason, Reason::kZoomSettledOffCentre) << fsm::to_string(d.last_transition.reason);
   // A wheel seen centred goes on at once, as before.
   Driver c;
   c.run_to(State::kZoom);
@@ -957,7 +957,7 @@ TEST(Machine, ZoomAsksWhetherTheArmCanAlignAndSwapsToTheOtherWhenOnlyItCan) {
   d.tick();
   d.in.reach = {};
   EXPECT_EQ(d.m.state(), State::kPark);
-  EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+  EXPECT_EQ(d.last_transition.reason, Reason::kOtherArmRoomier);
   d.reach_after = 3;
   ASSERT_TRUE(d.until(State::kArmSearch, 500));
   EXPECT_EQ(d.m.active_arm(), Side::kRight);
@@ -1095,7 +1095,7 @@ TEST(Machine, AnArmThatCannotBeParkedFailsTheJobAndTheOtherNeverMoves) {
   EXPECT_EQ(d.m.state(), State::kIdle);
   ASSERT_TRUE(d.last_result.happened);
   EXPECT_FALSE(d.last_result.success);
-  EXPECT_EQ(d.last_result.reason, Reason::kUnreachable);
+  EXPECT_EQ(d.last_result.reason, Reason::kParkUnreachable);
   EXPECT_EQ(d.out.arm.mode, ArmMode::kHold);
 }
 
@@ -1144,7 +1144,7 @@ TEST(Machine, AStalledLookingPoseIsRetriedOnceInJointSpaceBeforeTheOtherArm) {
   EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
   // Stalled that way too: now the other arm, once this one is parked.
   ASSERT_TRUE(d.until(State::kPark, 50));
-  EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+  EXPECT_EQ(d.last_transition.reason, Reason::kLookingPoseUnreachable);
   d.unreachable = false;
   ASSERT_TRUE(d.until(State::kArmSearch, 500));
   EXPECT_EQ(d.m.active_arm(), Side::kRight);
@@ -1197,7 +1197,7 @@ TEST(Machine, AnArmThatReachesOnlyAtItsLimitsGivesTheValveToARoomierOne) {
     d.in.reach = {};
     if (other_margin >= good) {
       EXPECT_EQ(d.m.state(), State::kPark);  // this one parks, the other takes the valve
-      EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+      EXPECT_EQ(d.last_transition.reason, Reason::kOtherArmRoomier);
     } else {
       d.tick(100);  // no roomier: this arm goes on, its posture is still one
       EXPECT_EQ(d.m.state(), State::kZoom);
@@ -1329,7 +1329,7 @@ TEST(Machine, UnreachableValveTriesTheOtherArmThenFails) {
   ASSERT_TRUE(d.until(State::kArmSearch));
   EXPECT_EQ(d.m.active_arm(), Side::kLeft);
   ASSERT_TRUE(d.until(State::kPark, 50));
-  EXPECT_EQ(d.last_transition.reason, Reason::kUnreachable);
+  EXPECT_EQ(d.last_transition.reason, Reason::kLookingPoseUnreachable);
   d.unreachable = false;  // the left arm parks
   ASSERT_TRUE(d.until(State::kArmSearch, 500));
   EXPECT_EQ(d.m.active_arm(), Side::kRight);

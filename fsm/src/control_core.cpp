@@ -516,6 +516,7 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
   last_head_velocity_ = out.head_velocity;
 
   status_.state = machine_.state();
+  status_.phase = machine_.phase();
   status_.reason = machine_.last_reason();
   status_.stale_hold = machine_.holding_for_stale_data();
   if (status_.stale_hold) ++status_.stale_ticks;

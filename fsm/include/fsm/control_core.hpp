@@ -79,6 +79,7 @@ struct CoreInputs {
 /// What the core tells the outside world about the tick (status, not commands).
 struct CoreStatus {
   State state = State::kIdle;
+  Phase phase = Phase::kNone;  ///< where the state is within its own procedure
   Reason reason = Reason::kStart;
   std::uint32_t faults = 0;
   double position_error_m = 0.0;

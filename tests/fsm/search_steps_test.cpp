@@ -1,0 +1,270 @@
+// Steps 1 and 2 (fsm/src/steps/search_steps.cpp): the head sweep, the arm search, and an arm that
+// cannot reach its looking pose.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "machine_driver.hpp"
+
+using namespace machine_test;
+
+TEST(Machine, HeadSweepsBackAndForthUntilSomethingIsLit) {
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(0, false, 0.0);
+  double min_seen = 0.0, max_seen = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    d.tick();
+    ASSERT_TRUE(d.out.head.move);
+    min_seen = std::min(min_seen, d.out.head.target_rad);
+    max_seen = std::max(max_seen, d.out.head.target_rad);
+  }
+  EXPECT_DOUBLE_EQ(max_seen, d.m.params().head_sweep_max_rad);
+  EXPECT_DOUBLE_EQ(min_seen, d.m.params().head_sweep_min_rad);
+  EXPECT_EQ(d.m.state(), State::kHeadSearch);
+}
+
+TEST(Machine, LitSetOutsideTheRoiDoesNotStopTheSweep) {
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(1, false, 0.3);
+  d.tick(100);
+  EXPECT_EQ(d.m.state(), State::kHeadSearch);
+}
+
+TEST(Machine, ASetSeenOutsideTheRoiTurnsTheHeadTowardsItNotTheWayTheSweepWent) {
+  // After a job on the left panel the head faced left; the sweep went on left first and took 6 s
+  // to come back to the right panel's valve, already at the image's edge.
+  const fsm::MachineParams p = Driver::params();
+  for (const double bearing : {-0.4, 0.4, p.head_sweep_min_rad - 0.2}) {
+    Driver d;
+    d.target(1, 1);
+    d.tick();
+    d.in.head_angle = 0.1;
+    d.head_sees(1, false, bearing);
+    d.tick();
+    ASSERT_EQ(d.m.state(), State::kHeadSearch);
+    ASSERT_TRUE(d.out.head.move);
+    // Beyond the sweep's range the head could not bring it into R: the sweep goes on as it was.
+    const bool reachable = bearing > p.head_sweep_min_rad;
+    const double expected = reachable && bearing < 0.1 ? p.head_sweep_min_rad : p.head_sweep_max_rad;
+    EXPECT_DOUBLE_EQ(d.out.head.target_rad, expected) << bearing;
+  }
+}
+
+TEST(Machine, ValveInRoiSavesThetaAndPicksTheArmBySign) {
+  for (double theta : {0.45, -0.45, 0.0}) {
+    Driver d;
+    d.target(1, 1);
+    d.tick();
+    d.head_sees(1, true, theta);
+    ASSERT_TRUE(d.until(State::kArmSearch));
+    EXPECT_EQ(d.last_transition.reason, Reason::kValveFoundInRoi);
+    EXPECT_DOUBLE_EQ(d.m.theta(), theta);
+    EXPECT_EQ(d.m.active_arm(), theta >= 0.0 ? Side::kLeft : Side::kRight);
+    // Looking position p_l = [r cos(theta), r sin(theta), z_l], camera aligned with y-z.
+    EXPECT_EQ(d.out.arm.mode, ArmMode::kPose);
+    EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
+    const auto& p = d.m.params();
+    EXPECT_NEAR(d.out.arm.target.translation().x(), p.looking_radius_m * std::cos(theta), 1e-12);
+    EXPECT_NEAR(d.out.arm.target.translation().y(), p.looking_radius_m * std::sin(theta), 1e-12);
+    EXPECT_NEAR(d.out.arm.target.translation().z(), p.looking_height_m, 1e-12);
+    const Eigen::Vector3d view(std::cos(theta), std::sin(theta), 0.0);
+    EXPECT_NEAR((d.out.arm.target.linear().col(2) - view).norm(), 0.0, 1e-12);
+    EXPECT_NEAR(d.out.arm.target.linear().col(1).z(), -1.0, 1e-12);  // image down is down
+  }
+}
+
+TEST(Machine, SecondLitValveBreaksA1AndTheMachineRefusesToGuess) {
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(2, true, 0.2);
+  d.tick(100);
+  EXPECT_EQ(d.m.state(), State::kHeadSearch);
+  EXPECT_TRUE(d.m.multiple_lit_valves());
+  EXPECT_EQ(d.last_notice, Reason::kMultipleLitValves);
+  EXPECT_EQ(d.out.arm.mode, ArmMode::kHold);
+  EXPECT_EQ(d.out.head.speed_rad_s, 0.0);  // the head holds too
+  // Once only one is lit the procedure goes on.
+  d.head_sees(1, true, 0.2);
+  EXPECT_TRUE(d.until(State::kArmSearch, 10));
+  EXPECT_FALSE(d.m.multiple_lit_valves());
+}
+
+TEST(Machine, ArmSearchFromAfarFirstComesStraightInToTheLookingRadiusKeepingItsOrientation) {
+  Driver d;
+  // The arm at rest out beside a panel: camera 1.05 m out, looking down.
+  kinematics::Pose rest = kinematics::Pose::Identity();
+  rest.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  rest.translation() << 0.2, 1.03, 0.2;
+  d.in.arms[0].camera = rest;
+  d.target(1, 2);
+  ASSERT_TRUE(d.until(State::kHeadSearch));
+  d.head_sees(1, true, 0.4);
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  d.hand_sees_nothing(Side::kLeft);  // fresh frames, nothing in them yet
+  d.tick();
+  const fsm::MachineParams& p = d.m.params();
+  EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
+  const Eigen::Vector3d c = d.out.arm.target.translation();
+  EXPECT_NEAR(std::hypot(c.x(), c.y()), p.looking_radius_m, 1e-9);
+  EXPECT_NEAR(c.z(), p.looking_height_m, 1e-9);
+  EXPECT_NEAR(std::atan2(c.y(), c.x()), std::atan2(1.03, 0.2), 1e-9);  // along its own bearing
+  EXPECT_LT((d.out.arm.target.linear() - rest.linear()).norm(), 1e-9);
+  // Once in, the looking pose itself.
+  const std::uint32_t first = d.out.arm.id;
+  for (int i = 0; i < 50 && d.out.arm.id == first; ++i) d.tick();
+  ASSERT_NE(d.out.arm.id, first);
+  const kinematics::Pose looking =
+      fsm::looking_pose(d.m.theta(), p.looking_radius_m, p.looking_height_m, p.looking_pitch_rad);
+  EXPECT_LT((d.out.arm.target.translation() - looking.translation()).norm(), 1e-9);
+  EXPECT_LT((d.out.arm.target.linear() - looking.linear()).norm(), 1e-9);
+}
+
+TEST(Machine, ArmSearchFromNearGoesStraightToTheLookingPose) {
+  Driver d;
+  d.in.arms[0].camera.translation() << 0.5, 0.3, 0.3;  // within r + retreat_beyond_m
+  d.target(1, 2);
+  ASSERT_TRUE(d.until(State::kHeadSearch));
+  d.head_sees(1, true, 0.4);
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  d.hand_sees_nothing(Side::kLeft);
+  d.tick();
+  const fsm::MachineParams& p = d.m.params();
+  const kinematics::Pose looking =
+      fsm::looking_pose(d.m.theta(), p.looking_radius_m, p.looking_height_m, p.looking_pitch_rad);
+  EXPECT_LT((d.out.arm.target.translation() - looking.translation()).norm(), 1e-9);
+}
+
+TEST(Machine, ArmSearchFindsTheLedsAndZooms) {
+  Driver d;
+  d.run_to(State::kZoom);
+  EXPECT_EQ(d.last_transition.reason, Reason::kLedsFound);
+  EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
+  // Zoom target: the camera at distance d from the valve, between the line of sight it was seen
+  // along (the camera sits at the base origin here) and the wheel's normal, looking at the centre.
+  const Eigen::Vector3d valve(0.8, 0.3, 0.1);
+  const Eigen::Vector3d sight = (Eigen::Vector3d::Zero() - valve).normalized();
+  const double w = d.m.params().zoom_frontal_weight;
+  const Eigen::Vector3d u = (w * Eigen::Vector3d(-1, 0, 0) + (1 - w) * sight).normalized();
+  // First out to d + zoom_via_m on that axis (the hand turns away from any neighbouring wheel)...
+  const double far = d.m.params().zoom_distance_m + d.m.params().zoom_via_m;
+  EXPECT_LT((d.out.arm.target.translation() - (valve + far * u)).norm(), 1e-9);
+  EXPECT_LT((d.out.arm.target.linear().col(2) + u).norm(), 1e-9);
+  // ... then, once there, straight in along it to d: a new motion.
+  const std::uint32_t first = d.out.arm.id;
+  for (int i = 0; i < 50 && d.out.arm.id == first; ++i) d.tick();
+  ASSERT_NE(d.out.arm.id, first);
+  EXPECT_EQ(d.m.state(), State::kZoom);
+  const Eigen::Vector3d expected = valve + d.m.params().zoom_distance_m * u;
+  EXPECT_LT((d.out.arm.target.translation() - expected).norm(), 1e-9);
+  EXPECT_LT((d.out.arm.target.linear().col(2) + u).norm(), 1e-9);
+}
+
+TEST(Machine, OcclusionInArmSearchBeyondTheTimeoutReturnsToHeadSearch) {
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(1, true, 0.3);
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  d.head_sees(0, false, 0.0);
+  d.hand_sees_nothing(Side::kLeft);
+  const double t0 = d.in.t;
+  ASSERT_TRUE(d.until(State::kHeadSearch));
+  EXPECT_EQ(d.last_transition.reason, Reason::kLedsLost);
+  EXPECT_GE(d.in.t - t0, d.m.params().occlusion_timeout_s);
+  EXPECT_LT(d.in.t - t0, d.m.params().occlusion_timeout_s + 0.5);
+  EXPECT_TRUE(d.m.has_job());  // the job is still wanted
+}
+
+TEST(Machine, NothingSeenFromTheLookingPoseLooksAgainFromBesideItThenGivesUp) {
+  fsm::MachineParams p = Driver::params();
+  p.search_shift_s = 0.3;  // shorter than the occlusion timeout: the shifts come first
+  Driver d(p);
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(1, true, 0.3);
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  d.head_sees(0, false, 0.0);
+  d.hand_sees_nothing(Side::kLeft);
+  d.tick(5);
+  const Eigen::Vector3d looking = d.out.arm.target.translation();
+  std::vector<Eigen::Vector3d> seen_from{looking};
+  for (int i = 0; i < 400 && d.m.state() == State::kArmSearch; ++i) {
+    d.tick();
+    const Eigen::Vector3d at = d.out.arm.target.translation();
+    if ((at - seen_from.back()).norm() > 1e-9 && d.m.state() == State::kArmSearch) seen_from.push_back(at);
+  }
+  // Four other viewpoints, each search_shift_m or three quarters of it from the looking pose.
+  ASSERT_EQ(seen_from.size(), 5u);
+  for (std::size_t k = 1; k < seen_from.size(); ++k) {
+    const double off = (seen_from[k] - looking).norm();
+    EXPECT_GE(off, 0.75 * p.search_shift_m - 1e-9);
+    EXPECT_LE(off, p.search_shift_m + 1e-9);
+  }
+  EXPECT_EQ(d.m.state(), State::kHeadSearch);
+  EXPECT_EQ(d.last_transition.reason, Reason::kLedsLost);
+}
+
+TEST(Machine, RepeatedSearchFailuresFailTheJob) {
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  for (int attempt = 0; attempt < d.m.params().max_search_attempts; ++attempt) {
+    d.head_sees(1, true, 0.3);
+    ASSERT_TRUE(d.until(State::kArmSearch));
+    d.head_sees(0, false, 0.0);
+    d.hand_sees_nothing(Side::kLeft);
+    ASSERT_TRUE(
+        d.until(attempt + 1 < d.m.params().max_search_attempts ? State::kHeadSearch : State::kAborting));
+  }
+  ASSERT_TRUE(d.until(State::kIdle));
+  EXPECT_TRUE(d.last_result.happened);
+  EXPECT_FALSE(d.last_result.success);
+  EXPECT_EQ(d.last_result.reason, Reason::kLedsLost);
+}
+
+TEST(Machine, AStalledLookingPoseIsRetriedOnceInJointSpaceBeforeTheOtherArm) {
+  Driver d;
+  d.head_finds_valve_hands_see_nothing();
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  d.tick();
+  EXPECT_FALSE(d.out.arm.plan);  // the servo's own way first
+  d.unreachable = true;
+  for (int i = 0; i < 50 && !d.out.arm.joint_space; ++i) d.tick();
+  EXPECT_EQ(d.m.state(), State::kArmSearch);
+  EXPECT_EQ(d.m.active_arm(), Side::kLeft);
+  EXPECT_TRUE(d.out.arm.plan);
+  EXPECT_TRUE(d.out.arm.joint_space);
+  EXPECT_EQ(d.out.arm.frame, kinematics::ToolFrame::kCamera);
+  // Stalled that way too: now the other arm, once this one is parked.
+  ASSERT_TRUE(d.until(State::kPark, 50));
+  EXPECT_EQ(d.last_transition.reason, Reason::kLookingPoseUnreachable);
+  d.unreachable = false;
+  ASSERT_TRUE(d.until(State::kArmSearch, 500));
+  EXPECT_EQ(d.m.active_arm(), Side::kRight);
+}
+
+TEST(Machine, UnreachableValveTriesTheOtherArmThenFails) {
+  Driver d;
+  d.head_finds_valve_hands_see_nothing();
+  d.unreachable = true;
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  EXPECT_EQ(d.m.active_arm(), Side::kLeft);
+  ASSERT_TRUE(d.until(State::kPark, 50));
+  EXPECT_EQ(d.last_transition.reason, Reason::kLookingPoseUnreachable);
+  d.unreachable = false;  // the left arm parks
+  ASSERT_TRUE(d.until(State::kArmSearch, 500));
+  EXPECT_EQ(d.m.active_arm(), Side::kRight);
+  EXPECT_EQ(d.out.arm.side, Side::kRight);
+  d.unreachable = true;
+  ASSERT_TRUE(d.until(State::kAborting, 50));
+  EXPECT_EQ(d.last_transition.reason, Reason::kNoArmCanReach);
+  d.unreachable = false;
+  ASSERT_TRUE(d.until(State::kIdle));
+  EXPECT_FALSE(d.last_result.success);
+  EXPECT_EQ(d.last_result.reason, Reason::kNoArmCanReach);
+}

@@ -1,27 +1,24 @@
-# valved::daemon: configuration (and the loaders of the robot model and scenes), backends and
-# the two drivers of the control core. Every daemon/src/*.cpp but the executables' mains.
-file(GLOB daemon_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-list(FILTER daemon_sources EXCLUDE REGEX ".*/src/main\\.cpp$")
-# A developer may leave work-in-progress sources out of a private build (regex on the path).
-set(VALVED_DAEMON_EXCLUDE "" CACHE STRING "Regex of daemon/src files to leave out (development only)")
-if(VALVED_DAEMON_EXCLUDE)
-  list(FILTER daemon_sources EXCLUDE REGEX "${VALVED_DAEMON_EXCLUDE}")
-endif()
-add_library(valved_daemon ${daemon_sources})
-add_library(valved::daemon ALIAS valved_daemon)
-target_include_directories(valved_daemon PUBLIC include)
-target_link_libraries(valved_daemon PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::SYSTEMD PRIVATE PkgConfig::YAML)
-# The daemon wires every module; it is configured last, so the ones that exist are known here.
-foreach(module rt kinematics vision sim fsm idl)
-  if(TARGET valved::${module})
-    target_link_libraries(valved_daemon PUBLIC valved::${module})
-  endif()
-endforeach()
+# The daemon in parts, each a folder with its own CMakeLists.txt, targets and headers under
+# include/daemon/<part>/ (dependencies first):
+#   config/    valved::config: the configuration, YAML, the robot loader, config -> core parameters;
+#              config/scene/ valved::scene_loader: scenes for the simulator (links valved::sim)
+#   dds/       valved::dds: participant, endpoint, messages, security, QoS, client; the status and
+#              operator-command types they carry
+#   backends/  valved::backend: what a backend is (robot, camera, the daemon's clock);
+#              backends/sim/ valved::backend_sim (the one way the daemon reaches valved::sim),
+#              backends/camera/ valved::backend_camera (OpenCV capture)
+#   drivers/   valved::drivers: the shared driver shell, camera pipelines, the RT daemon;
+#              drivers/lockstep/ valved::lockstep: the lock-step runner behind valve-eval
+#   tools/     the command-line tools (and valved::eval_plots)
+# and the executable valved (main.cpp).
+add_subdirectory(config)
+add_subdirectory(dds)
+add_subdirectory(drivers)
+add_subdirectory(backends)
+add_subdirectory(drivers/lockstep)
 
-# The daemon's OpenCV camera backend (videoio) and its annotated demo frames (imgcodecs).
-target_link_libraries(valved_daemon PUBLIC opencv_videoio opencv_imgcodecs)
-
-add_executable(valved src/main.cpp)
-target_link_libraries(valved PRIVATE valved::daemon)
+add_executable(valved main.cpp)
+target_link_libraries(valved PRIVATE valved::config valved::scene_loader valved::drivers valved::backend_sim
+                                     valved::backend_camera)
 
 add_subdirectory(tools)

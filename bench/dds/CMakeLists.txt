@@ -1,1 +1,1 @@
-valved_add_bench(NAME bench_dds SOURCES bench_dds.cpp LIBS valved::daemon)
+valved_add_bench(NAME bench_dds SOURCES bench_dds.cpp LIBS valved::dds)

@@ -19,8 +19,8 @@
 #include <unistd.h>
 
 #include "bench_report.hpp"
-#include "daemon/dds_client.hpp"
-#include "daemon/dds_endpoint.hpp"
+#include "daemon/dds/dds_client.hpp"
+#include "daemon/dds/dds_endpoint.hpp"
 
 namespace {
 

@@ -34,7 +34,7 @@
 
 #include "alloc_counter.hpp"
 #include "bench_report.hpp"
-#include "daemon/robot_loader.hpp"
+#include "daemon/config/robot_loader.hpp"
 #include "kdl_chain.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/inverse_kinematics.hpp"

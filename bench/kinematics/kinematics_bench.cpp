@@ -28,7 +28,7 @@
 
 #include "alloc_counter.hpp"
 #include "bench_report.hpp"
-#include "daemon/robot_loader.hpp"
+#include "daemon/config/robot_loader.hpp"
 #include "kdl_chain.hpp"
 #include "kinematics/control_law.hpp"
 #include "kinematics/forward_kinematics.hpp"

@@ -26,9 +26,9 @@
 
 #include <valgrind/callgrind.h>
 
-#include "daemon/config.hpp"
-#include "daemon/core_params.hpp"
-#include "daemon/robot_loader.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/config/core_params.hpp"
+#include "daemon/config/robot_loader.hpp"
 #include "rt/clock.hpp"
 #include "rt/cycle_info.hpp"
 #include "trial_recording.hpp"

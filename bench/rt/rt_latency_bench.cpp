@@ -45,9 +45,9 @@
 #include <unistd.h>
 
 #include "bench_report.hpp"
-#include "daemon/config.hpp"
-#include "daemon/core_params.hpp"
-#include "daemon/robot_loader.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/config/core_params.hpp"
+#include "daemon/config/robot_loader.hpp"
 #include "rt/latency_histogram.hpp"
 #include "rt/periodic_thread.hpp"
 #include "trial_recording.hpp"

@@ -6,9 +6,9 @@
 
 #include <opencv2/core.hpp>
 
-#include "daemon/driver_shell.hpp"
-#include "daemon/scene_loader.hpp"
-#include "daemon/sim_mapping.hpp"
+#include "daemon/backends/sim/sim_mapping.hpp"
+#include "daemon/config/scene/scene_loader.hpp"
+#include "daemon/drivers/driver_shell.hpp"
 #include "kinematics/arm.hpp"
 #include "kinematics/head.hpp"
 #include "sim/world.hpp"

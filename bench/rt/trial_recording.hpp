@@ -16,7 +16,7 @@
 #include <functional>
 #include <vector>
 
-#include "daemon/config.hpp"
+#include "daemon/config/config.hpp"
 #include "fsm/control_core.hpp"
 #include "kinematics/robot_description.hpp"
 #include "rt/clock.hpp"

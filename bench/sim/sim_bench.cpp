@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "bench_report.hpp"
-#include "daemon/robot_loader.hpp"
-#include "daemon/scene_loader.hpp"
+#include "daemon/config/robot_loader.hpp"
+#include "daemon/config/scene/scene_loader.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "sim/world.hpp"
 

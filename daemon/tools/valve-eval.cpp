@@ -21,12 +21,12 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "daemon/config.hpp"
-#include "daemon/config_error.hpp"
-#include "daemon/eval_plots.hpp"
-#include "daemon/lockstep_runner.hpp"
-#include "daemon/robot_loader.hpp"
-#include "daemon/scene_loader.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/config/config_error.hpp"
+#include "daemon/config/robot_loader.hpp"
+#include "daemon/config/scene/scene_loader.hpp"
+#include "daemon/drivers/lockstep/lockstep_runner.hpp"
+#include "daemon/tools/eval_plots.hpp"
 #include "fsm/state.hpp"
 #include "sim/randomize_scene.hpp"
 

@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
-#include "daemon/config.hpp"
-#include "daemon/config_error.hpp"
-#include "daemon/kinematics_params.hpp"
-#include "daemon/robot_loader.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/config/config_error.hpp"
+#include "daemon/config/kinematics_params.hpp"
+#include "daemon/config/robot_loader.hpp"
 #include "kinematics/control_law.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/quaternion_error.hpp"

@@ -12,8 +12,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "daemon/camera_pipeline.hpp"
-#include "daemon/config.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/drivers/camera_pipeline.hpp"
 #include "vision/frame_processor.hpp"
 
 namespace {

@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "daemon/config.hpp"
-#include "daemon/config_error.hpp"
-#include "daemon/dds_client.hpp"
-#include "daemon/dds_error.hpp"
-#include "daemon/dds_status_format.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/config/config_error.hpp"
+#include "daemon/dds/dds_client.hpp"
+#include "daemon/dds/dds_error.hpp"
+#include "daemon/dds/dds_status_format.hpp"
 
 namespace {
 

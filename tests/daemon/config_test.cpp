@@ -1,5 +1,5 @@
 // Every class of bad configuration input gives a ConfigError naming file, line and key.
-#include "daemon/config.hpp"
+#include "daemon/config/config.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -11,11 +11,11 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
-#include "daemon/config_error.hpp"
-#include "daemon/core_params.hpp"
-#include "daemon/kinematics_params.hpp"
-#include "daemon/robot_loader.hpp"
-#include "daemon/scene_loader.hpp"
+#include "daemon/config/config_error.hpp"
+#include "daemon/config/core_params.hpp"
+#include "daemon/config/kinematics_params.hpp"
+#include "daemon/config/robot_loader.hpp"
+#include "daemon/config/scene/scene_loader.hpp"
 #include "kinematics/arm.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "sim/world.hpp"

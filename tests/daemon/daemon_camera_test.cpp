@@ -7,7 +7,7 @@
 #include <opencv2/videoio.hpp>
 #include <unistd.h>
 
-#include "daemon/backend_opencv_camera.hpp"
+#include "daemon/backends/camera/backend_opencv_camera.hpp"
 
 namespace {
 

@@ -2,7 +2,7 @@
 // thread, stalled, dead and garbage cameras, a valve turned end to end. Every test that runs the
 // simulator faster than real time (backend.time_scale) says why; the control core sees its
 // nominal 20 ms period in daemon time either way.
-#include "daemon/daemon_runtime.hpp"
+#include "daemon/drivers/daemon_runtime.hpp"
 
 #include <atomic>
 #include <filesystem>
@@ -12,7 +12,8 @@
 #include <gtest/gtest.h>
 
 #include "alloc_counter.hpp"
-#include "daemon/daemon_valve_names.hpp"
+#include "daemon/backends/sim/sim_mapping.hpp"
+#include "daemon/drivers/daemon_valve_names.hpp"
 #include "daemon_test_support.hpp"
 
 namespace {
@@ -124,7 +125,7 @@ TEST(ValveNames, SceneNamesAndNumbersMapToOneBasedIds) {
   const valved::Config config = testing_support::daemon_config();
   const kinematics::RobotDescription robot = valved::load_robot(config);
   const sim::Scene scene = valved::load_scene(config.backend.scene, robot);
-  const valved::ValveNames names(config.procedure, &scene);
+  const valved::ValveNames names = valved::valve_names(scene);
   ASSERT_TRUE(names.find("left/b").has_value());
   EXPECT_EQ(*names.find("left/b"), (fsm::ValveId{1, 2}));
   EXPECT_EQ(*names.find("2/3"), (fsm::ValveId{2, 3}));
@@ -134,7 +135,7 @@ TEST(ValveNames, SceneNamesAndNumbersMapToOneBasedIds) {
   EXPECT_EQ(names.name({2, 1}), "right/a");
   EXPECT_EQ(names.flat_index({2, 1}), 4);
   EXPECT_EQ(names.flat_index({3, 1}), -1);
-  const valved::ValveNames numbers(config.procedure, nullptr);
+  const valved::ValveNames numbers(config.procedure);
   EXPECT_EQ(numbers.name({1, 2}), "1/2");
   EXPECT_FALSE(numbers.find("left/b").has_value());
 }

@@ -10,11 +10,12 @@
 #include <string>
 #include <thread>
 
-#include "daemon/backend_sim.hpp"
-#include "daemon/config.hpp"
-#include "daemon/daemon_runtime.hpp"
-#include "daemon/robot_loader.hpp"
-#include "daemon/scene_loader.hpp"
+#include "daemon/backends/sim/backend_sim.hpp"
+#include "daemon/backends/sim/sim_mapping.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/config/robot_loader.hpp"
+#include "daemon/config/scene/scene_loader.hpp"
+#include "daemon/drivers/daemon_runtime.hpp"
 
 namespace testing_support {
 
@@ -99,8 +100,8 @@ struct SimDaemon {
       valved::SimBackend* p = backend;
       options.schedule_progress = [p] { return p->schedule_progress(); };
     }
-    daemon = std::make_unique<valved::Daemon>(config, robot, valved::ValveNames(config.procedure, &scene),
-                                              std::move(b), clock, std::move(options));
+    daemon = std::make_unique<valved::Daemon>(config, robot, valved::valve_names(scene), std::move(b), clock,
+                                              std::move(options));
   }
 
   /// Waits up to timeout_s (wall) for pred(snapshot); true if it held.

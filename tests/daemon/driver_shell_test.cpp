@@ -1,11 +1,11 @@
 // The daemon and the lock-step runner drive one control core through one DriverShell: the same
 // config must give the same camera pipelines, whichever driver builds them.
-#include "daemon/driver_shell.hpp"
+#include "daemon/drivers/driver_shell.hpp"
 
 #include <gtest/gtest.h>
 
-#include "daemon/lockstep_runner.hpp"
-#include "daemon/sim_mapping.hpp"
+#include "daemon/backends/sim/sim_mapping.hpp"
+#include "daemon/drivers/lockstep/lockstep_runner.hpp"
 #include "daemon_test_support.hpp"
 
 namespace {
@@ -70,7 +70,7 @@ TEST(DriverShell, OperatorCommandsBecomeCoreCommandsByName) {
   const valved::Config config = testing_support::daemon_config();
   const kinematics::RobotDescription robot = valved::load_robot(config);
   const sim::Scene scene = valved::load_scene(VALVED_SOURCE_DIR "/etc/scenes/paper.yaml", robot);
-  const valved::ValveNames names(config.procedure, &scene);
+  const valved::ValveNames names = valved::valve_names(scene);
   valved::Command c;
   c.kind = valved::CommandKind::kTarget;
   c.target_count = 2;

@@ -1,6 +1,6 @@
 // valve-eval's figures (issue 19) from synthetic traces shaped like the paper's Figs. 12-14: each
 // PNG must exist, be a PNG and have the size asked for; a missing gnuplot must say so.
-#include "daemon/eval_plots.hpp"
+#include "daemon/tools/eval_plots.hpp"
 
 #include <cmath>
 #include <cstdint>

@@ -6,10 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include "daemon/config.hpp"
-#include "daemon/lockstep_runner.hpp"
-#include "daemon/robot_loader.hpp"
-#include "daemon/scene_loader.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/config/robot_loader.hpp"
+#include "daemon/config/scene/scene_loader.hpp"
+#include "daemon/drivers/lockstep/lockstep_runner.hpp"
 #include "sim/world.hpp"
 
 namespace {

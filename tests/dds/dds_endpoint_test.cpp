@@ -1,7 +1,7 @@
 // The daemon's DDS endpoint with real participants on loopback: valvectl, run as a separate
 // process, sends commands and reads status and events; a stand-in control core on the other
 // side of the endpoint's queues walks the six steps.
-#include "daemon/dds_endpoint.hpp"
+#include "daemon/dds/dds_endpoint.hpp"
 
 #include <array>
 #include <chrono>
@@ -13,7 +13,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
-#include "daemon/dds_client.hpp"
+#include "daemon/dds/dds_client.hpp"
 #include "run_command.hpp"
 #include "stand_in_core.hpp"
 

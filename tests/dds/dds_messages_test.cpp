@@ -1,6 +1,6 @@
 // Conversions between valved's plain structs and the DDS samples, the command rules, and the
 // ROS 2-facing samples' serialized bytes against the ROS 2 layout (XCDR1) built by hand.
-#include "daemon/dds_messages.hpp"
+#include "daemon/dds/dds_messages.hpp"
 
 #include <chrono>
 #include <cstring>
@@ -10,9 +10,9 @@
 #include <dds/ddsi/ddsi_serdata.h>
 #include <gtest/gtest.h>
 
-#include "daemon/dds_command_rules.hpp"
-#include "daemon/dds_participant.hpp"
-#include "daemon/dds_topic.hpp"
+#include "daemon/dds/dds_command_rules.hpp"
+#include "daemon/dds/dds_participant.hpp"
+#include "daemon/dds/dds_topic.hpp"
 
 namespace {
 

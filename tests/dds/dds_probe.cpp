@@ -11,11 +11,11 @@
 #include <string>
 #include <thread>
 
-#include "daemon/config.hpp"
-#include "daemon/dds_client.hpp"
-#include "daemon/dds_messages.hpp"
-#include "daemon/dds_participant.hpp"
-#include "daemon/dds_topic.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/dds/dds_client.hpp"
+#include "daemon/dds/dds_messages.hpp"
+#include "daemon/dds/dds_participant.hpp"
+#include "daemon/dds/dds_topic.hpp"
 
 namespace {
 

@@ -5,7 +5,7 @@
 // no security, with the rogue CA's identity, or with a certificate its CA never signed. Only
 // the operator reads status and gets commands through. Missing openssl or missing Cyclone
 // security plugins fail every test here with the reason: they are dependencies, not options.
-#include "daemon/dds_security.hpp"
+#include "daemon/dds/dds_security.hpp"
 
 #include <algorithm>
 #include <array>
@@ -25,10 +25,10 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
-#include "daemon/config.hpp"
-#include "daemon/config_error.hpp"
-#include "daemon/dds_endpoint.hpp"
-#include "daemon/dds_participant.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/config/config_error.hpp"
+#include "daemon/dds/dds_endpoint.hpp"
+#include "daemon/dds/dds_participant.hpp"
 #include "run_command.hpp"
 #include "stand_in_core.hpp"
 

@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-#include "daemon/dds_endpoint.hpp"
+#include "daemon/dds/dds_endpoint.hpp"
 
 namespace testing_support {
 

@@ -10,8 +10,8 @@
 #include <gtest/gtest.h>
 
 #include "alloc_counter.hpp"
-#include "daemon/core_params.hpp"
-#include "daemon/robot_loader.hpp"
+#include "daemon/config/core_params.hpp"
+#include "daemon/config/robot_loader.hpp"
 #include "kinematics/arm_clearance.hpp"
 #include "kinematics/forward_kinematics.hpp"
 

@@ -9,9 +9,9 @@
 
 #include <gtest/gtest.h>
 
-#include "daemon/config.hpp"
-#include "daemon/core_params.hpp"
-#include "daemon/robot_loader.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/config/core_params.hpp"
+#include "daemon/config/robot_loader.hpp"
 #include "fsm/joint_legs.hpp"
 #include "kinematics/control_law.hpp"
 #include "kinematics/forward_kinematics.hpp"

@@ -1,6 +1,6 @@
 // The robot model loader: errors name file, line and key.
 
-#include "daemon/robot_loader.hpp"
+#include "daemon/config/robot_loader.hpp"
 
 #include <cstdio>
 #include <fstream>
@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "daemon/config_error.hpp"
+#include "daemon/config/config_error.hpp"
 
 namespace {
 

@@ -1,8 +1,8 @@
 #pragma once
 // The controller parameters the daemon runs with: etc/valved.yaml through load_config.
 
-#include "daemon/config.hpp"
-#include "daemon/kinematics_params.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/config/kinematics_params.hpp"
 
 namespace kinematics_test {
 

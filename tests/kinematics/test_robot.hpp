@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "daemon/robot_loader.hpp"
+#include "daemon/config/robot_loader.hpp"
 #include "kinematics/arm.hpp"
 
 namespace kinematics_test {

@@ -1,11 +1,11 @@
-#include "daemon/scene_loader.hpp"
+#include "daemon/config/scene/scene_loader.hpp"
 
 #include <fstream>
 #include <sstream>
 
 #include <gtest/gtest.h>
 
-#include "daemon/config_error.hpp"
+#include "daemon/config/config_error.hpp"
 #include "sim/randomize_scene.hpp"
 #include "sim/scene_check.hpp"
 #include "sim_fixture.hpp"

@@ -3,8 +3,8 @@
 
 #include <string>
 
-#include "daemon/robot_loader.hpp"
-#include "daemon/scene_loader.hpp"
+#include "daemon/config/robot_loader.hpp"
+#include "daemon/config/scene/scene_loader.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
 

@@ -6,6 +6,6 @@ add_dependencies(systemd_unit_test valved)
 
 # The wrapper alone, so this test does not wait for every module the daemon links.
 valved_add_test(NAME systemd_notify_test
-  SOURCES systemd_notify_test.cpp ${PROJECT_SOURCE_DIR}/daemon/src/systemd_notify.cpp
+  SOURCES systemd_notify_test.cpp ${PROJECT_SOURCE_DIR}/daemon/drivers/src/systemd_notify.cpp
   LIBS PkgConfig::SYSTEMD TIMEOUT 60 LABELS systemd)
-target_include_directories(systemd_notify_test PRIVATE ${PROJECT_SOURCE_DIR}/daemon/include)
+target_include_directories(systemd_notify_test PRIVATE ${PROJECT_SOURCE_DIR}/daemon/drivers/include)

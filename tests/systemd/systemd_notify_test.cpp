@@ -1,5 +1,5 @@
 // SystemdNotifier against a real notification socket, as systemd would provide it.
-#include "daemon/systemd_notify.hpp"
+#include "daemon/drivers/systemd_notify.hpp"
 
 #include <cerrno>
 #include <cstdlib>

@@ -19,5 +19,5 @@ foreach(t vision_camera_renderer_test vision_camera_model_test vision_led_detect
 endforeach()
 # The paper's detector on the paper scene's hand-camera frames (the simulator's world, the scene loader).
 valved_add_test(NAME vision_paper_detector_test SOURCES paper_detector_test.cpp
-                LIBS ${vision_test_libs} valved_sim_loaders TIMEOUT 240)
+                LIBS ${vision_test_libs} valved::config valved::scene_loader TIMEOUT 240)
 target_include_directories(vision_paper_detector_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -15,8 +15,8 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
-#include "daemon/robot_loader.hpp"
-#include "daemon/scene_loader.hpp"
+#include "daemon/config/robot_loader.hpp"
+#include "daemon/config/scene/scene_loader.hpp"
 #include "sim/camera_renderer.hpp"
 #include "sim/randomize_scene.hpp"
 #include "sim/world.hpp"

@@ -1,0 +1,46 @@
+#include "daemon/backends/sim/sim_mapping.hpp"
+
+#include "daemon/drivers/driver_shell.hpp"
+
+namespace valved {
+
+sim::CameraIntrinsics to_sim_intrinsics(const CameraConfig& c) noexcept {
+  sim::CameraIntrinsics k;
+  k.width = c.width;
+  k.height = c.height;
+  k.fx = c.fx;
+  k.fy = c.fy;
+  k.cx = c.cx;
+  k.cy = c.cy;
+  k.distortion = c.distortion;
+  return k;
+}
+
+ValveNames valve_names(const sim::Scene& scene) {
+  std::vector<std::vector<std::string>> panels(scene.panels.size());
+  for (std::size_t p = 0; p < scene.panels.size(); ++p) {
+    for (std::size_t v = 0; v < scene.panels[p].valves.size(); ++v) {
+      panels[p].push_back(sim::qualified_name(scene, static_cast<int>(p), static_cast<int>(v)));
+    }
+  }
+  return ValveNames(panels);
+}
+
+fsm::ValveId valve_id(const sim::Scene& scene, int flat) noexcept {
+  int i = 0;
+  for (std::size_t p = 0; p < scene.panels.size(); ++p) {
+    for (std::size_t v = 0; v < scene.panels[p].valves.size(); ++v, ++i) {
+      if (i == flat) return {static_cast<std::uint8_t>(p + 1), static_cast<std::uint8_t>(v + 1)};
+    }
+  }
+  return {};
+}
+
+fsm::Command lit_command(const sim::Scene& scene, const sim::OperatorEvent& lit) noexcept {
+  return target_command(valve_id(scene, lit.what.valve),
+                        lit.what.direction == sim::Direction::kClockwise ? fsm::Direction::kClockwise
+                                                                         : fsm::Direction::kCounterClockwise,
+                        lit.what.angle);
+}
+
+}  // namespace valved

@@ -1,5 +1,7 @@
 # valved configuration. SI units (m, s, rad) unless a key says otherwise.
 # Values marked "paper" are those of Faria et al. 2015. Relative paths are relative to this file.
+# A key left out has its default (valved --check-config prints every value in effect): this file
+# sets what differs from the defaults, and restates a default only where its comment says why.
 
 control:                    # sec. 5.2, eqs. (11)-(15)
   period_s: 0.02            # paper: 20 ms control loop
@@ -22,48 +24,17 @@ control:                    # sec. 5.2, eqs. (11)-(15)
   plan_joint_speed: 1.0     # fastest joint of a planned joint-space move [rad/s] (within joint_speed_limit)
   joint_speed_limit: 1.0    # |qdot| cap [rad/s], below Baxter's 1.5 / 4.0 rad/s
   joint_limit_margin: 0.02  # keep this far inside the position limits [rad]
-  max_measurement_age_s: 0.3
-  robot_state_timeout_s: 0.1
-  overrun_fault_count: 5
-  position_tolerance_m: 0.001
-  orientation_tolerance_rad: 0.0035
   min_speed_m_s: 0.01       # the regulation's floor above tolerance: eq. (11)'s exponential tail took
   min_angular_speed_rad_s: 0.05  # seconds per pose (the orientation error decays at ko/2)
   joint_accel_limit: 6.0    # commands ramp (never jump) at most this fast [rad/s^2]
   stall_timeout_s: 4.0      # no progress toward a pose this long: unreachable
   vision_down_s: 2.0        # an active camera silent this long is reported as a fault
 
-cameras:                    # sec. 5.1: 1280x800 at 20 fps; f = 402.3, cx = 669.6, cy = 404.3 px
-  head:
-    device: sim
-    width: 1280
-    height: 800
-    fps: 20
-    fx: 402.3
-    fy: 402.3
-    cx: 669.6
-    cy: 404.3
-    distortion: {k1: 0.0, k2: 0.0, p1: 0.0, p2: 0.0, k3: 0.0}
-  left_hand:
-    device: sim
-    width: 1280
-    height: 800
-    fps: 20
-    fx: 402.3
-    fy: 402.3
-    cx: 669.6
-    cy: 404.3
-    distortion: {k1: 0.0, k2: 0.0, p1: 0.0, p2: 0.0, k3: 0.0}
-  right_hand:
-    device: sim
-    width: 1280
-    height: 800
-    fps: 20
-    fx: 402.3
-    fy: 402.3
-    cx: 669.6
-    cy: 404.3
-    distortion: {k1: 0.0, k2: 0.0, p1: 0.0, p2: 0.0, k3: 0.0}
+# cameras: every camera is the paper's by default (sec. 5.1: 1280x800 at 20 fps, f = 402.3 px,
+# cx = 669.6, cy = 404.3 px, no distortion) rendered by the simulator (device: sim). A calibrated
+# camera gives its numbers here, e.g.
+# cameras:
+#   head: {device: 0, fx: 405.1, fy: 405.3, cx: 661.2, cy: 399.8, distortion: {k1: 0.01}}
 
 hand_camera:                # where each hand camera sits on its hand (R_ec and the offsets of eq. (5)):
   {}                        # robot/baxter.yaml's hand_to_camera unless calibrated here, e.g.
@@ -74,13 +45,8 @@ vision:                     # sec. 3.1, 3.2
   pose: ippe                # ippe (default) or posit (the paper's coplanar iterative method)
   canny_low: 100            # paper: mu_1
   canny_high: 200           # paper: mu_2
-  led_radius_min_px: 1.5
-  led_radius_max_px: 40
-  min_solidity: 0.8
   led_square_side_m: 0.0707107 # LEDs at 50 mm from the wheel centre, 90 deg apart
-  track_window_scale: 2.0
   led_front_m: 0.006        # LEDs stand this far in front of the wheel's mid-plane
-  square_tolerance: 0.4     # metric misfit of four LEDs accepted as the square (hand cameras; LED placement errors)
   head_square_tolerance: 0.6  # the head camera sees the square ~35 px across: noisier
   wheel_plane: rim          # hand cameras: wheel plane and centre from the rim's ellipse, roll from the LEDs (leds: IPPE only)
   rim_radius_m: 0.055       # the wheel's rim: centre-line radius,
@@ -88,9 +54,6 @@ vision:                     # sec. 3.1, 3.2
   rim_bgr: [40, 50, 160]    # and paint colour (B, G, R), which the rim is found by
 
 procedure:                  # sec. 4
-  head_sweep_min_rad: -1.3
-  head_sweep_max_rad: 1.3
-  head_speed_rad_s: 0.4
   roi_band: [0.4, 0.6]      # region R of Fig. 8, as fractions of the image width
   looking_radius_m: 0.65    # r of p_l = [r cos(theta), r sin(theta), z_l] (base x forward; the paper measures theta from y)
   looking_height_m: 0.45    # z_l
@@ -101,13 +64,9 @@ procedure:                  # sec. 4
   zoom_via_m: 0.10          # step 3 first goes out to d + this on its view axis, then straight in
   filter_gate_rad: 1.3      # paper: drop |alpha|, |beta| > 1.3 rad
   filter_sigmas: 2          # paper: drop estimates beyond two standard deviations
-  samples_per_estimate: 20
   t_wait_s: 4               # T_wait
-  occlusion_timeout_s: 5
-  approach_margin_m: 0.01
-  default_turn_deg: 90
-  default_direction: cw
-  step_timeout_s: 60
+  approach_margin_m: 0.01   # paper: the security value subtracted from d_t (the default, restated beside the
+                            # depth it is taken from)
   centring_tolerance_m: 0.004   # step 3: the valve this close to the optical axis is centred
   zoom_limit_factor: 1.5        # step 3 stopped short by the arm's reach: estimate from within 1.5 d
   search_shift_s: 1.5           # step 2: nothing seen this long: look again from beside the looking pose
@@ -121,7 +80,6 @@ procedure:                  # sec. 4
   approach_speed_m_s: 0.07
   approach_servo_gain: 0.3      # step 6a: the hand camera corrects the line's end sideways (fraction per frame)
   approach_servo_max_m: 0.01    # ... by at most this much
-  turn_speed_rad_s: 0.5
   turn_play_deg: 10.5           # the fingers turn this far before they push: 2 to 19 deg over 31 traced
                                 # turns, so the middle keeps an unwatched turn within 9 deg
   max_turn_extra_deg: 9         # turn on at most this much when the LEDs say the wheel fell short: the
@@ -129,30 +87,20 @@ procedure:                  # sec. 4
   turn_verify_short_deg: 8      # step 6c: back at the standoff the camera sees the whole wheel; this far
                                 # short of the asked turn, the arm goes in once more for the rest (0: off)
   switched_off_s: 1.0           # steps 5-6: no LEDs this long means the valve was switched off
-  max_search_attempts: 3
   park_backoff_m: 0.2           # an arm parked from near a wheel backs out this far along its axis first
   park_left_rad: [1.5, -0.6, 0.0, 2.0, 0.0, 1.0, 0.0]    # the idle arm waits here, folded and swung back
   park_right_rad: [-1.5, -0.6, 0.0, 2.0, 0.0, 1.0, 0.0]  # beside its shoulder, while the other works across
-  spoke_count: 4                # the wheel type: spokes, and the LEDs' angle from the first spoke
-  led_spoke_offset_rad: 0.0
-  panels: 2                     # operator names PANEL/VALVE: 1..panels, 1..valves_per_panel
-  valves_per_panel: 4
-  max_turn_deg: 360
+  # spoke_count (4) and led_spoke_offset_rad (0) are the wheel type: its spokes, and the LEDs' angle
+  # from the first spoke; panels (2) and valves_per_panel (4) the operator's PANEL/VALVE names on a
+  # real robot (a scene gives its own); max_turn_deg (360) the largest turn accepted.
 
 robot:
-  model: robot/baxter.yaml
+  model: robot/baxter.yaml  # the default, restated: the one file a robot's own calibration replaces
 
-backend:
-  kind: sim
-  scene: scenes/paper.yaml
-  seed: 1
-  time_scale: 1.0
+# backend: the simulator by default (kind: sim, scene: scenes/paper.yaml, seed: 1, time_scale: 1.0);
+# a robot's deployment names its own here (kind: dds).
 
-dds:
-  domain_id: 0
-  config: cyclonedds-loopback.xml
-  robot_id: baxter
-  status_rate_hz: 50
+dds:                        # by default domain 0, cyclonedds-loopback.xml, robot_id baxter, status at 50 Hz
   security:                 # OMG DDS Security; see README "DDS Security". Off: any participant
     enabled: false          # on the domain reads status and sends commands
     # Required when enabled (relative to this file; each must exist):
@@ -166,9 +114,7 @@ dds:
 
 rt:
   policy: try               # try: report what was refused and run; enforce: refuse to run
-  priority: 80
   cpu: 1                    # the control thread's CPU (-1: not pinned); the robot PC has two
-  lock_memory: true
   isolate: true             # with cpu >= 0: vision, status, DDS and backend threads kept off that CPU
   idle_poll: true           # with cpu >= 0: a SCHED_IDLE spinner keeps that CPU from halting
                             # between cycles (waking from a halt costs more than a cycle's work)

@@ -17,7 +17,6 @@
 
 #include "daemon/config/config.hpp"
 #include "daemon/config/config_error.hpp"
-#include "daemon/config/kinematics_params.hpp"
 #include "daemon/config/robot_loader.hpp"
 #include "kinematics/control_law.hpp"
 #include "kinematics/forward_kinematics.hpp"
@@ -152,7 +151,7 @@ int run(int argc, char** argv) {
   target.translation() = Eigen::Vector3d(target_list[0], target_list[1], target_list[2]);
   target.linear() = qd.toRotationMatrix();
 
-  const kinematics::ControllerParams params = valved::to_controller_params(config.control);
+  const kinematics::ControllerParams params = config.control;
   const int max_steps = static_cast<int>(std::ceil(max_time / params.period_s));
   kinematics::ControlStep s;
   int steps = 0, still = 0;

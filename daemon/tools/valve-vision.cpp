@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
   const valved::CameraConfig& cc = camera == "head"         ? config.cameras.head
                                    : camera == "right_hand" ? config.cameras.right_hand
                                                             : config.cameras.left_hand;
-  const vision::CameraModel cam = valved::to_camera_model(cc);
+  const vision::CameraModel& cam = cc;
   // The daemon's own processing of that camera's frames (the head's square tolerance is its own,
   // the hand cameras' pose comes from the rim when the config says so).
   vision::FrameProcessorParams fp = valved::frame_params(config.vision, config.procedure, camera == "head");

@@ -13,11 +13,11 @@
 
 #include "daemon/config/config_error.hpp"
 #include "daemon/config/core_params.hpp"
-#include "daemon/config/kinematics_params.hpp"
 #include "daemon/config/robot_loader.hpp"
 #include "daemon/config/scene/scene_loader.hpp"
 #include "kinematics/arm.hpp"
 #include "kinematics/forward_kinematics.hpp"
+#include "scratch_etc.hpp"
 #include "sim/world.hpp"
 
 namespace fs = std::filesystem;
@@ -35,11 +35,7 @@ std::string read_file(const fs::path& p) {
 class ConfigFixture : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("valved-config-test-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    fs::copy(fs::path(VALVED_SOURCE_DIR) / "etc", dir_, fs::copy_options::recursive);
+    dir_ = daemon_test::scratch_etc("valved-config-test");
     original_ = read_file(dir_ / "valved.yaml");
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -189,15 +185,15 @@ TEST_F(ConfigFixture, MappingWhereANumberBelongs) {
 }
 
 TEST_F(ConfigFixture, OutOfRangeIsNamed) {
-  const auto [p, line] = write_with("  min_solidity: 0.8", "  min_solidity: 1.5");
-  expect_error(p, line, "vision.min_solidity", "must be in [0, 1], got 1.5");
+  const auto [p, line] = write_with("\nvision:", "\nvision:\n  min_solidity: 1.5");
+  expect_error(p, line + 2, "vision.min_solidity", "must be in [0, 1], got 1.5");
 }
 
 TEST_F(ConfigFixture, SpeedFloorReachesTheController) {
   const auto [p, line] = write_with("  min_speed_m_s: 0.01 ", "  min_speed_m_s: 0.2 ");
   expect_error(p, line, "control.min_speed_m_s", "must be in [0, 0.05], got 0.2");
   const auto c = valved::load_config(std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml");
-  const kinematics::ControllerParams k = valved::to_controller_params(c.control);
+  const kinematics::ControllerParams k = c.control;
   EXPECT_DOUBLE_EQ(k.min_speed_m_s, c.control.min_speed_m_s);
   EXPECT_DOUBLE_EQ(k.min_angular_speed_rad_s, c.control.min_angular_speed_rad_s);
   EXPECT_GT(k.min_angular_speed_rad_s, 0.0);
@@ -207,8 +203,8 @@ TEST_F(ConfigFixture, LineGainReachesTheCore) {
   const auto [p, line] = write_with("  line_kp: 3.0 ", "  line_kp: 0 ");
   expect_error(p, line, "control.line_kp", "must be in (0, 10], got 0");
   const auto c = valved::load_config(std::string(VALVED_SOURCE_DIR) + "/etc/valved.yaml");
-  EXPECT_DOUBLE_EQ(valved::to_core_params(c).line_kp, c.control.line_kp);
-  EXPECT_GT(c.control.line_kp, c.control.kp);  // lines track tighter than the paper's regulation
+  EXPECT_DOUBLE_EQ(valved::to_core_params(c).line_kp, c.core.line_kp);
+  EXPECT_GT(c.core.line_kp, c.control.kp);  // lines track tighter than the paper's regulation
 }
 
 TEST_F(ConfigFixture, NanIsRefused) {
@@ -217,8 +213,8 @@ TEST_F(ConfigFixture, NanIsRefused) {
 }
 
 TEST_F(ConfigFixture, InfinityIsRefused) {
-  const auto [p, line] = write_with("    fx: 402.3", "    fx: .inf");
-  expect_error(p, line, "cameras.head.fx", "expected a finite number, got '.inf'");
+  const auto [p, line] = write_with("\nhand_camera:", "\ncameras:\n  head:\n    fx: .inf\nhand_camera:");
+  expect_error(p, line + 3, "cameras.head.fx", "expected a finite number, got '.inf'");
 }
 
 TEST_F(ConfigFixture, HugeNumberOverflowIsRefused) {
@@ -325,8 +321,8 @@ TEST_F(ConfigFixture, RtIdlePollIsABoolean) {
 }
 
 TEST_F(ConfigFixture, WholeNumberRequired) {
-  const auto [p, line] = write_with("  samples_per_estimate: 20", "  samples_per_estimate: 2.5");
-  expect_error(p, line, "procedure.samples_per_estimate", "expected a whole number");
+  const auto [p, line] = write_with("\nprocedure:", "\nprocedure:\n  samples_per_estimate: 2.5");
+  expect_error(p, line + 2, "procedure.samples_per_estimate", "expected a whole number");
 }
 
 TEST_F(ConfigFixture, DuplicateKey) {

@@ -108,14 +108,24 @@ std::string test_config(const std::string& robot_id) {
     const std::size_t at = t.find(from);
     if (at != std::string::npos) t.replace(at, from.size(), to);
   };
+  // Keys the shipped file leaves at their defaults go in below their section's line (a section
+  // the file does not have is added).
+  auto set_in = [&t](const std::string& section, const std::string& keys) {
+    const std::size_t at = t.find("\n" + section + ":");
+    if (at == std::string::npos) {
+      t += section + ":\n" + keys;
+    } else {
+      t.insert(t.find('\n', at + 1) + 1, keys);
+    }
+  };
   replace("model: robot/baxter.yaml", "model: " VALVED_SOURCE_DIR "/etc/robot/baxter.yaml");
-  replace("scene: scenes/paper.yaml", "scene: " VALVED_SOURCE_DIR "/etc/scenes/paper.yaml");
-  replace("config: cyclonedds-loopback.xml", "config: " VALVED_SOURCE_DIR "/etc/cyclonedds-loopback.xml");
-  replace("robot_id: baxter", "robot_id: " + robot_id);
+  set_in("backend", "  scene: " VALVED_SOURCE_DIR "/etc/scenes/paper.yaml\n");
+  set_in("dds",
+         "  config: " VALVED_SOURCE_DIR "/etc/cyclonedds-loopback.xml\n  robot_id: " + robot_id + "\n");
   // The simulator's thread runs at normal priority next to other tests: one stall of it over the
-  // shipped 0.1 s would be a robot_silent fault that holds the arm until an operator resumes, and
+  // default 0.1 s would be a robot_silent fault that holds the arm until an operator resumes, and
   // end these tests' jobs early. That fault has tests of its own (control_core_test).
-  replace("robot_state_timeout_s: 0.1", "robot_state_timeout_s: 0.5");
+  set_in("control", "  robot_state_timeout_s: 0.5\n");
   const std::string path =
       (std::filesystem::temp_directory_path() / (robot_id + "-" + std::to_string(::getpid()) + ".yaml"))
           .string();

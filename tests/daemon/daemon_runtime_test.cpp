@@ -183,7 +183,7 @@ TEST(DaemonIntegration, TurnsOneEasyValveThroughTheRealThreads) {
   // The simulator's thread runs at normal priority beside the other tests: one stall of it over
   // 0.1 s is a robot_silent fault that holds the arm until an operator resumes. That fault has
   // tests of its own; this one is about the threads carrying a whole job.
-  config.control.robot_state_timeout_s = 0.5;
+  config.core.robot_state_timeout_s = 0.5;
   const std::string scene = single_valve_scene("right/a");
   valved::DaemonOptions o = quiet_options();
   o.demo = true;
@@ -209,7 +209,7 @@ TEST(DaemonIntegration, TurnsOneEasyValveThroughTheRealThreads) {
   EXPECT_GT(r.vision_latency[0].results, 0u);
   EXPECT_GT(r.vision_latency[0].p50_ms, 0.0);
   EXPECT_GE(r.vision_latency[0].p99_ms, r.vision_latency[0].p50_ms);
-  EXPECT_LT(r.vision_latency[0].p50_ms, 1e3 * config.control.max_measurement_age_s);
+  EXPECT_LT(r.vision_latency[0].p50_ms, 1e3 * config.core.max_measurement_age_s);
   EXPECT_EQ(r.last_command.max_abs(), 0.0);
 }
 

@@ -181,8 +181,8 @@ TEST(LockstepTrial, AWheelThatFellShortInABlindTurnIsMadeUpFromTheStandoff) {
   // for than this wheel has (it turns 15-20 deg free), and the LEDs may not turn it on: the turn
   // ends short, and back at the standoff the camera sees it and the arm goes in again (step 6c).
   Paper paper;
-  paper.config.procedure.turn_play_deg = 8.0;
-  paper.config.procedure.max_turn_extra_deg = 0.0;
+  paper.config.procedure.turn_play_rad = 8.0 * M_PI / 180.0;
+  paper.config.procedure.max_turn_extra_rad = 0.0;
   const sim::Scene trial = one_job(paper, 134, "right/b", sim::Direction::kClockwise);
   ASSERT_GE(trial.schedule[0].valve, 0);
   valved::RunOptions options;

@@ -212,7 +212,7 @@ TEST_F(Fixture, AnArmSwungAcrossFromItsParkCrossesLiftedOverThePanelsNotThroughT
   // the left panel, 0.83 m out from the base (etc/scenes/paper.yaml).
   const fsm::SwingPosture swing = valved::to_core_params(config).swing;
   const kinematics::Arm left(robot.arm(kinematics::Side::kLeft));
-  const JointVector park = Eigen::Map<const JointVector>(config.procedure.park_left_rad.data());
+  const JointVector park = config.procedure.park_q[0];
   JointVector across;
   across << -1.167, -0.779, -1.165, 1.119, -1.928, -1.163, 2.263;
   ASSERT_GT(std::abs(across[0] - park[0]), swing.s0_rad);

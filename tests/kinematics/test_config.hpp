@@ -2,13 +2,12 @@
 // The controller parameters the daemon runs with: etc/valved.yaml through load_config.
 
 #include "daemon/config/config.hpp"
-#include "daemon/config/kinematics_params.hpp"
 
 namespace kinematics_test {
 
 inline const kinematics::ControllerParams& params() {
   static const kinematics::ControllerParams p =
-      valved::to_controller_params(valved::load_config(VALVED_SOURCE_DIR "/etc/valved.yaml").control);
+      valved::load_config(VALVED_SOURCE_DIR "/etc/valved.yaml").control;
   return p;
 }
 

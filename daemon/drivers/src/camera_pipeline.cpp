@@ -2,18 +2,6 @@
 
 namespace valved {
 
-vision::CameraModel to_camera_model(const CameraConfig& c) noexcept {
-  vision::CameraModel m;
-  m.width = c.width;
-  m.height = c.height;
-  m.fx = c.fx;
-  m.fy = c.fy;
-  m.cx = c.cx;
-  m.cy = c.cy;
-  m.distortion = c.distortion;
-  return m;
-}
-
 vision::FrameProcessorParams frame_params(const VisionConfig& v, const ProcedureConfig& procedure,
                                           bool head) {
   vision::FrameProcessorParams p;
@@ -45,7 +33,7 @@ vision::FrameProcessorParams frame_params(const VisionConfig& v, const Procedure
 
 CameraPipeline::CameraPipeline(const CameraConfig& camera, const VisionConfig& vision,
                                const ProcedureConfig& procedure, bool head)
-    : processor_(to_camera_model(camera), frame_params(vision, procedure, head)) {}
+    : processor_(camera, frame_params(vision, procedure, head)) {}
 
 fsm::CameraObservation CameraPipeline::process(const cv::Mat& bgr, double capture_t,
                                                std::uint64_t seq) noexcept {

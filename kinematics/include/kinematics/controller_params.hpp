@@ -1,6 +1,6 @@
 #pragma once
-/// The parameters of the kinematic controller, eqs. (11)-(15). Plain data: the daemon fills it
-/// from the `control:` section of its config (valved::to_controller_params).
+/// The parameters of the kinematic controller, eqs. (11)-(15). Plain data: the daemon's config
+/// reads its `control:` section straight into it (valved::ControlConfig derives from it).
 
 namespace kinematics {
 

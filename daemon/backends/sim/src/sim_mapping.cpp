@@ -5,15 +5,8 @@
 namespace valved {
 
 sim::CameraIntrinsics to_sim_intrinsics(const CameraConfig& c) noexcept {
-  sim::CameraIntrinsics k;
-  k.width = c.width;
-  k.height = c.height;
-  k.fx = c.fx;
-  k.fy = c.fy;
-  k.cx = c.cx;
-  k.cy = c.cy;
-  k.distortion = c.distortion;
-  return k;
+  // The renderer's camera is the vision module's model, but the simulator does not depend on vision.
+  return {c.width, c.height, c.fx, c.fy, c.cx, c.cy, c.distortion};
 }
 
 ValveNames valve_names(const sim::Scene& scene) {

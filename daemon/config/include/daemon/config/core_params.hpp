@@ -6,7 +6,9 @@
 
 namespace valved {
 
-/// Config (validated by load_config) -> fsm::CoreParams: control law, procedure, timeouts.
+/// Config (validated by load_config) -> fsm::CoreParams: Config::core with control and procedure
+/// as its control and machine, and the few values the core takes from other keys (the head
+/// camera's intrinsics, procedure.max_turn_deg, control.arm_near_m for the machine too).
 fsm::CoreParams to_core_params(const Config& config) noexcept;
 
 }  // namespace valved

@@ -15,8 +15,6 @@
 
 namespace valved {
 
-/// The vision module's camera model from a camera's config section.
-vision::CameraModel to_camera_model(const CameraConfig& c) noexcept;
 /// The frame processor's parameters for the head camera or a hand camera (their square
 /// tolerances differ; the head's has no rim refinement).
 vision::FrameProcessorParams frame_params(const VisionConfig& v, const ProcedureConfig& procedure, bool head);

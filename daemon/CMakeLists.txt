@@ -18,7 +18,7 @@ add_subdirectory(backends)
 add_subdirectory(drivers/lockstep)
 
 add_executable(valved main.cpp)
-target_link_libraries(valved PRIVATE valved::config valved::scene_loader valved::drivers valved::backend_sim
-                                     valved::backend_camera)
+# The simulator (and its scene loader) only through the sim backend.
+target_link_libraries(valved PRIVATE valved::config valved::drivers valved::backend_sim valved::backend_camera)
 
 add_subdirectory(tools)

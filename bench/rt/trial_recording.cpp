@@ -7,10 +7,9 @@
 
 #include <opencv2/core.hpp>
 
-#include "daemon/camera_pipeline.hpp"
-#include "daemon/driver_shell.hpp"
-#include "daemon/scene_loader.hpp"
-#include "daemon/sim_mapping.hpp"
+#include "daemon/backends/sim/sim_mapping.hpp"
+#include "daemon/config/scene/scene_loader.hpp"
+#include "daemon/drivers/driver_shell.hpp"
 #include "kinematics/arm.hpp"
 #include "kinematics/head.hpp"
 #include "sim/world.hpp"
@@ -28,10 +27,7 @@ TrialRecording record_trial(const valved::Config& config, const kinematics::Robo
                             double max_sim_s, const std::function<bool(const TrialRecording&)>& until) {
   const auto wall0 = std::chrono::steady_clock::now();
   const sim::Scene scene = valved::load_scene(config.backend.scene, robot);
-  sim::World world(
-      robot, scene, static_cast<std::uint64_t>(config.backend.seed),
-      {valved::to_camera_model(config.cameras.head), valved::to_camera_model(config.cameras.left_hand),
-       valved::to_camera_model(config.cameras.right_hand)});
+  sim::World world(robot, scene, static_cast<std::uint64_t>(config.backend.seed), config.cameras.models());
   valved::DriverShell shell(config, robot);
   fsm::ControlCore& core = shell.core();
   const double dt = config.control.period_s;

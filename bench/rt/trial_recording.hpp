@@ -17,8 +17,8 @@
 #include <memory>
 #include <vector>
 
-#include "daemon/config.hpp"
-#include "daemon/planner_thread.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/drivers/planner_thread.hpp"
 #include "fsm/control_core.hpp"
 #include "kinematics/robot_description.hpp"
 #include "rt/clock.hpp"

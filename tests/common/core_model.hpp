@@ -6,9 +6,9 @@
 
 #include <Eigen/Core>
 
-#include "daemon/config.hpp"
-#include "daemon/core_params.hpp"
-#include "daemon/robot_loader.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/config/core_params.hpp"
+#include "daemon/config/robot_loader.hpp"
 #include "fsm/core_params.hpp"
 #include "kinematics/arm.hpp"
 #include "kinematics/head.hpp"

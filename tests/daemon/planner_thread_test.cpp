@@ -1,6 +1,6 @@
 // The daemon's planner thread: it answers from its own thread what fsm::Planner answers, one
 // answer per channel, and a full queue refuses a request instead of blocking the control thread.
-#include "daemon/planner_thread.hpp"
+#include "daemon/drivers/planner_thread.hpp"
 
 #include <chrono>
 #include <thread>

@@ -222,7 +222,8 @@ int main(int argc, char** argv) {
         sim::OperatorCommand c;
         c.at_s = 0.0;
         c.valve = static_cast<int>(i % valves);
-        c.direction = (i / valves) % 2 == 0 ? sim::Direction::kClockwise : sim::Direction::kCounterClockwise;
+        c.direction = (i / valves) % 2 == 0 ? kinematics::Direction::kClockwise
+                                            : kinematics::Direction::kCounterClockwise;
         c.angle = args.angle_deg * M_PI / 180.0;
         c.timeout_s = args.max_sim_s;
         s.schedule = {c};

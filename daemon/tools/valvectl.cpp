@@ -74,12 +74,14 @@ bool parse_target(const std::string& spec, const valved::ProcedureConfig& p, val
     return false;
   }
   t.valve.assign(valve);
-  t.direction = p.default_direction == "ccw" ? valved::Direction::kCcw : valved::Direction::kCw;
+  t.direction = p.default_direction == "ccw" ? kinematics::Direction::kCounterClockwise
+                                             : kinematics::Direction::kClockwise;
   double deg = p.default_turn_deg;
   bool have_dir = false, have_deg = false;
   for (std::size_t i = 1; i < parts.size(); ++i) {
     if (!have_dir && !have_deg && (parts[i] == "cw" || parts[i] == "ccw")) {
-      t.direction = parts[i] == "cw" ? valved::Direction::kCw : valved::Direction::kCcw;
+      t.direction =
+          parts[i] == "cw" ? kinematics::Direction::kClockwise : kinematics::Direction::kCounterClockwise;
       have_dir = true;
     } else if (!have_deg && parse_double(parts[i], deg)) {
       have_deg = true;

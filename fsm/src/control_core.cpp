@@ -277,9 +277,9 @@ void ControlCore::run_arm(const CoreInputs& in, const ArmRequest& req, CoreOutpu
       line_t0_ = in.t;
       line_end_ = req.target.translation();
     } else if (req.mode == ArmMode::kTurn) {
-      turn_ = kinematics::plan_turn(arm, cp, q, std::abs(req.turn_rad),
-                                    req.turn_rad >= 0.0 ? kinematics::TurnDirection::kClockwise
-                                                        : kinematics::TurnDirection::kCounterClockwise);
+      turn_ = kinematics::plan_turn(
+          arm, cp, q, std::abs(req.turn_rad),
+          req.turn_rad >= 0.0 ? kinematics::Direction::kClockwise : kinematics::Direction::kCounterClockwise);
     }
   }
 

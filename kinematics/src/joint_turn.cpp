@@ -18,7 +18,7 @@ double last_joint_sense(const Arm& arm, ToolFrame frame) noexcept {
 }
 
 TurnPlan plan_turn(const Arm& arm, const ControllerParams& p, const JointVector& q, double angle_rad,
-                   TurnDirection direction) noexcept {
+                   Direction direction) noexcept {
   TurnPlan plan;
   plan.start_rad = q[kLast];
   if (!std::isfinite(angle_rad) || !std::isfinite(q[kLast])) {
@@ -30,7 +30,7 @@ TurnPlan plan_turn(const Arm& arm, const ControllerParams& p, const JointVector&
   // Looking along the tool's +z, a clockwise turn is a positive rotation about +z (right-hand
   // rule, thumb pointing away from the viewer).
   const double axis_sign = last_joint_sense(arm, ToolFrame::kHand);
-  const double sense = direction == TurnDirection::kClockwise ? 1.0 : -1.0;
+  const double sense = direction == Direction::kClockwise ? 1.0 : -1.0;
   const double wanted = q[kLast] + sense * axis_sign * std::abs(angle_rad);
   const double lo = arm.lower()[kLast] + p.joint_limit_margin;
   const double hi = arm.upper()[kLast] - p.joint_limit_margin;

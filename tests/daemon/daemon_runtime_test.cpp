@@ -68,6 +68,8 @@ TEST(DaemonControlThread, DoesNotAllocateOverThousandsOfCyclesWithDds) {
   // time leaves the machine in Wait, watching that panel, with no target of its own).
   EXPECT_TRUE(s.has_target || s.state.view() == "wait") << s.state.c_str();
   EXPECT_NE(s.state.view(), "idle");
+  // Status names the sub-phase after the state: "return/joint_way_back", or the state alone.
+  EXPECT_EQ(s.state_phase.view().substr(0, s.state.view().size()), s.state.view()) << s.state_phase.c_str();
   EXPECT_GT(r.transitions, 0);
   EXPECT_EQ(r.last_command.max_abs(), 0.0);
 }
@@ -87,6 +89,12 @@ TEST(DaemonVision, StalledHandCameraStopsTheArmAndIsReported) {
       90.0);
   ASSERT_TRUE(hand_in_use) << "never reached a hand-camera step; state "
                            << d.daemon->latest_status().state.c_str();
+  const valved::StatusSnapshot in_step = d.daemon->latest_status();
+  if (in_step.state == "zoom_centralization") {  // a state with phases shows the one it is in
+    EXPECT_TRUE(in_step.state_phase == "zoom_centralization/via" ||
+                in_step.state_phase == "zoom_centralization/in")
+        << in_step.state_phase.c_str();
+  }
   left.store(static_cast<int>(CameraFault::kStall));
   right.store(static_cast<int>(CameraFault::kStall));
   // The core must hold (stale data) and then fault (vision down), with the arm stopped.

@@ -59,7 +59,7 @@ TEST(DriverShell, OnlyTheHeadCameraIsNeededBeforeAJob) {
   fsm::CoreOutputs out;
   in.robot.valid = true;
   in.robot.q = {kinematics::JointVector::Zero(), kinematics::JointVector::Zero()};
-  in.command = valved::target_command({1, 2}, fsm::Direction::kClockwise, 1.0);
+  in.command = valved::target_command({1, 2}, kinematics::Direction::kClockwise, 1.0);
   in.command.id = 1;
   shell.core().tick(in, out);
   EXPECT_EQ(shell.core().machine().state(), fsm::State::kHeadSearch);
@@ -75,7 +75,7 @@ TEST(DriverShell, OperatorCommandsBecomeCoreCommandsByName) {
   c.kind = valved::CommandKind::kTarget;
   c.target_count = 2;
   c.targets[0].valve.assign("right/c");
-  c.targets[0].direction = valved::Direction::kCcw;
+  c.targets[0].direction = kinematics::Direction::kCounterClockwise;
   c.targets[0].angle_rad = 0.5;
   c.targets[1].valve.assign("9/9");  // unknown: dropped
   fsm::Command out;
@@ -84,7 +84,7 @@ TEST(DriverShell, OperatorCommandsBecomeCoreCommandsByName) {
   ASSERT_EQ(out.job_count, 1);
   EXPECT_EQ(out.jobs[0].valve.panel, 2);
   EXPECT_EQ(out.jobs[0].valve.valve, 3);
-  EXPECT_EQ(out.jobs[0].direction, fsm::Direction::kCounterClockwise);
+  EXPECT_EQ(out.jobs[0].direction, kinematics::Direction::kCounterClockwise);
   EXPECT_DOUBLE_EQ(out.jobs[0].angle_rad, 0.5);
   c.kind = valved::CommandKind::kLight;
   c.valve.assign("left/a");
@@ -93,12 +93,12 @@ TEST(DriverShell, OperatorCommandsBecomeCoreCommandsByName) {
   // The simulator's operator lighting a valve is the same target, by its flat index.
   sim::OperatorEvent lit;
   lit.what.valve = sim::valve_index(scene, "right/c");
-  lit.what.direction = sim::Direction::kCounterClockwise;
+  lit.what.direction = kinematics::Direction::kCounterClockwise;
   lit.what.angle = 0.5;
   const fsm::Command from_sim = valved::lit_command(scene, lit);
   EXPECT_EQ(from_sim.jobs[0].valve.panel, 2);
   EXPECT_EQ(from_sim.jobs[0].valve.valve, 3);
-  EXPECT_EQ(from_sim.jobs[0].direction, fsm::Direction::kCounterClockwise);
+  EXPECT_EQ(from_sim.jobs[0].direction, kinematics::Direction::kCounterClockwise);
 }
 
 }  // namespace

@@ -29,7 +29,8 @@ struct Paper {
 };
 
 /// Seed's placement with one job, a quarter turn of `valve`, as valve-eval's trials run it.
-sim::Scene one_job(const Paper& paper, std::uint64_t seed, const char* valve, sim::Direction direction) {
+sim::Scene one_job(const Paper& paper, std::uint64_t seed, const char* valve,
+                   kinematics::Direction direction) {
   sim::Scene trial = sim::randomize_scene(paper.scene, seed);
   sim::OperatorCommand c;
   c.valve = sim::valve_index(trial, valve);
@@ -54,7 +55,7 @@ TEST(LockstepTrial, TurnsTheScheduledValveAndReturns) {
   const char* valve = std::getenv("VALVED_TRIAL_VALVE");
   trial.schedule[0].valve = sim::valve_index(trial, valve != nullptr ? valve : "right/a");
   ASSERT_GE(trial.schedule[0].valve, 0);
-  trial.schedule[0].direction = sim::Direction::kClockwise;
+  trial.schedule[0].direction = kinematics::Direction::kClockwise;
   trial.schedule[0].angle = M_PI / 2.0;
 
   std::vector<std::string> steps;
@@ -155,7 +156,7 @@ TEST(LockstepTrial, TheRightArmTurnsTheLeftPanelsOuterUpperValveAndGetsBackPastT
   // standoff, nearer that shoulder, and every grip failed (no_arm_can_reach).
   const Paper paper;
   for (const std::uint64_t seed : {9u, 73u}) {
-    const sim::Scene trial = one_job(paper, seed, "left/a", sim::Direction::kCounterClockwise);
+    const sim::Scene trial = one_job(paper, seed, "left/a", kinematics::Direction::kCounterClockwise);
     ASSERT_GE(trial.schedule[0].valve, 0);
     valved::RunOptions options;
     options.max_sim_time_s = 240.0;
@@ -183,7 +184,7 @@ TEST(LockstepTrial, AWheelThatFellShortInABlindTurnIsMadeUpFromTheStandoff) {
   Paper paper;
   paper.config.procedure.turn_play_rad = 8.0 * M_PI / 180.0;
   paper.config.procedure.max_turn_extra_rad = 0.0;
-  const sim::Scene trial = one_job(paper, 134, "right/b", sim::Direction::kClockwise);
+  const sim::Scene trial = one_job(paper, 134, "right/b", kinematics::Direction::kClockwise);
   ASSERT_GE(trial.schedule[0].valve, 0);
   valved::RunOptions options;
   options.max_sim_time_s = 240.0;
@@ -208,7 +209,7 @@ TEST(LockstepTrial, TheWayBackFromASteepLowerValveRetracesTheWayInAndTouchesNoNe
   // (seed 60's left/d) brushed the upper wheel's rim after the turn.
   const Paper paper;
   for (const auto& [seed, valve] : {std::pair<std::uint64_t, const char*>{60, "left/d"}, {96, "right/d"}}) {
-    const sim::Scene trial = one_job(paper, seed, valve, sim::Direction::kCounterClockwise);
+    const sim::Scene trial = one_job(paper, seed, valve, kinematics::Direction::kCounterClockwise);
     valved::RunOptions options;
     options.max_sim_time_s = 240.0;
     valved::LockstepRunner runner(paper.config, paper.robot, trial, seed);

@@ -84,7 +84,7 @@ TEST_F(EndpointTest, ValvectlLightTargetAndWatchShowTheSixSteps) {
   EXPECT_EQ(received[0].kind, valved::CommandKind::kLight);
   EXPECT_EQ(received[1].kind, valved::CommandKind::kTarget);
   EXPECT_EQ(received[1].targets[0].valve.view(), "P1/V2");
-  EXPECT_EQ(received[1].targets[0].direction, valved::Direction::kCcw);
+  EXPECT_EQ(received[1].targets[0].direction, kinematics::Direction::kCounterClockwise);
   EXPECT_NEAR(received[1].targets[0].angle_rad, M_PI / 2, 1e-12);
 }
 
@@ -148,8 +148,8 @@ TEST_F(EndpointTest, PauseResumeAbortRoundTrip) {
   c.id = valved::DdsClient::new_command_id();
   c.kind = valved::CommandKind::kTarget;
   c.target_count = 2;
-  c.targets[0] = {valved::ValveString("P1/V1"), valved::Direction::kCw, 1.0};
-  c.targets[1] = {valved::ValveString("P2/V1"), valved::Direction::kCcw, 2.0};
+  c.targets[0] = {valved::ValveString("P1/V1"), kinematics::Direction::kClockwise, 1.0};
+  c.targets[1] = {valved::ValveString("P2/V1"), kinematics::Direction::kCounterClockwise, 2.0};
   auto reply = client.send("baxter", c, 10.0);
   ASSERT_EQ(reply.outcome, valved::CommandOutcome::kAccepted) << reply.reason;
   // Wait until the status shows the core working on it.
@@ -189,7 +189,7 @@ TEST_F(EndpointTest, StatusKeepsItsConfiguredRateWhileWorking) {
   c.id = valved::DdsClient::new_command_id();
   c.kind = valved::CommandKind::kTarget;
   c.target_count = 1;
-  c.targets[0] = {valved::ValveString("P1/V1"), valved::Direction::kCw, 1.0};
+  c.targets[0] = {valved::ValveString("P1/V1"), kinematics::Direction::kClockwise, 1.0};
   ASSERT_EQ(client.send("baxter", c, 10.0).outcome, valved::CommandOutcome::kAccepted);
   // Count what arrives over 3 s while the core walks the steps (0.15 s each).
   const auto first = client.status("baxter", 1.0);

@@ -31,13 +31,14 @@ TEST(DdsMessages, StatusRoundTripsThroughTheSample) {
   s.stamp_ns = 1700000000123456789;
   s.simulator = true;
   s.state.assign("PoseEstimation");
+  s.state_phase.assign("alignment_corrections/wrist_turn");
   s.previous_state.assign("ZoomCentralization");
   s.reason.assign("valve centred");
   s.has_target = true;
-  s.target = {valved::ValveString("P1/V2"), valved::Direction::kCcw, 1.5};
+  s.target = {valved::ValveString("P1/V2"), kinematics::Direction::kCounterClockwise, 1.5};
   s.pending_count = 2;
-  s.pending[0] = {valved::ValveString("P2/V1"), valved::Direction::kCw, 0.5};
-  s.pending[1] = {valved::ValveString("P2/V4"), valved::Direction::kCcw, 3.0};
+  s.pending[0] = {valved::ValveString("P2/V1"), kinematics::Direction::kClockwise, 0.5};
+  s.pending[1] = {valved::ValveString("P2/V4"), kinematics::Direction::kCounterClockwise, 3.0};
   s.active_arm = valved::ActiveArm::kRight;
   s.head_pan_rad = -0.4;
   for (std::size_t i = 0; i < 7; ++i) {
@@ -63,11 +64,12 @@ TEST(DdsMessages, StatusRoundTripsThroughTheSample) {
   StatusSnapshot back;
   valved::from_dds(sample.msg, back);
   EXPECT_EQ(back.state.view(), "PoseEstimation");
+  EXPECT_EQ(back.state_phase.view(), "alignment_corrections/wrist_turn");
   EXPECT_EQ(back.previous_state.view(), "ZoomCentralization");
   EXPECT_EQ(back.reason.view(), "valve centred");
   ASSERT_EQ(back.pending_count, 2);
   EXPECT_EQ(back.pending[1].valve.view(), "P2/V4");
-  EXPECT_EQ(back.pending[1].direction, valved::Direction::kCcw);
+  EXPECT_EQ(back.pending[1].direction, kinematics::Direction::kCounterClockwise);
   EXPECT_EQ(back.target.angle_rad, 1.5);
   EXPECT_EQ(back.active_arm, valved::ActiveArm::kRight);
   EXPECT_EQ(back.left.position_rad[6], s.left.position_rad[6]);
@@ -89,7 +91,7 @@ TEST(DdsMessages, MalformedCommandIsRefused) {
   Command c;
   c.kind = CommandKind::kTarget;
   c.target_count = 1;
-  c.targets[0] = {valved::ValveString("P1/V1"), valved::Direction::kCw, 1.0};
+  c.targets[0] = {valved::ValveString("P1/V1"), kinematics::Direction::kClockwise, 1.0};
   valved::to_dds(c, "baxter", sample);
   Command back;
   ASSERT_TRUE(valved::from_dds(sample.msg, back));
@@ -115,7 +117,7 @@ class CommandRulesTest : public ::testing::Test {
     Command c;
     c.kind = CommandKind::kTarget;
     c.target_count = 1;
-    c.targets[0] = {valved::ValveString(valve), valved::Direction::kCw, angle_rad};
+    c.targets[0] = {valved::ValveString(valve), kinematics::Direction::kClockwise, angle_rad};
     return c;
   }
   Command simple(CommandKind k) {

@@ -100,7 +100,8 @@ TEST(Machine, ALineThatRunsIntoALimitWithEveryGripOfBothArmsFailsTheJob) {
 }
 
 TEST(Machine, FullJobTurnsInTheCommandedDirectionAndReturns) {
-  for (Direction dir : {Direction::kClockwise, Direction::kCounterClockwise}) {
+  for (kinematics::Direction dir :
+       {kinematics::Direction::kClockwise, kinematics::Direction::kCounterClockwise}) {
     Driver d;
     d.target(2, 4, dir, 1.2);
     d.tick();
@@ -118,7 +119,7 @@ TEST(Machine, FullJobTurnsInTheCommandedDirectionAndReturns) {
     ASSERT_TRUE(d.until(State::kTurn));
     EXPECT_EQ(d.out.arm.mode, ArmMode::kTurn);
     const double turn = 1.2 + d.m.params().turn_play_rad;
-    EXPECT_DOUBLE_EQ(d.out.arm.turn_rad, dir == Direction::kClockwise ? turn : -turn);
+    EXPECT_DOUBLE_EQ(d.out.arm.turn_rad, dir == kinematics::Direction::kClockwise ? turn : -turn);
     ASSERT_TRUE(d.until(State::kRetract));
     EXPECT_EQ(d.out.arm.mode, ArmMode::kLine);
     d.in.arms_apart_m = d.m.params().arm_near_m + 0.1;
@@ -194,7 +195,7 @@ TEST(Machine, Step6cMeasuresTheTurnAgainstTheStandoffsViewNotStep4s) {
   // after the turn, so the same error cancels.
   Driver d;
   const double angle = 1.57, step4_off = 0.3, short_by = 0.3;
-  d.target(2, 4, Direction::kClockwise, angle);
+  d.target(2, 4, kinematics::Direction::kClockwise, angle);
   d.tick();
   d.head_sees(1, true, -0.4);
   ASSERT_TRUE(d.until(State::kArmSearch));

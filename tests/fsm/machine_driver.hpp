@@ -11,10 +11,10 @@
 
 using fsm::ArmMode;
 using fsm::CommandKind;
-using fsm::Direction;
 using fsm::Machine;
 using fsm::Reason;
 using fsm::State;
+using kinematics::Direction;
 using kinematics::Side;
 
 namespace machine_test {
@@ -74,7 +74,8 @@ class Driver {
     in.command.kind = k;
     in.command.id = ++command_id;
   }
-  void target(int panel, int valve, Direction d = Direction::kClockwise, double angle = 1.57) {
+  void target(int panel, int valve, kinematics::Direction d = kinematics::Direction::kClockwise,
+              double angle = 1.57) {
     in.command.kind = CommandKind::kTarget;
     in.command.id = ++command_id;
     in.command.job_count = 1;
@@ -154,7 +155,7 @@ class Driver {
   }
   /// A job for right/d (the right arm's side): the head finds it, the right hand camera sees it.
   bool right_arm_sees(double angle = 1.57) {
-    target(2, 4, Direction::kClockwise, angle);
+    target(2, 4, kinematics::Direction::kClockwise, angle);
     tick();
     head_sees(1, true, -0.4);
     if (!until(State::kArmSearch)) return false;

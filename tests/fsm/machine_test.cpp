@@ -74,10 +74,10 @@ TEST(Machine, BadCommandsAreRejectedWithAReasonAndChangeNothing) {
   d.target(1, 9);
   d.tick();
   EXPECT_STREQ(d.last_ack.why, "unknown valve");
-  d.target(1, 1, Direction::kClockwise, -1.0);
+  d.target(1, 1, kinematics::Direction::kClockwise, -1.0);
   d.tick();
   EXPECT_STREQ(d.last_ack.why, "turn angle out of range");
-  d.target(1, 1, Direction::kClockwise, std::nan(""));
+  d.target(1, 1, kinematics::Direction::kClockwise, std::nan(""));
   d.tick();
   EXPECT_STREQ(d.last_ack.why, "turn angle out of range");
   d.command(CommandKind::kResume);

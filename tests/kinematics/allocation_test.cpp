@@ -35,7 +35,7 @@ TEST(Allocation, FkJacobianAndControlStepDoNotAllocate) {
     const auto t =
         kinematics::control_step(a, data, p, q, line.pose(0.5), ToolFrame::kGripper, line.twist(0.5));
     sink += s.qdot.sum() + t.qdot.sum() + static_cast<double>(s.held_joints);
-    const auto plan = kinematics::plan_turn(a, p, q, 1.0, kinematics::TurnDirection::kCounterClockwise);
+    const auto plan = kinematics::plan_turn(a, p, q, 1.0, kinematics::Direction::kCounterClockwise);
     sink += kinematics::turn_step(a, p, q, plan, 0.5, 3.0)[6];
     sink += head.camera_pose(0.1).translation().x() +
             kinematics::head_pan_step(head, 0.0, 1.0, 0.4, 0.02).position_rad;

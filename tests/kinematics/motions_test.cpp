@@ -139,7 +139,7 @@ TEST(JointTurn, ClockwiseIsPositiveAboutTheToolAxisAndOnlyTheLastJointMoves) {
   JointVector q;
   q << 0.1, -0.5, 0.2, 1.0, -0.1, 1.0, 0.3;
   const Pose before = kinematics::forward(a, data, q, ToolFrame::kGripper);
-  const auto plan = kinematics::plan_turn(a, p, q, M_PI / 2, kinematics::TurnDirection::kClockwise);
+  const auto plan = kinematics::plan_turn(a, p, q, M_PI / 2, kinematics::Direction::kClockwise);
   EXPECT_TRUE(plan.complete);
   EXPECT_NEAR(plan.angle_rad, M_PI / 2, 1e-12);
   int k = 0;
@@ -166,7 +166,7 @@ TEST(JointTurn, AnAccelerationLimitedCommandStopsOnTheTarget) {
   const double accel = 6.0;
   JointVector q;
   q << 0.1, -0.5, 0.2, 1.0, -0.1, 1.0, -1.15;
-  const auto plan = kinematics::plan_turn(a, p, q, 1.576, kinematics::TurnDirection::kClockwise);
+  const auto plan = kinematics::plan_turn(a, p, q, 1.576, kinematics::Direction::kClockwise);
   double v = 0.0;
   int done_at = -1;
   for (int k = 0; k < 1000; ++k) {
@@ -187,10 +187,10 @@ TEST(JointTurn, LimitsCutTheTurnShortAndSaySo) {
   const kinematics::Arm& a = arm(Side::kLeft);
   JointVector q = JointVector::Zero();
   q[6] = 2.5;
-  const auto plan = kinematics::plan_turn(a, p, q, M_PI / 2, kinematics::TurnDirection::kClockwise);
+  const auto plan = kinematics::plan_turn(a, p, q, M_PI / 2, kinematics::Direction::kClockwise);
   EXPECT_FALSE(plan.complete);
   EXPECT_NEAR(plan.target_rad, a.upper()[6] - p.joint_limit_margin, 1e-12);
-  const auto ccw = kinematics::plan_turn(a, p, q, M_PI / 2, kinematics::TurnDirection::kCounterClockwise);
+  const auto ccw = kinematics::plan_turn(a, p, q, M_PI / 2, kinematics::Direction::kCounterClockwise);
   EXPECT_TRUE(ccw.complete);
   EXPECT_NEAR(ccw.target_rad, 2.5 - M_PI / 2, 1e-12);
 }

@@ -69,7 +69,7 @@ struct Trial {
   Eigen::Isometry3d T_in = Eigen::Isometry3d::Identity();
 };
 
-Trial make_trial(double roll, sim::Direction dir) {
+Trial make_trial(double roll, kinematics::Direction dir) {
   // Where the left gripper is at the neutral posture: the valve goes 8 cm beyond it.
   sim::World probe(sim_test::robot(), sim_test::single_valve(Eigen::Isometry3d::Identity()), 1);
   const Eigen::Isometry3d T_g = probe.true_pose(Side::kLeft, ToolFrame::kGripper);
@@ -87,7 +87,7 @@ Trial make_trial(double roll, sim::Direction dir) {
 }
 
 TEST(ScriptedTrial, EnterTurnWithdrawSucceeds) {
-  const Trial t = make_trial(45 * kDeg, sim::Direction::kClockwise);
+  const Trial t = make_trial(45 * kDeg, kinematics::Direction::kClockwise);
   sim::World w(sim_test::robot(), t.scene, 4);
   sim::OperatorEvent e;
   ASSERT_TRUE(w.poll_event(e));
@@ -128,7 +128,7 @@ TEST(ScriptedTrial, EnterTurnWithdrawSucceeds) {
 }
 
 TEST(ScriptedTrial, AContactOnTheWayBackAfterTheTurnFailsTheTrial) {
-  const Trial t = make_trial(45 * kDeg, sim::Direction::kClockwise);
+  const Trial t = make_trial(45 * kDeg, kinematics::Direction::kClockwise);
   sim::World w(sim_test::robot(), t.scene, 4);
   const Eigen::Vector3d p_look = w.true_pose(Side::kLeft, ToolFrame::kHand).translation();
   move_to(w, Side::kLeft, t.T_in, 3.0);
@@ -162,7 +162,7 @@ TEST(ScriptedTrial, AContactOnTheWayBackAfterTheTurnFailsTheTrial) {
 }
 
 TEST(ScriptedTrial, TurningTheWrongWayFails) {
-  const Trial t = make_trial(45 * kDeg, sim::Direction::kCounterClockwise);
+  const Trial t = make_trial(45 * kDeg, kinematics::Direction::kCounterClockwise);
   sim::World w(sim_test::robot(), t.scene, 4);
   const Eigen::Vector3d p_look = w.true_pose(Side::kLeft, ToolFrame::kHand).translation();
   move_to(w, Side::kLeft, t.T_in, 3.0);
@@ -175,7 +175,7 @@ TEST(ScriptedTrial, TurningTheWrongWayFails) {
 }
 
 TEST(ScriptedTrial, EnteringOnASpokeCollidesAndDoesNotTurn) {
-  const Trial t = make_trial(0.0, sim::Direction::kClockwise);
+  const Trial t = make_trial(0.0, kinematics::Direction::kClockwise);
   sim::World w(sim_test::robot(), t.scene, 4);
   const Eigen::Vector3d p_look = w.true_pose(Side::kLeft, ToolFrame::kHand).translation();
   move_to(w, Side::kLeft, t.T_in, 3.0);

@@ -62,7 +62,7 @@ TEST(SceneLoader, LoadsThePaperSetup) {
   }
   EXPECT_EQ(s.schedule.size(), 4u);
   EXPECT_EQ(s.schedule[0].valve, sim::valve_index(s, "left/b"));
-  EXPECT_EQ(s.schedule[1].direction, sim::Direction::kCounterClockwise);
+  EXPECT_EQ(s.schedule[1].direction, kinematics::Direction::kCounterClockwise);
   EXPECT_TRUE(sim::check_scene(s, sim_test::robot()).empty());
 }
 

@@ -21,14 +21,16 @@ void copy_chars(FixedString<M>& dst, const char (&src)[N]) noexcept {
 
 void to_dds(const ValveTarget& t, valved_msg_ValveTarget& m) noexcept {
   copy_chars(m.valve, t.valve);
-  m.direction = t.direction == Direction::kCw ? valved_msg_DIRECTION_CW : valved_msg_DIRECTION_CCW;
+  m.direction =
+      t.direction == kinematics::Direction::kClockwise ? valved_msg_DIRECTION_CW : valved_msg_DIRECTION_CCW;
   m.angle_rad = t.angle_rad;
 }
 
 bool from_dds(const valved_msg_ValveTarget& m, ValveTarget& t) noexcept {
   copy_chars(t.valve, m.valve);
   if (m.direction != valved_msg_DIRECTION_CW && m.direction != valved_msg_DIRECTION_CCW) return false;
-  t.direction = m.direction == valved_msg_DIRECTION_CW ? Direction::kCw : Direction::kCcw;
+  t.direction = m.direction == valved_msg_DIRECTION_CW ? kinematics::Direction::kClockwise
+                                                       : kinematics::Direction::kCounterClockwise;
   t.angle_rad = m.angle_rad;
   return true;
 }
@@ -96,6 +98,7 @@ void to_dds(const StatusSnapshot& s, std::string_view robot_id, DdsStatusSample&
   m.stamp_ns = s.stamp_ns;
   m.simulator = s.simulator;
   copy_chars(m.state, s.state);
+  copy_chars(m.state_phase, s.state_phase);
   copy_chars(m.previous_state, s.previous_state);
   copy_chars(m.reason, s.reason);
   m.state_elapsed_s = s.state_elapsed_s;
@@ -134,6 +137,7 @@ void from_dds(const valved_msg_Status& m, StatusSnapshot& s) noexcept {
   s.stamp_ns = m.stamp_ns;
   s.simulator = m.simulator;
   copy_chars(s.state, m.state);
+  copy_chars(s.state_phase, m.state_phase);
   copy_chars(s.previous_state, m.previous_state);
   copy_chars(s.reason, m.reason);
   s.state_elapsed_s = m.state_elapsed_s;

@@ -96,6 +96,7 @@ std::string status_to_json(const RobotStatus& r) {
   o << "{\"robot_id\":" << quoted(r.robot_id) << ",\"alive\":" << (r.alive ? "true" : "false")
     << ",\"serial\":" << r.serial << ",\"stamp_ns\":" << s.stamp_ns
     << ",\"simulator\":" << (s.simulator ? "true" : "false") << ",\"state\":" << quoted(s.state.view())
+    << ",\"state_phase\":" << quoted(s.state_phase.view())
     << ",\"previous_state\":" << quoted(s.previous_state.view()) << ",\"reason\":" << quoted(s.reason.view())
     << ",\"state_elapsed_s\":" << num(s.state_elapsed_s)
     << ",\"target\":" << (s.has_target ? target_json(s.target) : "null") << ",\"pending\":[";
@@ -131,8 +132,9 @@ std::string status_to_json(const RobotStatus& r) {
 std::string status_to_text(const RobotStatus& r) {
   const StatusSnapshot& s = r.snapshot;
   std::ostringstream o;
-  o << r.robot_id << ": " << s.state.view() << " for " << num(std::round(s.state_elapsed_s * 10) / 10)
-    << " s (" << s.reason.view() << ")" << (s.simulator ? " [simulator]" : "") << "\n";
+  o << r.robot_id << ": " << (s.state_phase.empty() ? s.state.view() : s.state_phase.view()) << " for "
+    << num(std::round(s.state_elapsed_s * 10) / 10) << " s (" << s.reason.view() << ")"
+    << (s.simulator ? " [simulator]" : "") << "\n";
   o << "  target: " << (s.has_target ? target_text(s.target) : std::string("none"));
   if (s.pending_count > 0) {
     o << "  queue:";

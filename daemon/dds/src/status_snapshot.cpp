@@ -27,10 +27,6 @@ std::string_view to_string(CommandKind kind) noexcept {
   return "unknown";
 }
 
-std::string_view to_string(Direction direction) noexcept {
-  return direction == Direction::kCw ? "cw" : "ccw";
-}
-
 std::string_view to_string(EventKind kind) noexcept {
   switch (kind) {
     case EventKind::kTransition:

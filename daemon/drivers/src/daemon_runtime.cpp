@@ -249,6 +249,7 @@ struct Daemon::Impl {
     s.stamp_ns = DaemonClock::realtime_ns();
     s.simulator = backends.robot->simulator();
     s.state.assign(fsm::to_string(m.state()));
+    s.state_phase.assign(fsm::status_name(m.state(), m.phase()));
     if (last_transition.happened) {
       s.previous_state.assign(fsm::to_string(last_transition.from));
       s.state_elapsed_s = t - last_transition.t;
@@ -260,7 +261,7 @@ struct Daemon::Impl {
     if (s.has_target) {
       const fsm::Job& j = m.job();
       s.target.valve.assign(names.name(j.valve));
-      s.target.direction = j.direction == fsm::Direction::kClockwise ? Direction::kCw : Direction::kCcw;
+      s.target.direction = j.direction;
       s.target.angle_rad = j.angle_rad;
     }
     const fsm::JobQueue& q = m.queue();
@@ -269,7 +270,7 @@ struct Daemon::Impl {
       const fsm::Job& j = q.at(i);
       ValveTarget& v = s.pending[static_cast<std::size_t>(i)];
       v.valve.assign(names.name(j.valve));
-      v.direction = j.direction == fsm::Direction::kClockwise ? Direction::kCw : Direction::kCcw;
+      v.direction = j.direction;
       v.angle_rad = j.angle_rad;
     }
     s.active_arm = to_active(m);

@@ -40,7 +40,7 @@ std::uint8_t DriverShell::camera_mask() const noexcept {
   return mask;
 }
 
-fsm::Command target_command(fsm::ValveId valve, fsm::Direction direction, double angle_rad) noexcept {
+fsm::Command target_command(fsm::ValveId valve, kinematics::Direction direction, double angle_rad) noexcept {
   fsm::Command c;
   c.kind = fsm::CommandKind::kTarget;
   c.job_count = 1;
@@ -60,8 +60,7 @@ bool to_core_command(const Command& c, const ValveNames& names, fsm::Command& ou
         if (!id) continue;  // the DDS rules already rejected unknown names
         fsm::Job& j = out.jobs[static_cast<std::size_t>(out.job_count++)];
         j.valve = *id;
-        j.direction = c.targets[i].direction == Direction::kCw ? fsm::Direction::kClockwise
-                                                               : fsm::Direction::kCounterClockwise;
+        j.direction = c.targets[i].direction;
         j.angle_rad = c.targets[i].angle_rad;
       }
       return out.job_count > 0;

@@ -4,9 +4,9 @@
 #include <array>
 #include <cstdint>
 
-namespace fsm {
+#include "kinematics/direction.hpp"
 
-enum class Direction : std::uint8_t { kClockwise = 0, kCounterClockwise = 1 };
+namespace fsm {
 
 /// The valve "PANEL/VALVE" as the operator names it; the robot finds it by its lit LEDs.
 struct ValveId {
@@ -17,9 +17,10 @@ struct ValveId {
 
 struct Job {
   ValveId valve;
-  Direction direction = Direction::kClockwise;  ///< as seen from the robot facing the wheel
-  double angle_rad = 1.5707963267948966;        ///< how far to turn, > 0
-  std::uint32_t id = 0;                         ///< assigned by the machine on acceptance
+  kinematics::Direction direction =
+      kinematics::Direction::kClockwise;  ///< as seen from the robot facing the wheel
+  double angle_rad = 1.5707963267948966;  ///< how far to turn, > 0
+  std::uint32_t id = 0;                   ///< assigned by the machine on acceptance
 };
 
 /// Fixed-capacity FIFO of pending jobs: no allocation.

@@ -51,7 +51,7 @@ StepOutcome step_approach(StepContext& c) noexcept {
   t.extra_rad = 0.0;
   // Clockwise as seen from the robot facing the wheel is a positive turn about the gripper axis,
   // which points into the wheel.
-  const double sign = job.job.direction == Direction::kClockwise ? 1.0 : -1.0;
+  const double sign = job.job.direction == kinematics::Direction::kClockwise ? 1.0 : -1.0;
   a.inserted = end;  // where the fingers are: the turn and the retreat start from here
   request(c, ArmMode::kTurn, ToolFrame::kGripper, a.inserted, p.turn_speed_rad_s,
           sign * (job.turn_goal_rad + job.turn_play_now_rad), true);
@@ -67,7 +67,7 @@ StepOutcome step_turn(StepContext& c) noexcept {
   // The LEDs turn with the wheel and the camera with the gripper: the LED pattern's angle about
   // the wheel axis, in the base frame, is the wheel's own angle. Watch it, stop when the wheel
   // (not the gripper) has turned as asked, and turn on a little if the fingers slipped.
-  const double sign = job.job.direction == Direction::kClockwise ? -1.0 : 1.0;  // about n
+  const double sign = job.job.direction == kinematics::Direction::kClockwise ? -1.0 : 1.0;  // about n
   if (c.new_hand && valve_in_view(c.hand)) {
     const double angle = wheel_angle(c, c.hand.led_base);
     if (t.tracking) t.wheel_turned += std::remainder(angle - t.last_angle, kLedPeriodRad);
@@ -112,7 +112,7 @@ std::optional<StepOutcome> verify_turn(StepContext& c) noexcept {
     v.count = 0;
     v.sum = 0.0;
   }
-  const double sign = job.job.direction == Direction::kClockwise ? -1.0 : 1.0;  // about n
+  const double sign = job.job.direction == kinematics::Direction::kClockwise ? -1.0 : 1.0;  // about n
   // Only this wheel counts: turned far enough for the operator it goes dark, and the next one may
   // light in the same view.
   if (c.new_hand && same_wheel(c, c.hand)) {

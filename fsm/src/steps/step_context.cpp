@@ -81,7 +81,7 @@ Pose zoom_target(const StepContext& c) noexcept {
 
 double whole_turn_rad(const StepContext& c) noexcept {
   // The asked angle, the play, and what a slip may add (step 6b); cw is positive about the tool.
-  return (c.job.job.direction == Direction::kClockwise ? 1.0 : -1.0) *
+  return (c.job.job.direction == kinematics::Direction::kClockwise ? 1.0 : -1.0) *
          (c.job.turn_goal_rad + c.job.turn_play_now_rad + c.p.max_turn_extra_rad);
 }
 

@@ -3,12 +3,12 @@
 
 #include "kinematics/arm.hpp"
 #include "kinematics/controller_params.hpp"
+#include "kinematics/direction.hpp"
 
 namespace kinematics {
 
 /// Sense of the turn as seen from the robot looking along the tool's +z (its approach axis,
 /// towards the valve), i.e. facing the handwheel as an operator does: clockwise closes a valve.
-enum class TurnDirection { kClockwise, kCounterClockwise };
 
 /// The last joint's goal for a turn.
 struct TurnPlan {
@@ -24,7 +24,7 @@ double last_joint_sense(const Arm& arm, ToolFrame frame = ToolFrame::kHand) noex
 /// Plans a turn of `angle_rad` >= 0 in `direction` from joints q. Clockwise about the tool's +z
 /// is a positive rotation about it; the sign of w2's axis in the tool frame maps it to w2. RT-safe.
 TurnPlan plan_turn(const Arm& arm, const ControllerParams& params, const JointVector& q, double angle_rad,
-                   TurnDirection direction) noexcept;
+                   Direction direction) noexcept;
 
 /// qdot for one period of the turn: zero on joints 0-5, w2 towards plan.target_rad at up to
 /// speed_rad_s (and the velocity caps), never overshooting within the period, and slowing near

@@ -4,17 +4,16 @@
 /// darkens it when the wheel has been turned as asked (or the command timed out). The runner
 /// forwards each event to the controller as the operator's command.
 
-namespace sim {
+#include "kinematics/direction.hpp"
 
-/// Turn direction as seen from the front of the wheel.
-enum class Direction { kClockwise, kCounterClockwise };
+namespace sim {
 
 /// One line of a scene's schedule.
 struct OperatorCommand {
   double at_s = 0.0;  ///< due at this simulated time [s]
   int valve = 0;      ///< flat valve index (see valve_index())
   int priority = 0;   ///< lower runs first among due commands
-  Direction direction = Direction::kClockwise;
+  kinematics::Direction direction = kinematics::Direction::kClockwise;
   double angle = 1.5707963267948966;  ///< magnitude of the turn [rad]
   double timeout_s = 300.0;           ///< lit this long without being done: darkened, counted failed
 };
@@ -34,11 +33,7 @@ struct OperatorEvent {
 
 /// Signed wheel angle a command asks for [rad]: cw is negative (valve frame z faces the viewer).
 inline double signed_turn(const OperatorCommand& c) noexcept {
-  return c.direction == Direction::kClockwise ? -c.angle : c.angle;
-}
-
-inline const char* to_string(Direction d) noexcept {
-  return d == Direction::kClockwise ? "cw" : "ccw";
+  return c.direction == kinematics::Direction::kClockwise ? -c.angle : c.angle;
 }
 
 }  // namespace sim

@@ -25,10 +25,7 @@ fsm::ValveId valve_id(const sim::Scene& scene, int flat) noexcept {
 }
 
 fsm::Command lit_command(const sim::Scene& scene, const sim::OperatorEvent& lit) noexcept {
-  return target_command(valve_id(scene, lit.what.valve),
-                        lit.what.direction == sim::Direction::kClockwise ? fsm::Direction::kClockwise
-                                                                         : fsm::Direction::kCounterClockwise,
-                        lit.what.angle);
+  return target_command(valve_id(scene, lit.what.valve), lit.what.direction, lit.what.angle);
 }
 
 }  // namespace valved

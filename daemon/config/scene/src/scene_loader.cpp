@@ -125,9 +125,9 @@ sim::Valve read_valve(ConfigReader r, const sim::Valve& defaults, const sim::Led
   return v;
 }
 
-sim::Direction read_direction(ConfigReader& r, std::string_view key) {
-  return r.choice(key, "cw", {"cw", "ccw"}) == "cw" ? sim::Direction::kClockwise
-                                                    : sim::Direction::kCounterClockwise;
+kinematics::Direction read_direction(ConfigReader& r, std::string_view key) {
+  return r.choice(key, "cw", {"cw", "ccw"}) == "cw" ? kinematics::Direction::kClockwise
+                                                    : kinematics::Direction::kCounterClockwise;
 }
 
 }  // namespace

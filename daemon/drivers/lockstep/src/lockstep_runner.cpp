@@ -163,7 +163,7 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
     outcomes[i].command = static_cast<int>(i);
     outcomes[i].valve =
         sim::qualified_name(m.scene, m.valve_id(sc.valve).panel - 1, m.valve_id(sc.valve).valve - 1);
-    outcomes[i].direction = sim::to_string(sc.direction);
+    outcomes[i].direction = kinematics::to_string(sc.direction);
     outcomes[i].angle_deg = sc.angle * kRad2Deg;
     valve_of[i] = sc.valve;
   }

@@ -30,8 +30,9 @@ struct FixedString {
   friend bool operator==(const FixedString& a, std::string_view b) noexcept { return a.view() == b; }
 };
 
-using NameString = FixedString<31>;     ///< state, fault or robot names (matches idl Name)
-using ValveString = FixedString<63>;    ///< "PANEL/VALVE" (matches idl ValveName)
-using ReasonString = FixedString<159>;  ///< why a transition or a rejection (matches idl Reason)
+using NameString = FixedString<31>;        ///< state, fault or robot names (matches idl Name)
+using ValveString = FixedString<63>;       ///< "PANEL/VALVE" (matches idl ValveName)
+using StatePhaseString = FixedString<63>;  ///< "state/phase" (matches idl StatePhase)
+using ReasonString = FixedString<159>;     ///< why a transition or a rejection (matches idl Reason)
 
 }  // namespace valved

@@ -7,16 +7,16 @@
 #include <string_view>
 
 #include "daemon/dds/fixed_string.hpp"
+#include "kinematics/direction.hpp"
 
 namespace valved {
 
 /// Sense of the last joint's rotation that turns a valve (seen from the robot).
-enum class Direction : std::uint8_t { kCw, kCcw };
 
 /// One valve to turn: its "PANEL/VALVE" name, direction and angle [rad].
 struct ValveTarget {
   ValveString valve;
-  Direction direction = Direction::kCw;
+  kinematics::Direction direction = kinematics::Direction::kClockwise;
   double angle_rad = 0.0;
 };
 
@@ -35,6 +35,5 @@ struct Command {
 /// "target", "pause", ... RT-safe.
 std::string_view to_string(CommandKind kind) noexcept;
 /// "cw" or "ccw". RT-safe.
-std::string_view to_string(Direction direction) noexcept;
 
 }  // namespace valved

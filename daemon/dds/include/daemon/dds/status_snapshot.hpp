@@ -64,6 +64,7 @@ struct StatusSnapshot {
   std::int64_t stamp_ns = 0;  ///< CLOCK_REALTIME when taken
   bool simulator = false;     ///< the backend is the simulator (light/darken allowed)
   NameString state;
+  StatePhaseString state_phase;  ///< "return/joint_way_back": the state and its sub-phase, or the state
   NameString previous_state;
   ReasonString reason;  ///< of the last transition
   double state_elapsed_s = 0.0;

@@ -67,7 +67,7 @@ class DriverShell {
 };
 
 /// The core's command for one target valve (the simulator's operator lighting one). RT-safe.
-fsm::Command target_command(fsm::ValveId valve, fsm::Direction direction, double angle_rad) noexcept;
+fsm::Command target_command(fsm::ValveId valve, kinematics::Direction direction, double angle_rad) noexcept;
 
 /// An operator's DDS command as the core takes it; false when it is not for the core (light and
 /// darken go to the backend) or names no known valve. `out.id` is left for the driver. RT-safe.

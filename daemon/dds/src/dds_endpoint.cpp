@@ -8,10 +8,10 @@
 
 #include <time.h>
 
-#include "daemon/dds/daemon_box.hpp"
 #include "daemon/dds/dds_participant.hpp"
 #include "daemon/dds/dds_topic.hpp"
 #include "rt/latest_value.hpp"
+#include "rt/nothrow_copy.hpp"
 #include "rt/spsc_queue.hpp"
 
 namespace valved {
@@ -186,7 +186,7 @@ struct DdsEndpoint::Impl {
 
   rt::SpscQueue<Command, kDdsCommandCapacity> commands;  // DDS thread -> control thread
   rt::SpscQueue<Event, kDdsEventCapacity> events;        // control thread -> DDS thread
-  rt::LatestValue<NothrowCopy<StatusSnapshot>> latest_box;
+  rt::LatestValue<rt::NothrowCopy<StatusSnapshot>> latest_box;
 
   // DDS thread only.
   std::uint64_t latest_seq = 0;  // sequence of latest_box last taken (0: none yet)

@@ -14,7 +14,6 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
-#include "daemon/dds/daemon_box.hpp"
 #include "daemon/dds/dds_endpoint.hpp"
 #include "daemon/drivers/camera_pipeline.hpp"
 #include "daemon/drivers/daemon_annotate.hpp"
@@ -27,6 +26,7 @@
 #include "kinematics/head.hpp"
 #include "rt/latency_histogram.hpp"
 #include "rt/latest_value.hpp"
+#include "rt/nothrow_copy.hpp"
 #include "rt/periodic_thread.hpp"
 #include "rt/spsc_queue.hpp"
 
@@ -171,7 +171,7 @@ struct Daemon::Impl {
     report_events(t);
     fill_snapshot(info, t);
     if (endpoint) endpoint->offer_status(snapshot);
-    status_box.write(NothrowCopy<StatusSnapshot>(snapshot));
+    status_box.write(rt::NothrowCopy<StatusSnapshot>(snapshot));
 
     wake_hist.record(info.wake_latency_ns);
     compute_hist.record(rt::MonotonicClock{}.now_ns() - info.wake_ns);
@@ -379,12 +379,12 @@ struct Daemon::Impl {
           missing.seq = ++seq;
           missing.capture_t = clock.now();
           missing.frame_ok = false;
-          observations[static_cast<std::size_t>(c)].write(NothrowCopy<fsm::CameraObservation>(missing));
+          observations[static_cast<std::size_t>(c)].write(rt::NothrowCopy<fsm::CameraObservation>(missing));
           std::this_thread::sleep_for(10ms);
           continue;
         }
         const fsm::CameraObservation o = pipe.process(frame, capture_t, ++seq);
-        observations[static_cast<std::size_t>(c)].write(NothrowCopy<fsm::CameraObservation>(o));
+        observations[static_cast<std::size_t>(c)].write(rt::NothrowCopy<fsm::CameraObservation>(o));
         frames[static_cast<std::size_t>(c)].fetch_add(1, std::memory_order_relaxed);
         if (!options.frames_dir.empty() && std::chrono::steady_clock::now() >= next_save &&
             frames_saved.load() < options.max_frames && o.frame_ok) {
@@ -569,9 +569,9 @@ struct Daemon::Impl {
   std::atomic<bool> rt_ready{false};
 
   // Hand-offs.
-  std::array<rt::LatestValue<NothrowCopy<fsm::CameraObservation>>, 3> observations;  // vision -> control
-  rt::LatestValue<NothrowCopy<StatusSnapshot>> status_box;                           // control -> status
-  rt::SpscQueue<LogRecord, 256> log_queue;                                           // control -> status
+  std::array<rt::LatestValue<rt::NothrowCopy<fsm::CameraObservation>>, 3> observations;  // vision -> control
+  rt::LatestValue<rt::NothrowCopy<StatusSnapshot>> status_box;                           // control -> status
+  rt::SpscQueue<LogRecord, 256> log_queue;                                               // control -> status
   std::atomic<std::uint8_t> needed_mask{0};
   std::atomic<std::uint8_t> state_now{0};
   std::atomic<std::uint64_t> cycles{0};

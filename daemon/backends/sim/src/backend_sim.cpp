@@ -95,7 +95,7 @@ void SimBackend::stop() {
 
 bool SimBackend::read(RobotSample& out) noexcept {
   std::uint64_t seq = 0;
-  const NothrowCopy<RobotSample>& b = readings_.peek(&seq);
+  const rt::NothrowCopy<RobotSample>& b = readings_.peek(&seq);
   if (seq == 0) return false;
   out = b.value;
   return true;
@@ -182,7 +182,7 @@ void SimBackend::run() noexcept {
         (void)operator_.try_push(c);  // 64 pending operator commands: a schedule never gets there
       }
     }
-    readings_.write(NothrowCopy<RobotSample>(sample));
+    readings_.write(rt::NothrowCopy<RobotSample>(sample));
     next += kSimStep;
     std::this_thread::sleep_until(next);
     if (std::chrono::steady_clock::now() - next > std::chrono::milliseconds(100))

@@ -9,11 +9,11 @@
 #include <cstdint>
 #include <thread>
 
-#include "daemon/dds/daemon_box.hpp"
 #include "fsm/core_params.hpp"
 #include "fsm/planner.hpp"
 #include "kinematics/arm.hpp"
 #include "rt/latest_value.hpp"
+#include "rt/nothrow_copy.hpp"
 #include "rt/spsc_queue.hpp"
 
 namespace valved {
@@ -48,7 +48,7 @@ class PlannerThread final : public fsm::PlannerPort {
 
   fsm::Planner planner_;
   rt::SpscQueue<fsm::PlanRequest, 8> requests_;
-  rt::LatestValue<NothrowCopy<fsm::PlanAnswer>> answers_[fsm::kPlanChannels];
+  rt::LatestValue<rt::NothrowCopy<fsm::PlanAnswer>> answers_[fsm::kPlanChannels];
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> answered_{0};
   std::atomic<std::uint64_t> posted_{0};

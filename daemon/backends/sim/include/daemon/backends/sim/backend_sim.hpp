@@ -17,11 +17,11 @@
 #include "daemon/backends/backend_robot.hpp"
 #include "daemon/backends/daemon_clock.hpp"
 #include "daemon/config/config.hpp"
-#include "daemon/dds/daemon_box.hpp"
 #include "daemon/drivers/schedule_progress.hpp"
 #include "fsm/camera_observation.hpp"
 #include "kinematics/robot_description.hpp"
 #include "rt/latest_value.hpp"
+#include "rt/nothrow_copy.hpp"
 #include "rt/spsc_queue.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
@@ -77,10 +77,10 @@ class SimBackend final : public RobotBackend {
   std::uint64_t frame_counter_ = 0;
   std::uint64_t seed_;
 
-  rt::LatestValue<NothrowCopy<RobotSample>> readings_;         // sim thread -> control thread
-  rt::LatestValue<NothrowCopy<RobotCommandSample>> commands_;  // control thread -> sim thread
-  rt::SpscQueue<fsm::Command, 64> operator_;                   // sim thread -> control thread
-  rt::SpscQueue<LitRequest, 64> lit_requests_;                 // control thread -> sim thread
+  rt::LatestValue<rt::NothrowCopy<RobotSample>> readings_;         // sim thread -> control thread
+  rt::LatestValue<rt::NothrowCopy<RobotCommandSample>> commands_;  // control thread -> sim thread
+  rt::SpscQueue<fsm::Command, 64> operator_;                       // sim thread -> control thread
+  rt::SpscQueue<LitRequest, 64> lit_requests_;                     // control thread -> sim thread
   std::uint32_t next_command_id_ = 0;
 
   std::atomic<bool> stop_{false};

@@ -1,8 +1,8 @@
 #pragma once
-/// valved::NothrowCopy<T>: T with a noexcept copy assignment, for rt::LatestValue. Eigen's
-/// fixed-size types never throw on assignment (they never allocate) but do not declare it.
+/// rt::NothrowCopy<T>: T with a noexcept copy assignment, for rt::LatestValue. Eigen's fixed-size
+/// types never throw on assignment (they never allocate) but do not declare it.
 
-namespace valved {
+namespace rt {
 
 template <class T>
 struct NothrowCopy {
@@ -16,4 +16,4 @@ struct NothrowCopy {
   }
 };
 
-}  // namespace valved
+}  // namespace rt

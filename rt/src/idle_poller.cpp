@@ -41,6 +41,11 @@ IdlePoller::IdlePoller(int cpu) : cpu_(cpu) {
   joinable_ = true;
   pthread_setname_np(thread_, "valved-idlepoll");
   phase_.wait(0, std::memory_order_acquire);
+  // A refused poller leaves no thread behind: the caller sees the refusal and nothing running.
+  if (item_.state != RtState::kObtained) {
+    pthread_join(thread_, nullptr);
+    joinable_ = false;
+  }
 }
 
 IdlePoller::~IdlePoller() {

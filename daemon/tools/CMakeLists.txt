@@ -1,5 +1,5 @@
 # valved::eval_plots: valve-eval's plots (the paper's Fig. 12-14, failure reasons) as SVG.
-add_library(valved_eval_plots src/eval_plots.cpp)
+add_library(valved_eval_plots src/eval_plots.cpp src/condition_table.cpp)
 add_library(valved::eval_plots ALIAS valved_eval_plots)
 target_include_directories(valved_eval_plots PUBLIC include)
 

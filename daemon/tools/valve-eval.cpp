@@ -2,6 +2,7 @@
 // poses and reports how often the valve was turned, and how accurate the estimates were.
 //
 //   valve-eval --scene etc/scenes/paper.yaml --trials N --seed S --out DIR
+//   valve-eval --family etc/scenes/families/plant.yaml --trials N --seed S --out DIR
 //              [--config etc/valved.yaml] [--targets all|schedule] [--angle-deg 90] [--jobs 1]
 //              [--max-sim-s 300] [--plots DIR] [--no-latency] [--trace] [--frames DIR]
 #include <algorithm>
@@ -24,11 +25,14 @@
 #include "daemon/config/config.hpp"
 #include "daemon/config/config_error.hpp"
 #include "daemon/config/robot_loader.hpp"
+#include "daemon/config/scene/family_loader.hpp"
 #include "daemon/config/scene/scene_loader.hpp"
 #include "daemon/drivers/lockstep/lockstep_runner.hpp"
+#include "daemon/tools/condition_table.hpp"
 #include "daemon/tools/eval_plots.hpp"
 #include "fsm/state.hpp"
 #include "sim/randomize_scene.hpp"
+#include "sim/scene_family.hpp"
 
 namespace {
 
@@ -36,6 +40,7 @@ constexpr int kExitUsage = 2;
 
 struct Args {
   std::string scene = "etc/scenes/paper.yaml";
+  std::string family;  ///< draw each trial's scene from this family instead
   std::string config = "etc/valved.yaml";
   std::string out;
   long trials = 10;
@@ -54,7 +59,7 @@ struct Args {
 [[noreturn]] void usage_error(const std::string& what) {
   std::fprintf(stderr,
                "valve-eval: %s\n"
-               "usage: valve-eval --scene FILE --trials N --seed S --out DIR [--config FILE]\n"
+               "usage: valve-eval --scene FILE|--family FILE --trials N --seed S --out DIR [--config FILE]\n"
                "                  [--targets all|schedule] [--angle-deg D] [--jobs J] [--max-sim-s T]\n"
                "                  [--first-trial K] [--trace] [--frames DIR] [--no-latency]\n",
                what.c_str());
@@ -88,14 +93,16 @@ Args parse(int argc, char** argv) {
     const std::string f = argv[i];
     if (f == "--help" || f == "-h") {
       std::printf(
-          "usage: valve-eval --scene FILE --trials N --seed S --out DIR [--config FILE] [--targets "
-          "all|schedule]\n"
+          "usage: valve-eval --scene FILE|--family FILE --trials N --seed S --out DIR [--config FILE]\n"
+          "                  [--targets all|schedule]\n"
           "                  [--angle-deg D] [--jobs J] [--max-sim-s T] [--first-trial K] [--trace]\n"
           "                  [--frames DIR] [--no-latency] [--plots DIR]\n"
           "  a trial succeeds when the wheel turned as asked, the controller called the job done, the\n"
           "  arm is back at rest at its looking pose, and neither arm touched anything at any time\n"
           "  --no-latency  camera results reach the core at their capture tick (default: the scene's\n"
-          "                camera_latency, drawn per frame)\n");
+          "                camera_latency, drawn per frame)\n"
+          "  --family FILE each trial's scene drawn from a scene family by its seed; valves no arm can\n"
+          "                do the whole job on or the head cannot see are left out and counted\n");
       std::exit(0);
     }
     if (f == "--trace") {
@@ -114,6 +121,8 @@ Args parse(int argc, char** argv) {
       a.plots = v;
     } else if (f == "--scene") {
       a.scene = v;
+    } else if (f == "--family") {
+      a.family = v;
     } else if (f == "--config") {
       a.config = v;
     } else if (f == "--out") {
@@ -146,6 +155,10 @@ struct Row {
   long trial = 0;
   long seed = 0;
   valved::TrialResult result;
+  valved::TrialConditions conditions;
+  int excluded_unreachable = 0;
+  int excluded_unseen = 0;
+  std::string error;  ///< the trial could not be set up (a family that drew nothing usable)
 };
 
 double quantile(std::vector<double> v, double q) {
@@ -174,6 +187,38 @@ std::string csv_field(const std::string& s) {
   return o + "\"";
 }
 
+// The scene family's exclusion test from the procedure the trials run.
+sim::TaskCheckParams task_check_params(const valved::Config& c) {
+  sim::TaskCheckParams p;
+  p.standoff_m = c.procedure.approach_standoff_m;
+  p.insertion_depth_m = c.procedure.insertion_depth_m;
+  p.turn_margin_rad = c.procedure.turn_play_rad + c.procedure.max_turn_extra_rad;
+  p.head_sweep_min_rad = c.procedure.head_sweep_min_rad;
+  p.head_sweep_max_rad = c.procedure.head_sweep_max_rad;
+  p.head_camera = c.cameras.head;
+  return p;
+}
+
+valved::TrialConditions conditions_of(const sim::Scene& s, int target, const std::string& colour) {
+  valved::TrialConditions t;
+  int flat = 0;
+  for (const sim::Panel& panel : s.panels) {
+    for (const sim::Valve& v : panel.valves) {
+      if (flat++ != target) continue;
+      const Eigen::Isometry3d T = panel.T_base_panel * sim::panel_to_valve(v);
+      t.known = true;
+      t.azimuth_deg = std::atan2(T.translation().y(), T.translation().x()) * 180.0 / M_PI;
+      t.height_m = T.translation().z();
+      const double c = T.linear().col(2).dot(panel.T_base_panel.linear().col(2));
+      t.tilt_deg = std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI;
+    }
+  }
+  t.led_colour = colour;
+  t.haze = s.conditions.haze;
+  t.placement_error_mm = 1000.0 * s.leds.placement_error;
+  return t;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -181,10 +226,19 @@ int main(int argc, char** argv) {
   valved::Config config;
   kinematics::RobotDescription robot;
   sim::Scene scene;
+  sim::SceneFamily family;
+  const bool from_family = !args.family.empty();
   try {
     config = valved::load_config(args.config);
     robot = valved::load_robot(config);
-    scene = valved::load_scene(args.scene, robot);
+    if (from_family) {
+      family = valved::load_family(args.family, robot);
+      family.turn_rad = args.angle_deg * M_PI / 180.0;
+      family.check = task_check_params(config);
+      scene = family.base;
+    } else {
+      scene = valved::load_scene(args.scene, robot);
+    }
   } catch (const valved::ConfigError& e) {
     std::fprintf(stderr, "valve-eval: %s\n", e.what());
     return kExitUsage;
@@ -196,7 +250,7 @@ int main(int argc, char** argv) {
     return kExitUsage;
   }
   const int valves = sim::valve_count(scene);
-  if (valves == 0) {
+  if (valves == 0 && !from_family) {
     std::fprintf(stderr, "valve-eval: %s: the scene has no valves\n", args.scene.c_str());
     return kExitUsage;
   }
@@ -216,8 +270,25 @@ int main(int argc, char** argv) {
       Row& row = rows[static_cast<std::size_t>(slot)];
       row.trial = i;
       row.seed = args.seed + i;
-      sim::Scene s = sim::randomize_scene(scene, static_cast<std::uint64_t>(row.seed));
-      if (args.targets == "all") {
+      sim::Scene s;
+      if (from_family) {
+        try {
+          sim::FamilyDraw d = sim::draw_scene(family, robot, static_cast<std::uint64_t>(row.seed));
+          row.excluded_unreachable = d.excluded_unreachable;
+          row.excluded_unseen = d.excluded_unseen;
+          row.conditions = conditions_of(d.scene, d.target, d.led_colour);
+          s = std::move(d.scene);
+          s.schedule.front().timeout_s = args.max_sim_s;
+        } catch (const std::exception& e) {
+          row.error = e.what();
+          std::lock_guard<std::mutex> lock(print);
+          std::fprintf(stderr, "trial %ld seed %ld: %s\n", i + 1, row.seed, e.what());
+          continue;
+        }
+      } else {
+        s = sim::randomize_scene(scene, static_cast<std::uint64_t>(row.seed));
+      }
+      if (args.targets == "all" && !from_family) {
         // Every valve in turn, both directions: trial i turns valve i mod n.
         sim::OperatorCommand c;
         c.at_s = 0.0;
@@ -228,6 +299,8 @@ int main(int argc, char** argv) {
         c.timeout_s = args.max_sim_s;
         s.schedule = {c};
       }
+      if (!from_family && !s.schedule.empty())
+        row.conditions = conditions_of(s, s.schedule.front().valve, "scene");
       valved::LockstepRunner runner(config, robot, s, static_cast<std::uint64_t>(row.seed));
       valved::RunOptions opt;
       opt.max_sim_time_s = args.max_sim_s;
@@ -323,7 +396,15 @@ int main(int argc, char** argv) {
   double sim_time = 0.0;
   std::map<std::string, long> failures;
   std::vector<double> pos, nrm, base_pos, entry_offset, entry_tilt, clearance, latency;
+  long excluded_unreachable = 0, excluded_unseen = 0, not_drawn = 0;
   for (const Row& r : rows) {
+    excluded_unreachable += r.excluded_unreachable;
+    excluded_unseen += r.excluded_unseen;
+    if (!r.error.empty()) {
+      ++not_drawn;
+      ++failures["no_usable_draw"];
+      continue;
+    }
     sim_time += r.result.sim_time_s;
     clearance.push_back(1000.0 * r.result.arm_clearance_m);
     latency.insert(latency.end(), r.result.vision_latency_s.begin(), r.result.vision_latency_s.end());
@@ -353,7 +434,9 @@ int main(int argc, char** argv) {
     f << "trial,seed,target,direction,angle_deg,outcome,reason,arm,position_error_mm,normal_error_deg,"
          "base_position_error_mm,turned_deg,collisions,collision_after_turn,sim_time_s,entry_offset_mm,entry_"
          "tilt_deg,"
-         "arm_clearance_mm\n";
+         "arm_clearance_mm,excluded_unreachable,excluded_unseen,azimuth_deg,height_m,tilt_deg,led_colour,"
+         "haze,"
+         "placement_error_mm\n";
     for (const Row& r : rows) {
       for (const auto& o : r.result.commands) {
         f << r.trial + 1 << ',' << r.seed << ',' << csv_field(o.valve) << ',' << o.direction << ','
@@ -364,7 +447,10 @@ int main(int argc, char** argv) {
           << o.collisions << ',' << (o.collision_after_turn ? 1 : 0) << ',' << r.result.sim_time_s << ','
           << (o.entered ? std::to_string(o.entry_offset_mm) : "") << ','
           << (o.entered ? std::to_string(o.entry_tilt_deg) : "") << ',' << 1000.0 * r.result.arm_clearance_m
-          << '\n';
+          << ',' << r.excluded_unreachable << ',' << r.excluded_unseen << ',' << r.conditions.azimuth_deg
+          << ',' << r.conditions.height_m << ',' << r.conditions.tilt_deg << ','
+          << csv_field(r.conditions.led_colour) << ',' << r.conditions.haze << ','
+          << r.conditions.placement_error_mm << '\n';
       }
     }
     if (!f) {
@@ -389,11 +475,15 @@ int main(int argc, char** argv) {
   };
   {
     std::ofstream f(dir / "summary.json");
-    f << "{\n  \"scene\": \"" << json_escape(args.scene) << "\",\n  \"seed\": " << args.seed
+    f << "{\n  \"scene\": \"" << json_escape(from_family ? std::string() : args.scene)
+      << "\",\n  \"family\": \"" << json_escape(args.family) << "\",\n  \"seed\": " << args.seed
       << ",\n  \"trials\": " << args.trials << ",\n  \"successes\": " << successes
       << ",\n  \"success_rate\": " << static_cast<double>(successes) / static_cast<double>(args.trials)
       << ",\n  \"collision_trials\": " << collision_trials
-      << ",\n  \"collisions_after_turn\": " << collisions_after_turn << ",\n  \"failures\": {";
+      << ",\n  \"collisions_after_turn\": " << collisions_after_turn
+      << ",\n  \"excluded_unreachable\": " << excluded_unreachable
+      << ",\n  \"excluded_unseen\": " << excluded_unseen << ",\n  \"not_drawn\": " << not_drawn
+      << ",\n  \"failures\": {";
     bool first = true;
     for (const auto& [k, n] : failures) {
       f << (first ? "" : ", ") << "\"" << json_escape(k) << "\": " << n;
@@ -412,6 +502,29 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "valve-eval: cannot write %s\n", (dir / "summary.json").c_str());
       return 1;
     }
+  }
+  std::vector<valved::TrialConditions> conditions;
+  std::vector<bool> succeeded;
+  for (const Row& r : rows) {
+    conditions.push_back(r.conditions);
+    succeeded.push_back(r.error.empty() && r.result.all_succeeded);
+  }
+  const std::vector<valved::ConditionBin> bins = valved::bin_conditions(conditions, succeeded);
+  {
+    std::ofstream f(dir / "by_condition.csv");
+    f << valved::condition_csv(bins);
+    if (!f) {
+      std::fprintf(stderr, "valve-eval: cannot write %s\n", (dir / "by_condition.csv").c_str());
+      return 1;
+    }
+  }
+  try {
+    // Beside the CSV unless plots have their own directory.
+    (void)valved::write_condition_plots(args.plots.empty() ? args.out : args.plots, bins, args.trials,
+                                        successes);
+  } catch (const valved::PlotError& e) {
+    std::fprintf(stderr, "valve-eval: %s\n", e.what());
+    if (!args.plots.empty()) return 1;  // asked for: a missing figure is an error
   }
   if (!args.plots.empty()) {
     std::vector<valved::RunEstimate> estimates;

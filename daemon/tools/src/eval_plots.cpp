@@ -683,4 +683,52 @@ PlotFiles write_run_plots(const std::string& dir, const std::map<std::string, lo
   return files;
 }
 
+PlotFiles write_condition_plots(const std::string& dir, const std::vector<ConditionBin>& bins, long trials,
+                                long successes, const PlotOptions& options) {
+  check_options(options);
+  make_dir(dir);
+  const fs::path d(dir);
+  PlotFiles files;
+  const std::string title = "Success by condition: " + run_title(trials, successes);
+  // One .dat block per condition (gnuplot's index), bins in order: x rate trials label.
+  std::vector<std::string> order;
+  for (const ConditionBin& b : bins) {
+    if (order.empty() || order.back() != b.condition) order.push_back(b.condition);
+  }
+  std::string dat = "# blocks by condition (gnuplot index): x success_rate trials bin\n";
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    dat += "# " + order[k] + "\n";
+    int x = 0;
+    for (const ConditionBin& b : bins) {
+      if (b.condition != order[k]) continue;
+      const double rate = b.trials > 0 ? static_cast<double>(b.successes) / b.trials : 0.0;
+      dat += std::to_string(x++) + " " + num(rate) + " " + std::to_string(b.trials) + " " + dat_quote(b.bin) +
+             "\n";
+    }
+    dat += "\n\n";
+  }
+  write_file(d / "by_condition.dat", dat);
+  std::string script;
+  if (order.empty()) {
+    script = placeholder("by_condition.png", options, title, "no trial with known conditions");
+  } else {
+    script = preamble("by_condition.png", options);
+    const int cols = 3, rows = static_cast<int>((order.size() + 2) / 3);
+    script += "set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) + " title " +
+              gp_quote(title) + " noenhanced font ',14'\n";
+    script +=
+        "unset key\nset yrange [0:1.12]\nset ytics 0.2\nset style fill solid 0.85 border lc rgb '#1b4f72'\n";
+    script += "set xtics noenhanced rotate by -30 font ',9'\nset ylabel 'success rate'\n";
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      script += "set title " + gp_quote(order[k]) + " noenhanced font ',12'\n";
+      script += "plot 'by_condition.dat' index " + std::to_string(k) +
+                " using 1:2:(0.7):xticlabels(4) with boxes lc rgb '#2e86c1', \\\n     '' index " +
+                std::to_string(k) + " using 1:($2 + 0.04):(sprintf('n=%d', $3)) with labels font ',8'\n";
+    }
+    script += "unset multiplot\n";
+  }
+  write_one(d, "by_condition", script, files);
+  return files;
+}
+
 }  // namespace valved

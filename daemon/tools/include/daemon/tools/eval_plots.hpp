@@ -14,6 +14,8 @@
 #include <utility>
 #include <vector>
 
+#include "daemon/tools/condition_table.hpp"
+
 namespace valved {
 
 /// A figure could not be made: gnuplot missing or failing, a file not written, a PNG not produced.
@@ -87,6 +89,12 @@ PlotFiles write_trial_plots(const std::string& dir, const std::string& stem, con
 PlotFiles write_run_plots(const std::string& dir, const std::map<std::string, long>& failures_by_reason,
                           long trials, long successes, const std::vector<RunEstimate>& estimates,
                           const PlotOptions& options = {});
+
+/// Writes DIR/by_condition.png: one panel per condition of `bins` (bin_conditions), the success
+/// rate of each bin as a bar labelled with its trial count, titled with successes/trials; with
+/// its .dat/.gp. Creates DIR. Throws PlotError.
+PlotFiles write_condition_plots(const std::string& dir, const std::vector<ConditionBin>& bins, long trials,
+                                long successes, const PlotOptions& options = {});
 
 /// `reason` with each number that is a token of its own as '#' ("turned # deg, asked # deg"):
 /// failures.png gives the reasons that differ only in their numbers one bar.

@@ -1,6 +1,8 @@
 // The command-line tools, run as a user runs them: valve-eval's frames of a lock-step trial, and
 // valve-vision on those frames, which must judge each one as the daemon's own camera pipeline did.
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -63,4 +65,37 @@ TEST(ValveEval, BadArgumentsAreAClearErrorAndExitTwo) {
                                    " --trials 1 --seed 1 --out /nonexistent --targets some");
   EXPECT_EQ(bad_targets.exit_code, 2);
   EXPECT_NE(bad_targets.output.find("--targets"), std::string::npos) << bad_targets.output;
+}
+
+TEST(ValveEval, AFamilyRunDrawsEachTrialAndReportsByCondition) {
+  namespace fs = std::filesystem;
+  const fs::path out = fs::path(VALVED_BINARY_DIR) / "tools_test_family";
+  fs::remove_all(out);
+  const std::string family = std::string(VALVED_SOURCE_DIR) + "/etc/scenes/families/plant.yaml";
+  const auto r =
+      testing_support::run_command(kBin + "valve-eval" + kConfig + " --family " + family +
+                                   " --trials 2 --seed 7 --max-sim-s 2 --jobs 2 --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream summary(out / "summary.json");
+  const std::string s((std::istreambuf_iterator<char>(summary)), std::istreambuf_iterator<char>());
+  for (const char* key :
+       {"\"family\": \"", "\"excluded_unreachable\": ", "\"excluded_unseen\": ", "\"trials\": 2"}) {
+    EXPECT_NE(s.find(key), std::string::npos) << key << " in " << s;
+  }
+  std::ifstream csv(out / "by_condition.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "condition,bin,lo,hi,trials,successes,success_rate");
+  std::map<std::string, long> trials_by_condition;
+  while (std::getline(csv, line)) {
+    const std::string condition = line.substr(0, line.find(','));
+    // trials is the fifth field
+    std::size_t at = 0;
+    for (int i = 0; i < 4; ++i) at = line.find(',', at) + 1;
+    trials_by_condition[condition] += std::stol(line.substr(at, line.find(',', at) - at));
+  }
+  for (const char* c : {"azimuth_deg", "height_m", "tilt_deg", "led_colour", "haze", "placement_error_mm"}) {
+    EXPECT_EQ(trials_by_condition[c], 2) << c << ": every trial in one bin of each condition";
+  }
+  EXPECT_TRUE(fs::exists(out / "by_condition.png"));
 }

@@ -36,6 +36,15 @@ kinematics::Pose looking_pose(double theta, double radius_m, double height_m, do
   return p;
 }
 
+kinematics::Pose looking_pose_towards(double theta, const Eigen::Vector3d& valve_base, double distance_m,
+                                      double max_radius_m, double height_lo_m, double height_hi_m,
+                                      double pitch_rad) noexcept {
+  const double along = std::hypot(valve_base.x(), valve_base.y()) - distance_m * std::cos(pitch_rad);
+  const double height = valve_base.z() + distance_m * std::sin(pitch_rad);
+  return looking_pose(theta, std::clamp(along, 0.0, max_radius_m),
+                      std::clamp(height, height_lo_m, height_hi_m), pitch_rad);
+}
+
 kinematics::Pose zoom_pose(const Eigen::Vector3d& valve_base, const Eigen::Vector3d& normal_base,
                            double distance_m, const Eigen::Vector3d& seen_from,
                            const Eigen::Matrix3d& current, double frontal_weight) noexcept {

@@ -473,6 +473,8 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
     const Eigen::Vector3d ray = head_->camera_pose(head_pan_at(h.capture_t)).linear() * ray_cam;
     hv.bearing_rad = std::atan2(ray.y(), ray.x());
   }
+  hv.has_position = hv.lit_sets == 1 && h.has_pose && h.p_cam.allFinite() && h.p_cam.z() > 0.0;
+  if (hv.has_position) hv.p_base = head_->camera_pose(head_pan_at(h.capture_t)) * h.p_cam;
   machine_in_.hands[0] = hand_view(0, in.cameras[static_cast<int>(CameraId::kLeftHand)], in.t);
   machine_in_.hands[1] = hand_view(1, in.cameras[static_cast<int>(CameraId::kRightHand)], in.t);
   machine_in_.motion = feedback_;

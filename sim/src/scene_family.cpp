@@ -5,6 +5,9 @@
 #include <random>
 #include <stdexcept>
 
+#include "kinematics/arm.hpp"
+#include "kinematics/arm_clearance.hpp"
+
 namespace sim {
 
 namespace {
@@ -42,8 +45,45 @@ double outer_radius(const Valve& v) {
   return v.rim_radius + 0.5 * v.rim_thickness;
 }
 
-// Panels in an arc, their edges apart by the gap (rejection sampling, bounded).
-std::vector<Panel> draw_panels(const SceneFamily& f, Draw& d) {
+// Both arms' centre lines at the scene's start posture (the right arm mirrored).
+std::array<kinematics::CentreLine, 2> arms_at_rest(const kinematics::RobotDescription& robot,
+                                                   const Scene& s) {
+  std::array<kinematics::CentreLine, 2> lines;
+  for (const kinematics::Side side : {kinematics::Side::kLeft, kinematics::Side::kRight}) {
+    kinematics::JointVector q = Eigen::Map<const kinematics::JointVector>(s.robot.start_q.data());
+    if (side == kinematics::Side::kRight) {
+      for (int i = 0; i < 7; i += 2) q[i] = -q[i];
+    }
+    const kinematics::Arm arm(robot.arm(side));
+    kinematics::ArmData data;
+    lines[static_cast<int>(side)] = kinematics::centre_line(arm, data, q);
+  }
+  return lines;
+}
+
+// A panel (its face, and the wheels up to `depth` in front of it) keeps `clearance` from the
+// arms at rest: a robot does not stand with an arm through a panel.
+bool clear_of_arms(const Panel& p, const std::array<kinematics::CentreLine, 2>& arms, double depth,
+                   double clearance) {
+  const Eigen::Isometry3d T_panel_base = p.T_base_panel.inverse();
+  for (const kinematics::CentreLine& line : arms) {
+    for (std::size_t k = 0; k + 1 < line.size(); ++k) {
+      for (int i = 0; i <= 20; ++i) {
+        const Eigen::Vector3d x = T_panel_base * (line[k] + (line[k + 1] - line[k]) * (i / 20.0));
+        if (std::abs(x.x()) < 0.5 * p.width + clearance && std::abs(x.y()) < 0.5 * p.height + clearance &&
+            x.z() > -0.05 - clearance && x.z() < depth + clearance) {
+          return false;
+        }
+      }
+    }
+  }
+  return true;
+}
+
+// Panels in an arc, their edges apart by the gap and clear of the arms at rest (rejection
+// sampling, bounded).
+std::vector<Panel> draw_panels(const SceneFamily& f, const std::array<kinematics::CentreLine, 2>& arms,
+                               Draw& d) {
   const Panel looks = f.base.panels.empty() ? Panel{} : f.base.panels.front();
   const int count = d.in(f.panel_count);
   std::vector<Panel> panels;
@@ -60,7 +100,8 @@ std::vector<Panel> draw_panels(const SceneFamily& f, Draw& d) {
                             b = q.T_base_panel.translation().head<2>();
       apart = apart && (a - b).norm() >= 0.5 * (p.width + q.width) + f.panel_gap_m;
     }
-    if (apart) panels.push_back(p);
+    const double depth = 0.2;  // wheels, standoff and rim, stand this far off the face at most
+    if (apart && clear_of_arms(p, arms, depth, f.base.robot.arm_radius + 0.05)) panels.push_back(p);
   }
   // Left to right as seen by the robot, named so.
   std::sort(panels.begin(), panels.end(), [](const Panel& a, const Panel& b) {
@@ -194,7 +235,7 @@ FamilyDraw draw_scene(const SceneFamily& f, const kinematics::RobotDescription& 
     out.direction =
         d.unit() < 0.5 ? kinematics::Direction::kClockwise : kinematics::Direction::kCounterClockwise;
 
-    s.panels = draw_panels(f, d);
+    s.panels = draw_panels(f, arms_at_rest(robot, s), d);
     for (Panel& p : s.panels) draw_valves(f, s.leds, p, d);
     // Only what the robot can do and the head can see stays.
     std::vector<std::pair<int, int>> kept;

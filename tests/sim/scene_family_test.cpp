@@ -48,6 +48,12 @@ TEST(SceneFamily, DrawsStayInTheRangesPassTheChecksAndCountWhatWasLeftOut) {
     const sim::Scene& s = d.scene;
     SCOPED_TRACE("seed " + std::to_string(seed));
     EXPECT_TRUE(sim::check_scene(s, sim_test::robot()).empty());
+    {
+      // The robot stands clear of every panel at rest: nothing touches before anything moves.
+      sim::World w(sim_test::robot(), s, seed);
+      w.step(0.2);
+      EXPECT_EQ(w.collision_count(), 0);
+    }
     ASSERT_GE(s.panels.size(), 1u);
     ASSERT_LE(s.panels.size(), 3u);
     panel_counts.insert(static_cast<int>(s.panels.size()));

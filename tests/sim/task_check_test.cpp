@@ -42,6 +42,19 @@ TEST(TaskCheck, AValveAheadWithinReachPassesAndOneArmDoesTheWholeJob) {
   EXPECT_TRUE(sim::head_sees(sim_test::robot(), wheel(), T, params()));
 }
 
+TEST(TaskCheck, EveryValveOfThePapersPanelsPasses) {
+  const sim::Scene& s = sim_test::paper();
+  for (const sim::Panel& p : s.panels) {
+    for (const sim::Valve& v : p.valves) {
+      for (const auto d : {kinematics::Direction::kClockwise, kinematics::Direction::kCounterClockwise}) {
+        EXPECT_EQ(sim::check_task(sim_test::robot(), v, p.T_base_panel * sim::panel_to_valve(v), d, params()),
+                  sim::TaskVerdict::kOk)
+            << p.name << "/" << v.name << " " << kinematics::to_string(d);
+      }
+    }
+  }
+}
+
 TEST(TaskCheck, AValveBeyondBothArmsIsUnreachableThoughTheHeadSeesIt) {
   const Eigen::Isometry3d T = facing_robot({1.40, 0.0, 0.15});
   EXPECT_TRUE(sim::head_sees(sim_test::robot(), wheel(), T, params()));

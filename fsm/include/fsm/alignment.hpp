@@ -20,6 +20,15 @@ Eigen::Matrix3d aligned_camera_rotation() noexcept;
 kinematics::Pose looking_pose(double theta, double radius_m, double height_m,
                               double pitch_rad = 0.0) noexcept;
 
+/// Step 2 when the head camera measured where the valve is: the camera `distance_m` from the
+/// valve on the view axis of the paper's looking pose at bearing theta (pitched down by
+/// `pitch_rad`), its height clamped to [height_lo_m, height_hi_m] and never farther out from the
+/// base z axis than `max_radius_m`. The paper's fixed p_l is placed for panels at its 0.9 m; a
+/// panel at 0.7 m would have the fingers at its wheels, one higher or lower out of view.
+kinematics::Pose looking_pose_towards(double theta, const Eigen::Vector3d& valve_base, double distance_m,
+                                      double max_radius_m, double height_lo_m, double height_hi_m,
+                                      double pitch_rad) noexcept;
+
 /// Step 3: the camera at distance d from the valve centre, looking straight at it, on the line
 /// `frontal_weight` of the way from the line of sight from `seen_from` (where the camera first saw it) (0:
 /// straight in from where the camera is, a short move Baxter can always make) to the wheel's normal (1: a

@@ -20,6 +20,10 @@ struct HeadView {
   bool in_roi = false;       ///< the set lies in the region R of Fig. 8
   double bearing_rad = 0.0;  ///< direction of the set about base z (head angle + offset in view),
                              ///< 0 with no set in view
+  /// The wheel centre from the head camera's pose estimate of the set [m] (coarse: the head sees
+  /// the square a few tens of pixels across); valid with has_position.
+  bool has_position = false;
+  Eigen::Vector3d p_base = Eigen::Vector3d::Zero();
 };
 
 /// A hand camera's newest result, with the valve estimate moved into the base frame by the core

@@ -39,6 +39,8 @@ class Machine {
   kinematics::Side active_arm() const noexcept { return s_.side; }
   /// theta saved by Head Search [rad].
   double theta() const noexcept { return s_.theta; }
+  /// Step 2's camera pose for the current (or last) job: where the arm looked from and returns to.
+  const kinematics::Pose& looking_pose() const noexcept { return s_.looking; }
   const ValveEstimate& estimate() const noexcept { return job_.estimate; }
   int samples_collected() const noexcept { return s_.filter.size(); }
   /// Assumption A1 broken: more than one lit set seen, the machine refuses to pick one.

@@ -16,6 +16,11 @@ struct MachineParams {
   double looking_radius_m = 0.55;
   double looking_height_m = 0.25;
   double looking_pitch_rad = 0.0;  ///< view tilted down by this [rad]
+  /// With the head's fix on the valve: the looking camera this far from it on its view axis, no
+  /// farther out than looking_radius_m, within looking_height_m +- looking_height_range_m
+  /// (0: the paper's fixed p_l) [m].
+  double looking_distance_m = 0.0;
+  double looking_height_range_m = 0.3;
   /// A camera farther out than the looking radius plus this first comes straight in to it.
   double retreat_beyond_m = 0.1;
   // Step 3, Zoom & Centralization.

@@ -6,6 +6,21 @@
 
 namespace fsm::detail {
 
+namespace {
+
+// Where step 2 looks from: towards the head's fix on the valve when it has one and the config
+// asks for it, else the paper's p_l on the bearing.
+Pose looking_pose_for(const StepState& s, const MachineParams& p) noexcept {
+  if (!s.head_located || p.looking_distance_m <= 0.0) {
+    return looking_pose(s.theta, p.looking_radius_m, p.looking_height_m, p.looking_pitch_rad);
+  }
+  return looking_pose_towards(s.theta, s.head_valve, p.looking_distance_m, p.looking_radius_m,
+                              p.looking_height_m - p.looking_height_range_m,
+                              p.looking_height_m + p.looking_height_range_m, p.looking_pitch_rad);
+}
+
+}  // namespace
+
 StepOutcome step_idle(StepContext& c) noexcept {
   hold(c.s);
   if (c.jobs_waiting) return next_job(State::kHeadSearch);
@@ -33,6 +48,8 @@ StepOutcome step_head_search(StepContext& c) noexcept {
   s.multiple_lit = false;
   if (h.lit_sets == 1 && h.in_roi) {
     s.theta = h.bearing_rad;
+    s.head_located = h.has_position;
+    s.head_valve = h.p_base;
     c.job.tried_other_arm = false;
     c.out.head = {true, in.head_angle, 0.0};
     return start_arm_search(c, valve_side(s), Reason::kValveFoundInRoi, false);
@@ -88,7 +105,7 @@ StepOutcome start_arm_search(StepContext& c, Side side, Reason why, bool joint_s
   }
   s.side = side;
   job.has_q_back = false;  // a posture of step 5, of the arm that worked before, if any
-  s.looking = looking_pose(s.theta, c.p.looking_radius_m, c.p.looking_height_m, c.p.looking_pitch_rad);
+  s.looking = looking_pose_for(s, c.p);
   begin_arm_search(s);
   s.search.plan_looking = joint_space;
   request_looking(c, true);

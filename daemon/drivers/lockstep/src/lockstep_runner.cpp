@@ -378,9 +378,8 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
       jobs.pop_front();
       const fsm::Machine& mach = m.core.machine();
       const kinematics::Side side = mach.active_arm();
-      const kinematics::Pose looking =
-          fsm::looking_pose(mach.theta(), m.config.procedure.looking_radius_m,
-                            m.config.procedure.looking_height_m, m.config.procedure.looking_pitch_rad);
+      // Where the machine looked from for this job (the head's fix may have moved it off p_l).
+      const kinematics::Pose looking = mach.looking_pose();
       const kinematics::Arm& a = m.arm(side);
       const kinematics::Pose cam_to_hand = a.wrist_to_tool(kinematics::ToolFrame::kCamera).inverse() *
                                            a.wrist_to_tool(kinematics::ToolFrame::kHand);

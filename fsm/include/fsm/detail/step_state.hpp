@@ -143,7 +143,9 @@ struct AbortState {
 /// Everything else the steps share; lives as long as the Machine.
 struct StepState {
   kinematics::Side side = kinematics::Side::kLeft;
-  double theta = 0.0;  ///< saved by Head Search [rad]
+  double theta = 0.0;         ///< saved by Head Search [rad]
+  bool head_located = false;  ///< Head Search also measured where the valve is: head_valve
+  Eigen::Vector3d head_valve = Eigen::Vector3d::Zero();
   double head_direction = 1.0;
   bool multiple_lit = false;
   bool stale_hold = false;

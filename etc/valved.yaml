@@ -58,8 +58,9 @@ procedure:                  # sec. 4
   looking_radius_m: 0.65    # r of p_l = [r cos(theta), r sin(theta), z_l] (base x forward; the paper measures theta from y)
   looking_height_m: 0.45    # z_l
   looking_pitch_rad: 0.9    # the looking camera looks down at the panel (Baxter reaches that easily)
-  looking_distance_m: 0.39  # with the head's fix on the valve: the looking camera this far from it on its view axis
-                            # (what p_l above is from a panel at the paper's 0.9 m), never farther out than r
+  looking_distance_m: 0.39  # with the head's fix on the valve: where p_l sees it nearer than 0.6 of this, farther
+                            # than 1.5, or off its view axis, the camera looks from this far on that axis instead
+                            # (p_l above is this far from a panel at the paper's 0.9 m), never farther out than r
   zoom_distance_m: 0.25     # d
   zoom_frontal_weight: 0.5  # step 3: camera between the line of sight (0) and the wheel normal (1)
   retreat_beyond_m: 0.1     # step 2 from beyond r plus this (an arm at rest): straight in to r first

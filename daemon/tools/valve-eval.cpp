@@ -156,6 +156,7 @@ struct Row {
   long seed = 0;
   valved::TrialResult result;
   valved::TrialConditions conditions;
+  int drawn_valves = 0;
   int excluded_unreachable = 0;
   int excluded_unseen = 0;
   std::string error;  ///< the trial could not be set up (a family that drew nothing usable)
@@ -274,6 +275,7 @@ int main(int argc, char** argv) {
       if (from_family) {
         try {
           sim::FamilyDraw d = sim::draw_scene(family, robot, static_cast<std::uint64_t>(row.seed));
+          row.drawn_valves = d.drawn_valves;
           row.excluded_unreachable = d.excluded_unreachable;
           row.excluded_unseen = d.excluded_unseen;
           row.conditions = conditions_of(d.scene, d.target, d.led_colour);
@@ -396,8 +398,9 @@ int main(int argc, char** argv) {
   double sim_time = 0.0;
   std::map<std::string, long> failures;
   std::vector<double> pos, nrm, base_pos, entry_offset, entry_tilt, clearance, latency;
-  long excluded_unreachable = 0, excluded_unseen = 0, not_drawn = 0;
+  long drawn_valves = 0, excluded_unreachable = 0, excluded_unseen = 0, not_drawn = 0;
   for (const Row& r : rows) {
+    drawn_valves += r.drawn_valves;
     excluded_unreachable += r.excluded_unreachable;
     excluded_unseen += r.excluded_unseen;
     if (!r.error.empty()) {
@@ -481,7 +484,7 @@ int main(int argc, char** argv) {
       << ",\n  \"success_rate\": " << static_cast<double>(successes) / static_cast<double>(args.trials)
       << ",\n  \"collision_trials\": " << collision_trials
       << ",\n  \"collisions_after_turn\": " << collisions_after_turn
-      << ",\n  \"excluded_unreachable\": " << excluded_unreachable
+      << ",\n  \"drawn_valves\": " << drawn_valves << ",\n  \"excluded_unreachable\": " << excluded_unreachable
       << ",\n  \"excluded_unseen\": " << excluded_unseen << ",\n  \"not_drawn\": " << not_drawn
       << ",\n  \"failures\": {";
     bool first = true;

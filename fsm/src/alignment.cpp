@@ -39,10 +39,13 @@ kinematics::Pose looking_pose(double theta, double radius_m, double height_m, do
 kinematics::Pose looking_pose_towards(double theta, const Eigen::Vector3d& valve_base, double distance_m,
                                       double max_radius_m, double height_lo_m, double height_hi_m,
                                       double pitch_rad) noexcept {
-  const double along = std::hypot(valve_base.x(), valve_base.y()) - distance_m * std::cos(pitch_rad);
-  const double height = valve_base.z() + distance_m * std::sin(pitch_rad);
-  return looking_pose(theta, std::clamp(along, 0.0, max_radius_m),
-                      std::clamp(height, height_lo_m, height_hi_m), pitch_rad);
+  const double out = std::hypot(valve_base.x(), valve_base.y());
+  const double radius = std::clamp(out - distance_m * std::cos(pitch_rad), 0.0, max_radius_m);
+  const double across = std::max(out - radius, 0.05);
+  const double height = std::clamp(valve_base.z() + across * std::tan(pitch_rad), height_lo_m, height_hi_m);
+  // Where the height had to give, the view tilts to keep the wheel on its axis.
+  const double pitch = std::clamp(std::atan2(height - valve_base.z(), across), -0.5, 1.3);
+  return looking_pose(theta, radius, height, pitch);
 }
 
 kinematics::Pose zoom_pose(const Eigen::Vector3d& valve_base, const Eigen::Vector3d& normal_base,

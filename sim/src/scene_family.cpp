@@ -61,8 +61,9 @@ std::array<kinematics::CentreLine, 2> arms_at_rest(const kinematics::RobotDescri
   return lines;
 }
 
-// A panel (its face, and the wheels up to `depth` in front of it) keeps `clearance` from the
-// arms at rest: a robot does not stand with an arm through a panel.
+// A panel (its face, the wheels up to `depth` in front of it, and all behind it) keeps
+// `clearance` from the arms at rest: a robot does not stand with an arm through a panel, nor
+// with a hand behind one, which its first move towards the valve would sweep across the edge.
 bool clear_of_arms(const Panel& p, const std::array<kinematics::CentreLine, 2>& arms, double depth,
                    double clearance) {
   const Eigen::Isometry3d T_panel_base = p.T_base_panel.inverse();
@@ -71,7 +72,7 @@ bool clear_of_arms(const Panel& p, const std::array<kinematics::CentreLine, 2>& 
       for (int i = 0; i <= 20; ++i) {
         const Eigen::Vector3d x = T_panel_base * (line[k] + (line[k + 1] - line[k]) * (i / 20.0));
         if (std::abs(x.x()) < 0.5 * p.width + clearance && std::abs(x.y()) < 0.5 * p.height + clearance &&
-            x.z() > -0.05 - clearance && x.z() < depth + clearance) {
+            x.z() < depth + clearance) {
           return false;
         }
       }

@@ -192,6 +192,7 @@ void procedure_keys(V& v, ProcedureConfig& c) {
   v.number("looking_pitch_rad", c.looking_pitch_rad, Range::closed(-1.2, 1.5));
   v.number("looking_distance_m", c.looking_distance_m, Range::closed(0.0, 1.5));
   v.number("looking_height_range_m", c.looking_height_range_m, Range::closed(0.0, 1.0));
+  v.number("looking_off_axis_rad", c.looking_off_axis_rad, Range::closed(0.0, 1.5));
   v.number("zoom_distance_m", c.zoom_distance_m, Range::open_closed(0.05, 2.0));
   v.number("zoom_frontal_weight", c.zoom_frontal_weight, Range::closed(0.0, 1.0));
   v.number("retreat_beyond_m", c.retreat_beyond_m, Range::closed(0.0, 2.0));

@@ -22,8 +22,9 @@ kinematics::Pose looking_pose(double theta, double radius_m, double height_m,
 
 /// Step 2 when the head camera measured where the valve is: the camera `distance_m` from the
 /// valve on the view axis of the paper's looking pose at bearing theta (pitched down by
-/// `pitch_rad`), its height clamped to [height_lo_m, height_hi_m] and never farther out from the
-/// base z axis than `max_radius_m`. The paper's fixed p_l is placed for panels at its 0.9 m; a
+/// `pitch_rad`), never farther out from the base z axis than `max_radius_m`, its height within
+/// [height_lo_m, height_hi_m] (Baxter's comfortable band) and the pitch turned to keep the wheel
+/// on the view axis where the height was clamped. The paper's fixed p_l is placed for panels at its 0.9 m; a
 /// panel at 0.7 m would have the fingers at its wheels, one higher or lower out of view.
 kinematics::Pose looking_pose_towards(double theta, const Eigen::Vector3d& valve_base, double distance_m,
                                       double max_radius_m, double height_lo_m, double height_hi_m,

@@ -18,9 +18,12 @@ struct MachineParams {
   double looking_pitch_rad = 0.0;  ///< view tilted down by this [rad]
   /// With the head's fix on the valve: the looking camera this far from it on its view axis, no
   /// farther out than looking_radius_m, within looking_height_m +- looking_height_range_m
-  /// (0: the paper's fixed p_l) [m].
+  /// (0: always the paper's fixed p_l) [m] ...
   double looking_distance_m = 0.0;
-  double looking_height_range_m = 0.3;
+  double looking_height_range_m = 0.15;
+  /// ... used only where p_l would see the fix farther off its view axis than this, or nearer than
+  /// 0.6 or farther than 1.5 looking distances [rad].
+  double looking_off_axis_rad = 0.5;
   /// A camera farther out than the looking radius plus this first comes straight in to it.
   double retreat_beyond_m = 0.1;
   // Step 3, Zoom & Centralization.

@@ -8,11 +8,16 @@ namespace fsm::detail {
 
 namespace {
 
-// Where step 2 looks from: towards the head's fix on the valve when it has one and the config
-// asks for it, else the paper's p_l on the bearing.
+// Where step 2 looks from: the paper's p_l on the bearing while it sees the head's fix on the
+// valve from about the looking distance near its view axis; else towards that fix.
 Pose looking_pose_for(const StepState& s, const MachineParams& p) noexcept {
-  if (!s.head_located || p.looking_distance_m <= 0.0) {
-    return looking_pose(s.theta, p.looking_radius_m, p.looking_height_m, p.looking_pitch_rad);
+  const Pose paper = looking_pose(s.theta, p.looking_radius_m, p.looking_height_m, p.looking_pitch_rad);
+  if (!s.head_located || p.looking_distance_m <= 0.0) return paper;
+  const Eigen::Vector3d v = paper.inverse() * s.head_valve;  // in the camera frame, z along the view
+  const double off_axis = std::atan2(v.head<2>().norm(), v.z());
+  if (v.z() > 0.0 && v.norm() >= 0.6 * p.looking_distance_m && v.norm() <= 1.5 * p.looking_distance_m &&
+      off_axis <= p.looking_off_axis_rad) {
+    return paper;
   }
   return looking_pose_towards(s.theta, s.head_valve, p.looking_distance_m, p.looking_radius_m,
                               p.looking_height_m - p.looking_height_range_m,

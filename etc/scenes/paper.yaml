@@ -70,6 +70,23 @@ conditions:
   haze: 0.0
   background_bgr: [70, 75, 80]
 
+# appearance:             # how the cameras draw the scene (sim::Appearance); omitted = these defaults,
+#   halo_profile: gaussian   # the renderer's original look. gaussian | exponential | flat_top
+#   halo_width_scale: 1.0    # x every emitter's halo width
+#   core_scale: 1.0          # an LED's saturated core = max(core_min_px, core_scale x projected radius)
+#   core_min_px: 1.0
+#   housing_radius: 0.0      # [m] dark ring around each LED (0: none; else > leds.led_radius)
+#   housing_bgr: [45, 45, 50]
+#   glints_per_wheel: 0      # specular streaks along each rim, fixed per wheel by glint_seed
+#   glint_intensity: 1.0
+#   glint_length_px: 10.0
+#   glint_width_px: 1.2
+#   glint_seed: 0
+#   motion_blur_px: 0.0      # linear blur length (below 1: none) ...
+#   motion_blur_angle_deg: 0 # ... and direction in the image, from +u toward +v
+#   vignetting: 0.0          # corners darkened by this fraction
+#   shot_noise: 0.0          # noise variance grows by this x the level (noise_sigma is then the read noise)
+
 camera_latency:            # capture -> result at the controller, drawn per frame (lock-step; the daemon
   min_s: 0.020             # measures its own): a camera's transport (Baxter's hand cameras stream
   median_s: 0.040          # 1280x800 at 20 fps over the robot's network, ~15-35 ms a frame) plus this

@@ -426,8 +426,14 @@ bool CameraRenderer::occluded(const Eigen::Vector3d& p) const {
 
 void CameraRenderer::draw_glow(cv::Mat& img, const Eigen::Vector2d& c, double core_r, double core_level,
                                double halo_sigma, const Eigen::Vector3d& halo_bgr, double halo_level) const {
+  const HaloProfile profile = look_->halo_profile;
+  // Where each profile falls below a level's rounding: 3.5 sigma (Gaussian), 6 s (exponential),
+  // s + 3.5 s / 2 (flat top).
+  const double reach = profile == HaloProfile::kGaussian      ? 3.5 * halo_sigma
+                       : profile == HaloProfile::kExponential ? 6.0 * halo_sigma
+                                                              : 2.75 * halo_sigma;
   const int half =
-      std::min(kMaxGlowWindow / 2 - 1, static_cast<int>(std::ceil(std::max(core_r + 2.0, 3.5 * halo_sigma))));
+      std::min(kMaxGlowWindow / 2 - 1, static_cast<int>(std::ceil(std::max(core_r + 2.0, reach))));
   const int u0 = std::max(0, static_cast<int>(std::floor(c.x())) - half);
   const int u1 = std::min(img.cols - 1, static_cast<int>(std::floor(c.x())) + half + 1);
   const int v0 = std::max(0, static_cast<int>(std::floor(c.y())) - half);
@@ -444,6 +450,12 @@ void CameraRenderer::draw_glow(cv::Mat& img, const Eigen::Vector2d& c, double co
     const double d = v - c.y();
     gy[static_cast<std::size_t>(v - v0)] = std::exp(-d * d * inv);
   }
+  // The non-Gaussian profiles are radial, not separable: evaluated per pixel.
+  auto radial = [&](double dist) {
+    if (profile == HaloProfile::kExponential) return std::exp(-dist / halo_sigma);
+    const double beyond = std::max(0.0, dist - halo_sigma);
+    return std::exp(-beyond * beyond * (4.0 * inv));
+  };
   const Eigen::Vector3d hb = halo_bgr / 255.0 * halo_level;
   const double core_reach = core_r + 0.75;
   for (int v = v0; v <= v1; ++v) {
@@ -451,9 +463,10 @@ void CameraRenderer::draw_glow(cv::Mat& img, const Eigen::Vector2d& c, double co
     const double dy = v - c.y();
     const double yv = gy[static_cast<std::size_t>(v - v0)];
     for (int u = u0; u <= u1; ++u) {
-      const double g = yv * gx[static_cast<std::size_t>(u - u0)];
-      double white = 0.0;
       const double dx = u - c.x();
+      const double g = profile == HaloProfile::kGaussian ? yv * gx[static_cast<std::size_t>(u - u0)]
+                                                         : radial(std::sqrt(dx * dx + dy * dy));
+      double white = 0.0;
       if (std::abs(dx) < core_reach && std::abs(dy) < core_reach && core_level > 0.0) {
         const double dist = std::sqrt(dx * dx + dy * dy);
         white = core_level * std::clamp(core_r + 0.5 - dist, 0.0, 1.0);
@@ -462,6 +475,29 @@ void CameraRenderer::draw_glow(cv::Mat& img, const Eigen::Vector2d& c, double co
       px[0] = sat_u8(px[0] + white + g * hb[0]);
       px[1] = sat_u8(px[1] + white + g * hb[1]);
       px[2] = sat_u8(px[2] + white + g * hb[2]);
+    }
+  }
+}
+
+void CameraRenderer::draw_disc(cv::Mat& img, const Eigen::Vector2d& c, double r_px,
+                               const Eigen::Vector2d& squash_dir, double squash,
+                               const Eigen::Vector3d& bgr) const {
+  // An anti-aliased ellipse: radius r_px, shortened by `squash` along squash_dir (a tilted disc).
+  const int half = static_cast<int>(std::ceil(r_px + 1.0));
+  const double inv_sq = 1.0 / std::max(squash, 0.05);
+  for (int v = std::max(0, static_cast<int>(c.y()) - half);
+       v <= std::min(img.rows - 1, static_cast<int>(c.y()) + half); ++v) {
+    std::uint8_t* row = img.ptr<std::uint8_t>(v);
+    for (int u = std::max(0, static_cast<int>(c.x()) - half);
+         u <= std::min(img.cols - 1, static_cast<int>(c.x()) + half); ++u) {
+      const Eigen::Vector2d d(u - c.x(), v - c.y());
+      const double along = d.dot(squash_dir);
+      const Eigen::Vector2d rest = d - along * squash_dir;
+      const double dist = std::sqrt(rest.squaredNorm() + along * along * inv_sq * inv_sq);
+      const double cov = std::clamp(r_px + 0.5 - dist, 0.0, 1.0);
+      if (cov <= 0.0) continue;
+      mark_dirty(u, v, u, v);
+      for (int ch = 0; ch < 3; ++ch) row[3 * u + ch] = sat_u8(row[3 * u + ch] * (1.0 - cov) + bgr[ch] * cov);
     }
   }
 }
@@ -555,9 +591,125 @@ void CameraRenderer::add_noise(cv::Mat& img, double sigma, std::uint64_t seed) {
   }
 }
 
+void CameraRenderer::draw_glints(const RenderWheel& w, int wheel_index, const Eigen::Isometry3d& T_cam_world,
+                                 cv::Mat& img) const {
+  if (look_->glints_per_wheel <= 0) return;
+  // Fixed per wheel (not per frame): a glint stays where the light and the rim put it.
+  std::uint64_t state = (static_cast<std::uint64_t>(look_->glint_seed) << 32) ^
+                        (0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(wheel_index + 1));
+  const Eigen::Isometry3d T = T_cam_world * w.T_world_valve;
+  const double haze = std::clamp(cond_->haze, 0.0, 1.0);
+  for (int k = 0; k < look_->glints_per_wheel; ++k) {
+    const double phi = 2.0 * M_PI * static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53;
+    const Eigen::Vector3d radial(std::cos(phi), std::sin(phi), 0.0);
+    const Eigen::Vector3d p = T * (w.rim_radius_m * radial + Eigen::Vector3d(0, 0, 0.5 * w.rim_thickness_m));
+    const Eigen::Vector3d along = T.linear() * Eigen::Vector3d(-std::sin(phi), std::cos(phi), 0.0);
+    Eigen::Vector2d px, px2;
+    if (p.z() <= kNear || !project_cam(p, px) || !project_cam(p + 0.01 * along, px2) || occluded(p)) continue;
+    const Eigen::Vector2d d = px2 - px;
+    const double t = haze > 0.0 ? std::pow(1.0 - haze, p.norm()) : 1.0;
+    draw_ellipse_glow(
+        img, px, std::max(look_->glint_length_px, look_->glint_width_px), look_->glint_width_px,
+        std::atan2(d.y(), d.x()),
+        Eigen::Vector3d::Constant(255.0 * 1.6 * look_->glint_intensity * cond_->exposure * t * vignette(px)));
+  }
+}
+
+void CameraRenderer::add_motion_blur(cv::Mat& img) const {
+  // A box of the blur's length along its angle, as a kernel splatted bilinearly from samples on
+  // the segment; only the drawn part changes (the flat background does not).
+  const double len = look_->motion_blur_px;
+  const int half = static_cast<int>(std::ceil(0.5 * len)) + 1;
+  const int size = 2 * half + 1;
+  cv::Mat kernel = cv::Mat::zeros(size, size, CV_32F);
+  const int samples = std::max(8, static_cast<int>(std::ceil(4.0 * len)));
+  const double ca = std::cos(look_->motion_blur_angle), sa = std::sin(look_->motion_blur_angle);
+  for (int i = 0; i < samples; ++i) {
+    const double s = len * ((i + 0.5) / samples - 0.5);
+    const double x = half + s * ca, y = half + s * sa;
+    const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+    const double fx = x - x0, fy = y - y0;
+    kernel.at<float>(y0, x0) += static_cast<float>((1 - fx) * (1 - fy));
+    kernel.at<float>(y0, x0 + 1) += static_cast<float>(fx * (1 - fy));
+    kernel.at<float>(y0 + 1, x0) += static_cast<float>((1 - fx) * fy);
+    kernel.at<float>(y0 + 1, x0 + 1) += static_cast<float>(fx * fy);
+  }
+  kernel /= static_cast<float>(samples);
+  const cv::Rect roi =
+      cv::Rect(dirty_.x - half, dirty_.y - half, dirty_.width + 2 * half, dirty_.height + 2 * half) &
+      cv::Rect(0, 0, k_.width, k_.height);
+  cv::Mat view = img(roi);
+  cv::filter2D(view, view, -1, kernel, cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
+}
+
+double CameraRenderer::vignette(const Eigen::Vector2d& px) const {
+  if (!(look_->vignetting > 0.0)) return 1.0;
+  const double r2 = ((px.x() - k_.cx) * (px.x() - k_.cx) + (px.y() - k_.cy) * (px.y() - k_.cy)) / corner_r2();
+  return std::clamp(1.0 - look_->vignetting * r2, 0.0, 1.0);
+}
+
+double CameraRenderer::corner_r2() const {
+  const double du = std::max(k_.cx, k_.width - k_.cx), dv = std::max(k_.cy, k_.height - k_.cy);
+  return du * du + dv * dv;
+}
+
+void CameraRenderer::add_vignetting(cv::Mat& img) {
+  if (look_->vignetting != vignetting_) {
+    // A 16-bit gain per pixel, made when the strength changes; frames pay one multiply pass.
+    vignette_gain_.resize(static_cast<std::size_t>(k_.width) * static_cast<std::size_t>(k_.height));
+    const double rc2 = corner_r2();
+    for (int v = 0; v < k_.height; ++v) {
+      for (int u = 0; u < k_.width; ++u) {
+        const double r2 = ((u - k_.cx) * (u - k_.cx) + (v - k_.cy) * (v - k_.cy)) / rc2;
+        const double g = std::clamp(1.0 - look_->vignetting * r2, 0.0, 1.0);
+        vignette_gain_[static_cast<std::size_t>(v) * static_cast<std::size_t>(k_.width) +
+                       static_cast<std::size_t>(u)] = static_cast<std::uint16_t>(std::lround(g * 65535.0));
+      }
+    }
+    vignetting_ = look_->vignetting;
+  }
+  const std::uint16_t* gain = vignette_gain_.data();
+  for (int v = 0; v < img.rows; ++v) {
+    std::uint8_t* p = img.ptr<std::uint8_t>(v);
+    for (int u = 0; u < img.cols; ++u, ++gain, p += 3) {
+      const std::uint32_t g = *gain;
+      p[0] = static_cast<std::uint8_t>((p[0] * g + 32767u) / 65535u);
+      p[1] = static_cast<std::uint8_t>((p[1] * g + 32767u) / 65535u);
+      p[2] = static_cast<std::uint8_t>((p[2] * g + 32767u) / 65535u);
+    }
+  }
+}
+
+void CameraRenderer::add_shot_noise(cv::Mat& img, double read_sigma, double shot, std::uint64_t seed) {
+  if (read_sigma != shot_read_sigma_ || shot != shot_gain_) {
+    // lut[level][unit + 128]: the unit field (sigma 32) scaled to this level's sigma,
+    // sqrt(read^2 + shot x level), and added to the level, saturated.
+    shot_lut_.resize(256 * 256);
+    for (int level = 0; level < 256; ++level) {
+      const double sigma = std::sqrt(read_sigma * read_sigma + shot * level);
+      for (int n = -128; n < 128; ++n) {
+        const long v = level + std::lround(n * sigma / 32.0);
+        shot_lut_[static_cast<std::size_t>(level * 256 + n + 128)] =
+            static_cast<std::uint8_t>(std::clamp(v, 0L, 255L));
+      }
+    }
+    shot_read_sigma_ = read_sigma;
+    shot_gain_ = shot;
+  }
+  std::uint64_t state = seed ^ 0xA5A5A5A5DEADBEEFull;
+  const std::int8_t* noise = noise_->data() + splitmix64(state) % kNoiseSlack;
+  const auto row_bytes = static_cast<std::size_t>(img.cols) * 3;
+  const std::uint8_t* lut = shot_lut_.data();
+  for (int v = 0; v < img.rows; ++v, noise += row_bytes) {
+    std::uint8_t* p = img.ptr<std::uint8_t>(v);
+    for (std::size_t i = 0; i < row_bytes; ++i) p[i] = lut[p[i] * 256 + noise[i] + 128];
+  }
+}
+
 void CameraRenderer::render(const RenderScene& scene, const Eigen::Isometry3d& T_world_cam,
                             std::uint64_t seed, cv::Mat& out) {
   cond_ = &scene.conditions;
+  look_ = &scene.appearance;
   out.create(k_.height, k_.width, CV_8UC3);
   const Eigen::Isometry3d T_cam_world = T_world_cam.inverse();
   const Eigen::Vector3d bg = haze_mix(scene.background_bgr * cond_->exposure, cond_->background_depth_m)
@@ -579,6 +731,9 @@ void CameraRenderer::render(const RenderScene& scene, const Eigen::Isometry3d& T
 
   collect_surfaces(scene, T_cam_world);
   for (int i : order_) draw_surface(surfaces_[static_cast<std::size_t>(i)], scene, T_cam_world, out);
+  // Vignetting is optical: it dims the light before the sensor clips it. Surfaces are dimmed per
+  // pixel here; emitters (small) by the gain at their centre, so a bright core stays saturated.
+  if (look_->vignetting > 0.0) add_vignetting(out);
 
   const double f = 0.5 * (k_.fx + k_.fy);
   const double haze = std::clamp(cond_->haze, 0.0, 1.0);
@@ -595,7 +750,7 @@ void CameraRenderer::render(const RenderScene& scene, const Eigen::Isometry3d& T
     const double ss = std::max(0.7, f * r.radius_m / p.z() / 1.5);
     const double t = transmit(p.norm());
     draw_ellipse_glow(out, px, ss * std::max(1.0, r.elongation), ss, r.angle_rad,
-                      r.bgr / 255.0 * (255.0 * 1.6 * r.intensity * cond_->exposure * t));
+                      r.bgr / 255.0 * (255.0 * 1.6 * r.intensity * cond_->exposure * t * vignette(px)));
   }
   for (const RenderLight& l : scene.lights) {
     const Eigen::Vector3d p = T_cam_world * l.p_world;
@@ -603,9 +758,29 @@ void CameraRenderer::render(const RenderScene& scene, const Eigen::Isometry3d& T
     if (p.z() <= kNear || !project_cam(p, px) || !in_view(px) || occluded(p)) continue;
     const double t = transmit(p.norm());
     const double r_px = std::max(1.0, f * l.radius_m / p.z());
-    const double level = l.intensity * cond_->exposure * t;
-    const double sigma = (1.5 * r_px + 2.0) * (1.0 + 1.5 * (1.0 - t));
+    const double level = l.intensity * cond_->exposure * t * vignette(px);
+    const double sigma = (1.5 * r_px + 2.0) * (1.0 + 1.5 * (1.0 - t)) * look_->halo_width_scale;
     draw_glow(out, px, r_px, 255.0 * 1.5 * level, sigma, l.bgr, 255.0 * 0.8 * level);
+  }
+  for (const RenderWheel& w : scene.wheels)
+    draw_glints(w, static_cast<int>(&w - scene.wheels.data()), T_cam_world, out);
+  if (look_->housing_radius_m > 0.0) {
+    // Housings first: an LED's light falls on its neighbours' housings, not under them.
+    Eigen::Vector3d light_cam = T_cam_world.linear() * cond_->light_dir_world;
+    if (light_cam.norm() > 0) light_cam.normalize();
+    for (const RenderLed& led : scene.leds) {
+      const Eigen::Vector3d p = T_cam_world * led.p_world;
+      Eigen::Vector2d px;
+      if (p.z() <= kNear || !project_cam(p, px) || !in_view(px)) continue;
+      const Eigen::Vector3d n = (T_cam_world.linear() * led.normal_world).normalized();
+      const double cosv = n.dot(-p.normalized());
+      if (cosv <= 0.0 || occluded(p)) continue;
+      // The disc's image shortens along the projection of its normal.
+      Eigen::Vector2d dir(n.x() - p.x() / p.z() * n.z(), n.y() - p.y() / p.z() * n.z());
+      dir = dir.norm() > 1e-9 ? dir.normalized() : Eigen::Vector2d::UnitX();
+      draw_disc(out, px, f * look_->housing_radius_m / p.z(), dir, cosv,
+                shade(look_->housing_bgr, n, light_cam, p.norm()) * vignette(px));
+    }
   }
   for (const RenderLed& led : scene.leds) {
     const Eigen::Vector3d p = T_cam_world * led.p_world;
@@ -615,15 +790,15 @@ void CameraRenderer::render(const RenderScene& scene, const Eigen::Isometry3d& T
     const double cosv = n.normalized().dot(-p.normalized());
     if (cosv <= 0.0 || occluded(p)) continue;
     const double t = transmit(p.norm());
-    const double r_px = std::max(1.0, f * led.radius_m / p.z());
+    const double r_px = std::max(look_->core_min_px, look_->core_scale * f * led.radius_m / p.z());
     if (led.lit) {
-      const double level = led.intensity * (0.35 + 0.65 * cosv) * cond_->exposure * t;
-      const double sigma = (1.0 * r_px + 1.5) * (1.0 + 1.5 * (1.0 - t));
+      const double level = led.intensity * (0.35 + 0.65 * cosv) * cond_->exposure * t * vignette(px);
+      const double sigma = (1.0 * r_px + 1.5) * (1.0 + 1.5 * (1.0 - t)) * look_->halo_width_scale;
       draw_glow(out, px, r_px, 255.0 * 1.5 * level, sigma, led.bgr, 255.0 * 0.9 * level);
     } else {
       // A dark lens: blend a disc of the dimmed hue over what is behind.
       const Eigen::Vector3d col =
-          haze_mix(0.3 * led.bgr * cond_->exposure + Eigen::Vector3d(15, 15, 15), p.norm());
+          haze_mix(0.3 * led.bgr * cond_->exposure + Eigen::Vector3d(15, 15, 15), p.norm()) * vignette(px);
       const int half = static_cast<int>(std::ceil(r_px + 1.0));
       for (int v = std::max(0, static_cast<int>(px.y()) - half);
            v <= std::min(out.rows - 1, static_cast<int>(px.y()) + half); ++v) {
@@ -655,8 +830,14 @@ void CameraRenderer::render(const RenderScene& scene, const Eigen::Isometry3d& T
     cv::GaussianBlur(view, view, cv::Size(ksize, ksize), cond_->blur_sigma_px, cond_->blur_sigma_px,
                      cv::BORDER_REPLICATE);
   }
-  if (cond_->noise_sigma > 0.0) add_noise(out, cond_->noise_sigma, seed);
+  if (look_->motion_blur_px >= 1.0 && dirty_.area() > 0) add_motion_blur(out);
+  if (look_->shot_noise > 0.0) {
+    add_shot_noise(out, cond_->noise_sigma, look_->shot_noise, seed);
+  } else if (cond_->noise_sigma > 0.0) {
+    add_noise(out, cond_->noise_sigma, seed);
+  }
   cond_ = nullptr;
+  look_ = nullptr;
 }
 
 }  // namespace sim

@@ -472,6 +472,7 @@ const RenderScene& World::render_scene() {
   rs.conditions.haze = c.haze;
   rs.conditions.haze_bgr = c.haze_bgr;
   rs.background_bgr = c.background_bgr;
+  rs.appearance = scene_.appearance;
   return rs;
 }
 

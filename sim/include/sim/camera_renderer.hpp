@@ -17,6 +17,10 @@
 ///
 /// The camera is a vision::CameraModel, the one the vision pipeline and the core use.
 ///
+/// The scene's sim::Appearance varies that look (halo profiles and widths, core sizes, LED housings,
+/// rim glints, motion blur after the optical blur, vignetting, shot noise); its defaults draw
+/// exactly the model above.
+///
 /// Threading: render() uses no shared state; one renderer must not be used by two threads.
 
 #include <array>
@@ -74,6 +78,15 @@ class CameraRenderer {
   bool occluded(const Eigen::Vector3d& p_cam) const;
   void draw_glow(cv::Mat& img, const Eigen::Vector2d& c, double core_r, double core_level, double halo_sigma,
                  const Eigen::Vector3d& halo_bgr, double halo_level) const;
+  void draw_disc(cv::Mat& img, const Eigen::Vector2d& c, double r_px, const Eigen::Vector2d& squash_dir,
+                 double squash, const Eigen::Vector3d& bgr) const;
+  void draw_glints(const RenderWheel& w, int wheel_index, const Eigen::Isometry3d& T_cam_world,
+                   cv::Mat& img) const;
+  void add_motion_blur(cv::Mat& img) const;
+  void add_vignetting(cv::Mat& img);
+  double vignette(const Eigen::Vector2d& px) const;  ///< the vignetting gain at a pixel (1: none)
+  double corner_r2() const;                          ///< squared distance, principal point -> farthest corner
+  void add_shot_noise(cv::Mat& img, double read_sigma, double shot, std::uint64_t seed);
   void draw_ellipse_glow(cv::Mat& img, const Eigen::Vector2d& c, double sigma_long, double sigma_short,
                          double angle, const Eigen::Vector3d& bgr) const;
   void add_noise(cv::Mat& img, double sigma, std::uint64_t seed);
@@ -98,6 +111,11 @@ class CameraRenderer {
   std::vector<std::uint8_t> before_;
   mutable std::vector<std::uint8_t> row_pattern_;  ///< fill_convex's row of one colour (3 x width)
   const RenderConditions* cond_ = nullptr;         ///< valid during render()
+  const Appearance* look_ = nullptr;               ///< valid during render()
+  std::vector<std::uint16_t> vignette_gain_;       ///< per pixel, for vignetting_
+  double vignetting_ = 0.0;
+  std::vector<std::uint8_t> shot_lut_;  ///< [level][unit noise + 128] -> noisy level
+  double shot_read_sigma_ = -1.0, shot_gain_ = -1.0;
 };
 
 }  // namespace sim

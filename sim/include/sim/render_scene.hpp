@@ -12,6 +12,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "sim/appearance.hpp"
+
 namespace sim {
 
 /// A flat rectangle, centred on the origin of its frame, in the frame's z = 0 plane.
@@ -84,6 +86,7 @@ struct RenderScene {
   std::vector<RenderLight> lights;
   std::vector<RenderReflection> reflections;
   RenderConditions conditions;
+  Appearance appearance;                             ///< how it is drawn (defaults: the original look)
   Eigen::Vector3d background_bgr{70.0, 75.0, 80.0};  ///< beyond all geometry, 0..255
 };
 

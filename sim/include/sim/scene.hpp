@@ -19,6 +19,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "sim/appearance.hpp"
 #include "sim/model_errors.hpp"
 #include "sim/operator_schedule.hpp"
 
@@ -136,6 +137,7 @@ struct Scene {
   std::vector<DistractorLight> lights;
   std::vector<Reflection> reflections;
   Conditions conditions;
+  Appearance appearance;  ///< how the cameras draw it (defaults: the renderer's original look)
   FrameLatency latency;
   Randomization randomize;
   RobotSim robot;

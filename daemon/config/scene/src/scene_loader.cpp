@@ -230,6 +230,31 @@ sim::Scene load_scene(const std::string& path, const kinematics::RobotDescriptio
     k.background_bgr = colour(*c, "background_bgr", k.background_bgr);
     c->finish();
   }
+  if (auto c = r.optional_child("appearance")) {
+    sim::Appearance& k = s.appearance;
+    const std::string profile =
+        c->choice("halo_profile", "gaussian", {"gaussian", "exponential", "flat_top"});
+    k.halo_profile = profile == "gaussian"      ? sim::HaloProfile::kGaussian
+                     : profile == "exponential" ? sim::HaloProfile::kExponential
+                                                : sim::HaloProfile::kFlatTop;
+    k.halo_width_scale = c->number("halo_width_scale", k.halo_width_scale, Range::closed(0.1, 10.0));
+    k.core_scale = c->number("core_scale", k.core_scale, Range::closed(0.1, 5.0));
+    k.core_min_px = c->number("core_min_px", k.core_min_px, Range::closed(0.5, 20.0));
+    k.housing_radius_m = c->number("housing_radius", k.housing_radius_m, Range::closed(0.0, 0.03));
+    k.housing_bgr = colour(*c, "housing_bgr", k.housing_bgr);
+    k.glints_per_wheel = static_cast<int>(c->integer("glints_per_wheel", k.glints_per_wheel, 0, 32));
+    k.glint_intensity = c->number("glint_intensity", k.glint_intensity, Range::closed(0.0, 5.0));
+    k.glint_length_px = c->number("glint_length_px", k.glint_length_px, Range::closed(0.5, 200.0));
+    k.glint_width_px = c->number("glint_width_px", k.glint_width_px, Range::closed(0.3, 50.0));
+    k.glint_seed = static_cast<unsigned>(c->integer("glint_seed", k.glint_seed, 0, 1L << 31));
+    k.motion_blur_px = c->number("motion_blur_px", k.motion_blur_px, Range::closed(0.0, 100.0));
+    k.motion_blur_angle = c->number("motion_blur_angle_deg", 0.0, Range::closed(-360.0, 360.0)) * kDeg;
+    k.vignetting = c->number("vignetting", k.vignetting, Range::closed(0.0, 1.0));
+    k.shot_noise = c->number("shot_noise", k.shot_noise, Range::closed(0.0, 16.0));
+    if (k.housing_radius_m > 0.0 && k.housing_radius_m <= s.leds.led_radius)
+      c->fail("housing_radius", "must exceed leds.led_radius (or be 0: no housing)");
+    c->finish();
+  }
   if (auto c = r.optional_child("camera_latency")) {
     sim::FrameLatency& k = s.latency;
     k.min_s = c->number("min_s", k.min_s, Range::closed(0.0, 1.0));

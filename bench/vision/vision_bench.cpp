@@ -14,6 +14,11 @@
 //   vision.track_ms (median over every frame, fallbacks included), .sequence_paper_ms (the paper
 //   pipeline on the same frames), .track_speedup_vs_paper (their ratio), .track_detect_rate and
 //   .sequence_paper_detect_rate (found and within 1.5 px), .track_window_rate (found in the window).
+// - The hard split's test seeds (tests/vision/hard_frames.hpp: diverse appearance, LED colours,
+//   conditions, poses; dark valves and occluded LEDs): .fast_detect_rate_hard and
+//   .paper_detect_rate_hard (found and within 1.5 px, of the frames showing all four LEDs), and
+//   .false_poses_hard_occluded_dark (frames of a dark valve or occluded LEDs where the fast detector
+//   reported one; .paper_false_poses_hard_occluded_dark for the baseline).
 // --paper-blur=off runs the paper pipeline without its Gaussian (cv::Canny alone), as before it.
 #include <algorithm>
 #include <chrono>
@@ -23,6 +28,7 @@
 #include <vector>
 
 #include "bench_report.hpp"
+#include "hard_frames.hpp"
 #include "paper_scene_views.hpp"
 #include "valve_frames.hpp"
 #include "vision/led_detector.hpp"
@@ -219,6 +225,30 @@ int main(int argc, char** argv) {
     }
   }
 
+  // The hard split's test seeds, never looked at while tuning.
+  const int hard_frames = opt.quick ? 150 : 600;
+  int hard_visible = 0, hard_fast_ok = 0, hard_paper_ok = 0, hard_negatives = 0, hard_fast_false = 0,
+      hard_paper_false = 0;
+  {
+    cv::Mat img;
+    for (int i = 0; i < hard_frames; ++i) {
+      const std::uint64_t hs = kHardTestSplit + static_cast<std::uint64_t>(i);
+      const HardFrame f = make_hard_frame(hs, cam);
+      renderer.render(f.scene, Eigen::Isometry3d::Identity(), hs, img);
+      const auto df = fast.detect(img);
+      const auto dp = paper.detect(img);
+      if (f.kind == HardFrame::kVisible) {
+        ++hard_visible;
+        hard_fast_ok += df.found && match_error(df.points, f.truth) <= 1.5;
+        hard_paper_ok += dp.found && match_error(dp.points, f.truth) <= 1.5;
+      } else {
+        ++hard_negatives;
+        hard_fast_false += df.found;
+        hard_paper_false += dp.found;
+      }
+    }
+  }
+
   std::printf("vision bench: %d frames 1280x800, seed %llu, one thread\n", frames,
               static_cast<unsigned long long>(seed));
   print_stats("render", render_ms);
@@ -232,6 +262,12 @@ int main(int argc, char** argv) {
   print_stats("seq track", seq_track_ms);
   std::printf("tracker correct %d/%d (%d in the window), paper correct %d/%d\n", seq_track_ok, seq_frames,
               seq_windowed, seq_paper_ok, seq_frames);
+
+  std::printf(
+      "hard test split: %d frames; fast correct %d/%d, paper %d/%d; reported on %d dark/occluded: "
+      "fast %d, paper %d\n",
+      hard_frames, hard_fast_ok, hard_visible, hard_paper_ok, hard_visible, hard_negatives, hard_fast_false,
+      hard_paper_false);
 
   bench::Report rep;
   const double paper_med = bench::percentile(paper_ms, 0.5);
@@ -253,6 +289,10 @@ int main(int argc, char** argv) {
   rep.set("vision.sequence_paper_detect_rate", seq_paper_ok / n_seq);
   rep.set("vision.paper_detect_rate", static_cast<double>(paper_ok) / frames);
   rep.set("vision.fast_detect_rate", static_cast<double>(fast_ok) / frames);
+  rep.set("vision.fast_detect_rate_hard", static_cast<double>(hard_fast_ok) / hard_visible);
+  rep.set("vision.paper_detect_rate_hard", static_cast<double>(hard_paper_ok) / hard_visible);
+  rep.set("vision.false_poses_hard_occluded_dark", hard_fast_false);
+  rep.set("vision.paper_false_poses_hard_occluded_dark", hard_paper_false);
   rep.set("vision.pose_us", pose_us.empty() ? std::nan("") : bench::percentile(pose_us, 0.5));
   return rep.finish(opt) ? 0 : 1;
 }

@@ -12,7 +12,6 @@ namespace vision {
 namespace {
 
 constexpr std::size_t kMaxBlobs = 512;
-constexpr std::size_t kMaxCandidates = 24;
 constexpr int kRingSamples = 16;
 constexpr std::size_t kMaxValidQuads = 64;
 constexpr std::size_t kMaxEdgePoints = 2048;
@@ -23,7 +22,14 @@ constexpr int kMinSupport = (kEvidenceRays + 2) / 3;  ///< a third of the rays, 
 constexpr double kSizeMargin = 0.02;
 constexpr int kMinHeadroom = 25;  ///< a core's edge: this many levels below saturation, a drop as large
 
-constexpr int kDarkRun = 16;  ///< pixels the seed scan tests at once for a byte at the level (a power of 2)
+constexpr int kWhite = 7;                  ///< the colour mask of a white halo (every channel)
+constexpr double kWhiteSaturation = 0.3;   ///< a halo's excess below this HSV saturation is white
+constexpr double kHueTolerance = 22.0;     ///< [deg] the LEDs of one valve share their halo's hue within this
+constexpr std::size_t kMaxPerColour = 24;  ///< candidates of one colour the square search looks at
+
+constexpr int kDarkRun = 16;
+constexpr int kFloorStride = 16;  ///< frame_floor()'s grid [px]  ///< pixels the seed scan tests at once for
+                                  ///< a byte at the level (a power of 2)
 
 /// The largest of n bytes: a max reduction the compiler vectorizes.
 inline std::uint8_t max_byte(const std::uint8_t* p, int n) {
@@ -36,9 +42,27 @@ inline int min3(const std::uint8_t* p) {
   return std::min(p[0], std::min(p[1], p[2]));
 }
 
-/// The halo's chroma of a pixel for an LED colour (1 red, 2 green): that channel above the others.
+/// The halo's chroma of a pixel for an LED colour (a mask of its channels, bit 0 blue, 1 green,
+/// 2 red): its weakest channel above the strongest other one. White (all three) has no chroma to
+/// show: large, so that a check of it passes.
 inline int chroma(const std::uint8_t* p, int colour) {
-  return colour == 1 ? p[2] - std::max(p[0], p[1]) : p[1] - std::max(p[0], p[2]);
+  if (colour == kWhite) return 255;
+  int in = 255, out = 0;
+  for (int c = 0; c < 3; ++c) {
+    if (colour & (1 << c))
+      in = std::min<int>(in, p[c]);
+    else
+      out = std::max<int>(out, p[c]);
+  }
+  return in - out;
+}
+
+/// Whether two candidates' halos are of one colour: both white, or hues within kHueTolerance.
+inline bool same_colour(const LedCandidate& a, const LedCandidate& b) {
+  if ((a.colour == kWhite) != (b.colour == kWhite)) return false;
+  if (a.colour == kWhite) return true;
+  const double d = std::abs(a.hue - b.hue);
+  return std::min(d, 360.0 - d) <= kHueTolerance;
 }
 
 /// Candidates for the fourth corner (camera frame) of a square of side s whose corners a, b, c
@@ -144,6 +168,8 @@ LedDetector::LedDetector(const CameraModel& camera, const LedDetectorParams& par
   stack_.resize(pixels);
   blobs_.reserve(kMaxBlobs);
   cands_.reserve(kMaxBlobs);
+  floor_samples_.reserve(
+      static_cast<std::size_t>((camera_.width / kFloorStride + 1) * (camera_.height / kFloorStride + 1)));
   norm_.reserve(kMaxBlobs);
   edge_.reserve(kMaxEdgePoints);
   centroids_.reserve(1024);
@@ -182,13 +208,35 @@ LedDetection LedDetector::detect(const cv::Mat& bgr) {
       }
     }
   }
-  LedDetection r = detect_fast(bgr, full, params_.core_level);
-  if (!r.found && r.reason == DetectReason::kFewerThanFour && params_.core_level_retry < params_.core_level) {
-    r = detect_fast(bgr, full, params_.core_level_retry);
+  // A bright veil (haze, a lit fog) above a pass's level is no core, but the fill would flood it
+  // whole: each pass's level stays core_above_floor above the frame's median.
+  const int floor = frame_floor(bgr);
+  const int first = std::max(params_.core_level, std::min(255, floor + params_.core_above_floor));
+  LedDetection r = detect_fast(bgr, full, first);
+  const int retry = std::max(params_.core_level_retry, std::min(255, floor + params_.core_above_floor));
+  // Haze and blur leave some cores below the first level: a frame with fewer than four, or with
+  // no square among those it found, is searched again lower.
+  if (!r.found && (r.reason == DetectReason::kFewerThanFour || r.reason == DetectReason::kNotASquare) &&
+      retry < first) {
+    r = detect_fast(bgr, full, retry);
   }
   have_track_ = r.found;
   if (r.found) last_ = r.points;
   return r;
+}
+
+int LedDetector::frame_floor(const cv::Mat& bgr) {
+  // The median of min(B,G,R) on a sparse grid: what most of the frame is (a veil, a wall).
+  floor_samples_.clear();
+  for (int v = kFloorStride / 2; v < bgr.rows; v += kFloorStride) {
+    const std::uint8_t* row = bgr.ptr<std::uint8_t>(v);
+    for (int u = kFloorStride / 2; u < bgr.cols; u += kFloorStride)
+      floor_samples_.push_back(min3(row + 3 * u));
+  }
+  if (floor_samples_.empty()) return 0;
+  const auto mid = floor_samples_.begin() + static_cast<long>(floor_samples_.size() / 2);
+  std::nth_element(floor_samples_.begin(), mid, floor_samples_.end());
+  return *mid;
 }
 
 LedDetection LedDetector::detect_fast(const cv::Mat& bgr, const cv::Rect& window, int level) {
@@ -198,13 +246,21 @@ LedDetection LedDetector::detect_fast(const cv::Mat& bgr, const cv::Rect& window
     LedCandidate c;
     if (make_candidate(bgr, b, c)) cands_.push_back(c);
   }
-  // Strongest halos first; the square search looks at the first kMaxCandidates.
+  // Strongest halos first; the square search looks at the first kMaxPerColour of each colour
+  // (lamps of another colour do not crowd out the LEDs).
   std::sort(cands_.begin(), cands_.end(),
             [](const LedCandidate& a, const LedCandidate& b) { return a.halo > b.halo; });
-  if (cands_.size() > kMaxCandidates) cands_.resize(kMaxCandidates);
+  {
+    std::array<std::size_t, 8> per{};
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < cands_.size(); ++i) {
+      if (per[static_cast<std::size_t>(cands_[i].colour)]++ < kMaxPerColour) cands_[w++] = cands_[i];
+    }
+    cands_.resize(w);  // shrinks: no allocation
+  }
   LedDetection r = choose_square();
   // The haze pass's lower level blurs a core's edge into a glare's: no recovery there.
-  const bool recover = params_.recover_fourth && level == params_.core_level;
+  const bool recover = params_.recover_fourth && level >= params_.core_level;
   if (r.found) {
     // A core merged with glare on one side passes as a blob but its centroid is pulled toward
     // the glare: drop such a candidate and recover its LED from the other three.
@@ -271,9 +327,9 @@ LedDetection LedDetector::complete_square(const cv::Mat& bgr, const cv::Rect& wi
   double best_err = 1e9;
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
-      if (cands_[j].colour != cands_[i].colour) continue;
+      if (!same_colour(cands_[i], cands_[j])) continue;
       for (int k = j + 1; k < n; ++k) {
-        if (cands_[k].colour != cands_[i].colour) continue;
+        if (!same_colour(cands_[i], cands_[k]) || !same_colour(cands_[j], cands_[k])) continue;
         const std::array<int, 3> id{i, j, k};
         double rmin = 1e9, rmax = 0;
         for (int t : id) {
@@ -703,16 +759,17 @@ void LedDetector::find_blobs(const cv::Mat& bgr, const cv::Rect& w, int level) {
   const auto lv = static_cast<std::uint8_t>(level);
   const double max_area = 2.0 * M_PI * params_.led_radius_max_px * params_.led_radius_max_px;
   // A stride of 2 in both directions meets every core of radius >= 1.5 px (the lattice's
-  // covering radius is sqrt(2)); the fill then runs at full resolution.
+  // covering radius is sqrt(2)); smaller cores need every pixel. The fill runs at full resolution.
+  const int stride = params_.min_core_radius_px >= 1.5 ? 2 : 1;
   const int u_end = w.x + w.width;
-  for (int v = w.y; v < w.y + w.height; v += 2) {
+  for (int v = w.y; v < w.y + w.height; v += stride) {
     const std::uint8_t* row = bgr.ptr<std::uint8_t>(v);
-    for (int u = w.x; u < u_end; u += 2) {
+    for (int u = w.x; u < u_end; u += stride) {
       const std::uint8_t* p = row + 3 * u;
       if (((u - w.x) & (kDarkRun - 1)) == 0 && u + kDarkRun <= u_end && max_byte(p, 3 * kDarkRun) < lv) {
         // A run of pixels none of whose bytes reaches the level holds no seed: skip it whole
         // (most of a frame is darker than the LEDs' cores).
-        u += kDarkRun - 2;
+        u += kDarkRun - stride;
         continue;
       }
       if (p[1] < lv || p[2] < lv || p[0] < lv) continue;
@@ -853,20 +910,28 @@ bool LedDetector::make_candidate(const cv::Mat& bgr, const Blob& b, LedCandidate
   std::array<double, 3> e;
   for (int c = 0; c < 3; ++c) e[c] = 0.5 * (h1[c] + h2[c]) - bg[c];
   const double eb = e[0], eg = e[1], er = e[2];
-  // The halo's colour is judged on the excess over the local background, by its chroma (white
-  // glare from a nearby lamp adds to every channel and cancels) and by dominance (amber and
-  // other broad-spectrum lamps are rejected).
-  out.colour = 0;
-  const double red_chroma = er - std::max(eb, eg), green_chroma = eg - std::max(eb, er);
-  if (red_chroma >= params_.halo_min_excess && er >= params_.halo_dominance * std::max({eb, eg, 1.0})) {
-    out.colour = 1;
-    out.halo = red_chroma;
-  } else if (green_chroma >= params_.halo_min_excess &&
-             eg >= params_.halo_dominance * std::max({eb, er, 1.0})) {
-    out.colour = 2;
-    out.halo = green_chroma;
+  // The halo's colour is judged on the excess over the local background (white glare from a
+  // nearby lamp adds to every channel and cancels), whatever the LEDs' hue: a saturated excess has
+  // a hue (HSV's: red 0, amber ~35, green 120 deg), a faint one is white. Only candidates of one
+  // colour make a valve, so lamps of another hue never join its square.
+  const double m = std::max({eb, eg, er}), mn = std::max(0.0, std::min({eb, eg, er}));
+  if (!(m >= params_.halo_min_excess)) return false;
+  if ((m - mn) / m < kWhiteSaturation) {
+    out.colour = kWhite;
+    out.hue = 0.0;
+    out.halo = mn;  // every channel's excess
+    return out.halo >= params_.halo_min_excess;
   }
-  return out.colour != 0;
+  const double bl = std::max(0.0, eb), g = std::max(0.0, eg), rr = std::max(0.0, er), span = m - mn;
+  double hue = m == rr ? 60.0 * (g - bl) / span
+                       : (m == g ? 120.0 + 60.0 * (bl - rr) / span : 240.0 + 60.0 * (rr - g) / span);
+  if (hue < 0.0) hue += 360.0;
+  out.hue = hue;
+  // The channels a pixel of this hue shows most (for chroma()): its sector of the colour wheel.
+  static constexpr std::array<int, 6> kSectorMask{4, 6, 2, 3, 1, 5};
+  out.colour = kSectorMask[static_cast<std::size_t>(std::fmod(hue + 30.0, 360.0) / 60.0) % 6];
+  out.halo = span;
+  return out.halo >= params_.halo_min_excess;
 }
 
 bool LedDetector::square_fits(const std::array<Eigen::Vector2d, 4>& q, double tolerance,
@@ -907,8 +972,10 @@ bool LedDetector::square_fits(const std::array<Eigen::Vector2d, 4>& q, double to
   const double tol_px = k * sigma_px(0.25 * (p.depth[0] + p.depth[1] + p.depth[2] + p.depth[3]));
   const double rms_px = p.rms * focal;
   if (!(rms_px <= tol_px)) return false;
-  // On the metric scale, so that such a square competes fairly with those the metric accepts.
-  misfit = tolerance * rms_px / tol_px;
+  // Behind every square the metric accepts: the image test's tolerance grows as the square nears
+  // (placement noise at depth z), so a steeply tilted near quadruple of three LEDs and a lamp
+  // passes it too, while the true square's metric fit is the stronger evidence.
+  misfit = tolerance * (1.0 + rms_px / tol_px);
   return true;
 }
 
@@ -931,11 +998,13 @@ LedDetection LedDetector::choose_square() {
   int best = -1;
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
-      if (cands_[j].colour != cands_[i].colour) continue;
+      if (!same_colour(cands_[i], cands_[j])) continue;
       for (int k = j + 1; k < n; ++k) {
-        if (cands_[k].colour != cands_[i].colour) continue;
+        if (!same_colour(cands_[i], cands_[k]) || !same_colour(cands_[j], cands_[k])) continue;
         for (int l = k + 1; l < n; ++l) {
-          if (cands_[l].colour != cands_[i].colour) continue;
+          if (!same_colour(cands_[i], cands_[l]) || !same_colour(cands_[j], cands_[l]) ||
+              !same_colour(cands_[k], cands_[l]))
+            continue;
           const std::array<int, 4> id{i, j, k, l};
           double rmin = 1e9, rmax = 0;
           for (int t : id) {

@@ -11,23 +11,23 @@
 ///   cvtColor/Canny/findContours manage their own memory). Step 3 smooths first with the 2D
 ///   Gaussian the paper's Canny begins with (cv::Canny does not).
 /// - kFast (default): saturated cores found by a strided scan and a flood fill at full
-///   resolution; blobs kept by size, compactness and a coloured halo (red or green) against the
-///   local background, so white lamps and specular reflections - even brighter than the LEDs -
-///   are rejected; sub-pixel brightness-weighted centroids; of all same-coloured quadruples, the
-///   one that best fits a square seen by this calibrated camera (the plane homography's first
-///   two columns orthogonal and of equal length, a plausible distance and tilt; a small, far
-///   square, whose homography the noise sets, by the best square pose's reprojection against
-///   the centroid and LED placement noise instead); two disjoint such squares = ambiguous. Each chosen core
-///   is checked for glare: its size must suit its depth and rays from its centroid must all start inside it
-///   (a core merged with glare on one side is pulled off centre). When a core is missing or dropped, three
-///   clean LEDs predict the fourth (P3P) and it is taken only where a sharp edge arc of the predicted radius
-///   shows (a third of it at least; edges are measured half way down to the level beyond them, so a
-///   glare's pedestal does not push them out) and no other place the three allow could hide an LED in
-///   glare: a saturated disc of the core's size must fit there, and that place's pose must explain the
-///   three cores' sizes about as well (recover_fourth); an LED wholly inside saturated glare is not found.
-///   After a success the next frame is searched first in a window
-///   around the previous LEDs (falling back to the full frame). Allocation-free after
-///   construction for frames of the configured size.
+///   resolution; blobs kept by size, compactness and a halo against the local background, classed
+///   by its hue whatever the LEDs' colour (a dominant channel: red, green, blue; else the channels
+///   near the strongest: amber, cyan, white), so lamps and specular reflections of another hue -
+///   even brighter than the LEDs - never join their square; sub-pixel brightness-weighted centroids; of all
+///   same-coloured quadruples, the one that best fits a square seen by this calibrated camera (the plane
+///   homography's first two columns orthogonal and of equal length, a plausible distance and tilt; a small,
+///   far square, whose homography the noise sets, by the best square pose's reprojection against the centroid
+///   and LED placement noise instead); two disjoint such squares = ambiguous. Each chosen core is checked for
+///   glare: its size must suit its depth and rays from its centroid must all start inside it (a core merged
+///   with glare on one side is pulled off centre). When a core is missing or dropped, three clean LEDs
+///   predict the fourth (P3P) and it is taken only where a sharp edge arc of the predicted radius shows (a
+///   third of it at least; edges are measured half way down to the level beyond them, so a glare's pedestal
+///   does not push them out) and no other place the three allow could hide an LED in glare: a saturated disc
+///   of the core's size must fit there, and that place's pose must explain the three cores' sizes about as
+///   well (recover_fourth); an LED wholly inside saturated glare is not found. After a success the next frame
+///   is searched first in a window around the previous LEDs (falling back to the full frame). Allocation-free
+///   after construction for frames of the configured size.
 
 #include <vector>
 
@@ -55,11 +55,16 @@ struct LedDetectorParams {
   double min_solidity = 0.8;        ///< contour area / convex hull area
   double merge_distance_px = 12.0;  ///< centroids closer than this are one LED
   // Fast mode.
-  int core_level = 200;               ///< min(B,G,R) of a saturated core [0..255]
-  int core_level_retry = 150;         ///< second pass (haze) when the first finds fewer than four
-  double halo_min_excess = 18.0;      ///< halo's dominant channel above the local background
-  double halo_dominance = 1.5;        ///< dominant channel excess / the other channels' excess
-  double max_elongation = 2.2;        ///< blob's principal axes ratio (streaks are longer)
+  int core_level = 200;        ///< min(B,G,R) of a saturated core [0..255]
+  int core_level_retry = 150;  ///< second pass (haze) when the first finds fewer than four
+  /// Full-frame passes search at least this far above the frame's median min(B,G,R): under a
+  /// bright veil the levels above would flood it instead of finding cores.
+  int core_above_floor = 30;
+  /// The smallest saturated core the seed scan must meet [px, radius]: from 1.5 px a stride of 2
+  /// does (four times fewer pixels), below it every pixel is looked at.
+  double min_core_radius_px = 1.0;
+  double halo_min_excess = 18.0;  ///< halo: strongest channel over the weakest, above the local background
+  double max_elongation = 2.2;    ///< blob's principal axes ratio (streaks are longer)
   double led_square_side_m = 0.0707;  ///< side of the LEDs' square, for the distance check
   double min_distance_m = 0.12;       ///< plausible camera-valve distances
   double max_distance_m = 4.0;
@@ -89,8 +94,10 @@ struct LedDetectorParams {
 struct LedCandidate {
   Eigen::Vector2d px = Eigen::Vector2d::Zero();  ///< sub-pixel centroid [px]
   double radius_px = 0.0;                        ///< equivalent core radius
-  int colour = 0;                                ///< 1 red, 2 green
-  double halo = 0.0;                             ///< dominant halo excess [levels]
+  int colour =
+      0;  ///< its halo's main channels (bit 0 blue, 1 green, 2 red): 4 red, 2 green, 6 amber/yellow, 7 white
+  double hue = 0.0;   ///< of its halo's excess [deg] (HSV: red 0, amber ~35, green 120); white: 0
+  double halo = 0.0;  ///< halo excess: strongest channel's over the weakest's (white: the weakest's) [levels]
 };
 
 class LedDetector {
@@ -119,6 +126,7 @@ class LedDetector {
 
   LedDetection detect_fast(const cv::Mat& bgr, const cv::Rect& window, int level);
   LedDetection detect_paper(const cv::Mat& bgr);
+  int frame_floor(const cv::Mat& bgr);
   void find_blobs(const cv::Mat& bgr, const cv::Rect& window, int level);
   bool make_candidate(const cv::Mat& bgr, const Blob& b, LedCandidate& out) const;
   LedDetection choose_square();
@@ -153,9 +161,10 @@ class LedDetector {
   std::vector<int> stack_;
   std::vector<Blob> blobs_;
   std::vector<LedCandidate> cands_;
-  std::vector<Eigen::Vector2d> norm_;  ///< candidates in normalized coordinates
-  std::vector<Eigen::Vector2d> edge_;  ///< confirm_core's core edge points
-  int last_support_ = 0;               ///< confirm_core's rays that saw the edge
+  std::vector<std::uint8_t> floor_samples_;  ///< frame_floor()'s grid
+  std::vector<Eigen::Vector2d> norm_;        ///< candidates in normalized coordinates
+  std::vector<Eigen::Vector2d> edge_;        ///< confirm_core's core edge points
+  int last_support_ = 0;                     ///< confirm_core's rays that saw the edge
 
   // Paper mode buffers.
   cv::Mat luv_, v_, smooth_, edges_;

@@ -70,7 +70,7 @@ TEST(HardSplit, FastDetectorFindsVisibleValvesAndAlmostNeverDarkOrOccludedOnes) 
   std::printf("hard dev split: found %d/%d visible, %d false of %d dark/occluded\n", t.found, t.visible,
               t.false_found, t.negatives);
   ASSERT_GT(t.visible, 140);
-  // The targets are 0.97 and none. Reached so far (dev seeds 1-240): 0.55, and one false valve,
+  // The targets are 0.97 and none. Reached so far (dev seeds 1-240): 0.56, and one false valve,
   // seed 161 - three amber lamps and an LED that pass the image test as a square tilted 70 deg.
   // These floors keep what was reached; the misses are LEDs whose halo hides on a wheel of its
   // colour, cores merged with rim glints, and cores blurred below the levels.

@@ -22,9 +22,10 @@ constexpr int kMinSupport = (kEvidenceRays + 2) / 3;  ///< a third of the rays, 
 constexpr double kSizeMargin = 0.02;
 constexpr int kMinHeadroom = 25;  ///< a core's edge: this many levels below saturation, a drop as large
 
-constexpr int kWhite = 7;                  ///< the colour mask of a white halo (every channel)
-constexpr double kWhiteSaturation = 0.3;   ///< a halo's excess below this HSV saturation is white
-constexpr double kHueTolerance = 22.0;     ///< [deg] the LEDs of one valve share their halo's hue within this
+constexpr int kWhite = 7;                 ///< the colour mask of a white halo (every channel)
+constexpr double kWhiteSaturation = 0.3;  ///< a halo's excess below this HSV saturation is white
+/// [deg] the LEDs of one valve share their halo's hue within this: their measured hues spread over 15 deg.
+constexpr double kHueTolerance = 30.0;
 constexpr std::size_t kMaxPerColour = 24;  ///< candidates of one colour the square search looks at
 
 constexpr int kDarkRun = 16;

@@ -13,12 +13,9 @@ using detail::StepOutcome;
 namespace {
 
 bool job_valid(const Job& j, const MachineParams& p, const char** why) {
-  if (j.valve.panel < 1 || j.valve.panel > p.panels) {
-    *why = "unknown panel";
-    return false;
-  }
-  if (j.valve.valve < 1 || j.valve.valve > p.valves_per_panel) {
-    *why = "unknown valve";
+  const ValveCheck known = p.valves.check(j.valve);
+  if (known != ValveCheck::kKnown) {
+    *why = to_string(known);
     return false;
   }
   if (!std::isfinite(j.angle_rad) || j.angle_rad <= 0.0 || j.angle_rad > p.max_turn_rad) {
@@ -132,6 +129,7 @@ void Machine::go(State to, Reason why, const Inputs& in, Outputs& out) noexcept 
   out.transition = {true, state_, to, why, in.t};
   state_ = to;
   last_reason_ = why;
+  if (to == State::kHeadSearch) s_.sweep = {};  // each entry sweeps its own two full sweeps
   if (to == State::kArmSearch) {
     // This arm leaves where it stood for a panel: no longer parked, across if not its own side's.
     s_.park.parked[idx(s_.side)] = false;
@@ -308,7 +306,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
   const bool timed = state_ != State::kIdle && state_ != State::kHeadSearch && state_ != State::kWait &&
                      state_ != State::kPaused && state_ != State::kFault && state_ != State::kAborting;
   if (timed && in.t - entered_t_ > params_.step_timeout_s) {
-    apply(detail::abort_job(c, Reason::kStepTimeout, job_.inside_wheel), in, out);
+    apply(detail::abort_job(c, step_timeout(state_), job_.inside_wheel), in, out);
   }
 
   c.state = state_;

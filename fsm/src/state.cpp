@@ -54,8 +54,16 @@ const char* to_string(Reason r) noexcept {
       return "looking_pose_reached";
     case Reason::kLedsFound:
       return "leds_found";
-    case Reason::kLedsLost:
-      return "leds_lost";
+    case Reason::kNotFound:
+      return "not_found";
+    case Reason::kNothingSeenAtLookingPose:
+      return "nothing_seen_at_looking_pose";
+    case Reason::kSearchAttemptsExhausted:
+      return "search_attempts_exhausted";
+    case Reason::kLedsLostInZoom:
+      return "leds_lost_in_zoom";
+    case Reason::kLedsLostInEstimation:
+      return "leds_lost_in_estimation";
     case Reason::kCentred:
       return "centred";
     case Reason::kEstimateReady:
@@ -96,12 +104,32 @@ const char* to_string(Reason r) noexcept {
       return "retract_blocked";
     case Reason::kParkUnreachable:
       return "park_unreachable";
-    case Reason::kNoArmCanReach:
-      return "no_arm_can_reach";
+    case Reason::kNoArmReachesLookingPose:
+      return "no_arm_reaches_looking_pose";
+    case Reason::kNoArmReachesZoomPose:
+      return "no_arm_reaches_zoom_pose";
+    case Reason::kNoArmReachesGrip:
+      return "no_arm_reaches_grip";
     case Reason::kValveSwitchedOff:
       return "valve_switched_off";
-    case Reason::kStepTimeout:
-      return "step_timeout";
+    case Reason::kArmSearchTimeout:
+      return "arm_search_timeout";
+    case Reason::kZoomTimeout:
+      return "zoom_timeout";
+    case Reason::kEstimationTimeout:
+      return "estimation_timeout";
+    case Reason::kAlignmentTimeout:
+      return "alignment_timeout";
+    case Reason::kApproachTimeout:
+      return "approach_timeout";
+    case Reason::kTurnTimeout:
+      return "turn_timeout";
+    case Reason::kRetractTimeout:
+      return "retract_timeout";
+    case Reason::kReturnTimeout:
+      return "return_timeout";
+    case Reason::kParkTimeout:
+      return "park_timeout";
     case Reason::kStaleMeasurement:
       return "stale_measurement";
     case Reason::kPauseCommand:
@@ -211,6 +239,74 @@ bool swaps_arm(Reason r) noexcept {
     case Reason::kZoomUnreachable:
     case Reason::kNoGripReachable:
     case Reason::kLastGripBlocked:
+      return true;
+    default:
+      return false;
+  }
+}
+
+Reason no_arm_left(Reason why_swapped) noexcept {
+  switch (why_swapped) {
+    case Reason::kLookingPoseUnreachable:
+      return Reason::kNoArmReachesLookingPose;
+    case Reason::kOtherArmRoomier:
+    case Reason::kZoomUnreachable:
+      return Reason::kNoArmReachesZoomPose;
+    case Reason::kLastGripBlocked:
+      return Reason::kNoArmCanInsert;
+    default:
+      return Reason::kNoArmReachesGrip;
+  }
+}
+
+bool is_no_arm_left(Reason r) noexcept {
+  switch (r) {
+    case Reason::kNoArmReachesLookingPose:
+    case Reason::kNoArmReachesZoomPose:
+    case Reason::kNoArmReachesGrip:
+    case Reason::kNoArmCanInsert:
+      return true;
+    default:
+      return false;
+  }
+}
+
+Reason step_timeout(State s) noexcept {
+  switch (s) {
+    case State::kArmSearch:
+      return Reason::kArmSearchTimeout;
+    case State::kZoom:
+      return Reason::kZoomTimeout;
+    case State::kPoseEstimation:
+      return Reason::kEstimationTimeout;
+    case State::kAlignment:
+      return Reason::kAlignmentTimeout;
+    case State::kApproach:
+      return Reason::kApproachTimeout;
+    case State::kTurn:
+      return Reason::kTurnTimeout;
+    case State::kRetract:
+      return Reason::kRetractTimeout;
+    case State::kReturn:
+      return Reason::kReturnTimeout;
+    case State::kPark:
+      return Reason::kParkTimeout;
+    default:
+      return Reason::kNone;
+  }
+}
+
+bool is_step_timeout(Reason r) noexcept {
+  switch (r) {
+    case Reason::kArmSearchTimeout:
+    case Reason::kZoomTimeout:
+    case Reason::kEstimationTimeout:
+    case Reason::kAlignmentTimeout:
+    case Reason::kApproachTimeout:
+    case Reason::kTurnTimeout:
+    case Reason::kRetractTimeout:
+    case Reason::kReturnTimeout:
+    case Reason::kParkTimeout:
       return true;
     default:
       return false;

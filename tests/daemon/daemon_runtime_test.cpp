@@ -13,8 +13,10 @@
 
 #include "alloc_counter.hpp"
 #include "daemon/backends/sim/sim_mapping.hpp"
+#include "daemon/dds/dds_client.hpp"
 #include "daemon/drivers/daemon_valve_names.hpp"
 #include "daemon_test_support.hpp"
+#include "three_panel_scene.hpp"
 
 namespace {
 
@@ -72,6 +74,68 @@ TEST(DaemonControlThread, DoesNotAllocateOverThousandsOfCyclesWithDds) {
   EXPECT_EQ(s.state_phase.view().substr(0, s.state.view().size()), s.state.view()) << s.state_phase.c_str();
   EXPECT_GT(r.transitions, 0);
   EXPECT_EQ(r.last_command.max_abs(), 0.0);
+}
+
+TEST(DaemonDds, AScenesOwnPanelsAreTheOperatorsAndEveryRejectionReachesHimWithItsReason) {
+  // The real daemon on a scene of three panels (1, 3 and 4 valves; the config says 2 of 4) and an
+  // operator's DDS participant on loopback. The scene's operator schedules nothing.
+  valved::Config config = testing_support::daemon_config();
+  config.dds.robot_id = "daemon-three-panels";
+  const std::filesystem::path scene = testing_support::write_three_panel_scene("daemon-three-panels", "");
+  valved::DaemonOptions o = quiet_options();
+  o.dds = true;
+  SimDaemon d(config, scene.string(), o);
+  std::filesystem::remove(scene);
+  d.daemon->start();
+  valved::DdsClient client(config.dds);
+  ASSERT_TRUE(client.status(config.dds.robot_id, 20.0));
+  auto target = [&](std::initializer_list<const char*> valves) {
+    valved::Command c;
+    c.id = valved::DdsClient::new_command_id();
+    c.kind = valved::CommandKind::kTarget;
+    for (const char* v : valves)
+      c.targets[c.target_count++] = {valved::ValveString(v), kinematics::Direction::kClockwise, 1.0};
+    return c;
+  };
+  // A valve 4 on the panel of three: the DDS rules reject it, the acknowledgement says why.
+  const valved::CommandReply unknown = client.send(config.dds.robot_id, target({"P2/V4"}), 10.0);
+  EXPECT_EQ(unknown.outcome, valved::CommandOutcome::kRejected);
+  EXPECT_NE(unknown.reason.find("unknown valve P2/V4"), std::string::npos) << unknown.reason;
+
+  // The third panel's fourth valve, beyond the config's panels: the control core takes it.
+  const valved::Command third = target({"P3/V4"});
+  const valved::CommandReply accepted = client.send(config.dds.robot_id, third, 10.0);
+  ASSERT_EQ(accepted.outcome, valved::CommandOutcome::kAccepted) << accepted.reason;
+  EXPECT_TRUE(d.wait_for([](const valved::StatusSnapshot& s) { return s.has_target; }, 20.0));
+  const valved::StatusSnapshot s = d.daemon->latest_status();
+  EXPECT_EQ(s.target.valve.view(), "right/d");
+
+  // Past what the DDS rules judge, the control core's own rejection (its job queue of 32 full)
+  // reaches the operator as an event carrying his command's id and the core's reason.
+  valved::Command many = target({});
+  while (many.target_count < valved::kMaxValveTargets)
+    many.targets[many.target_count++] = {valved::ValveString("low/c"), kinematics::Direction::kClockwise,
+                                         1.0};
+  // Sixteen and sixteen fill it (the first job left it for the head search); the third sixteen
+  // pass the DDS rules, which do not know the queue, and the core refuses them.
+  for (int k = 0; k < 3; ++k) {
+    many.id = valved::DdsClient::new_command_id();
+    ASSERT_EQ(client.send(config.dds.robot_id, many, 10.0).outcome, valved::CommandOutcome::kAccepted);
+  }
+  const std::uint64_t refused_id = many.id;
+  std::optional<valved::Event> refused;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!refused && std::chrono::steady_clock::now() < end) {
+    const auto e = client.next_event(config.dds.robot_id, 1.0);
+    if (!e) continue;
+    if (e->event.kind != valved::EventKind::kCommandRejected) continue;
+    // Only the full queue is refused: never the third panel's target.
+    EXPECT_NE(e->event.command_id, third.id) << e->event.reason.c_str();
+    if (e->event.command_id == refused_id) refused = e->event;
+  }
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->reason.view(), "job queue full");
+  (void)d.daemon->stop();
 }
 
 TEST(DaemonVision, StalledHandCameraStopsTheArmAndIsReported) {
@@ -146,6 +210,29 @@ TEST(ValveNames, SceneNamesAndNumbersMapToOneBasedIds) {
   const valved::ValveNames numbers(config.procedure);
   EXPECT_EQ(numbers.name({1, 2}), "1/2");
   EXPECT_FALSE(numbers.find("left/b").has_value());
+  // The machine's layout is the names': the config's two panels of four here.
+  const fsm::ValveLayout l = numbers.layout();
+  EXPECT_EQ(l.panels(), config.procedure.panels);
+  EXPECT_EQ(l.valves(2), config.procedure.valves_per_panel);
+}
+
+TEST(ValveNames, AScenesPanelsGiveTheMachineTheirOwnValveCounts) {
+  const valved::Config config = testing_support::daemon_config();
+  const kinematics::RobotDescription robot = valved::load_robot(config);
+  const std::filesystem::path file = testing_support::write_three_panel_scene("names-three-panels", "");
+  const sim::Scene scene = valved::load_scene(file.string(), robot);
+  std::filesystem::remove(file);
+  const valved::ValveNames names = valved::valve_names(scene);
+  EXPECT_EQ(*names.find("right/d"), (fsm::ValveId{3, 4}));
+  EXPECT_EQ(*names.find("P2/V3"), (fsm::ValveId{2, 3}));
+  EXPECT_FALSE(names.find("P2/V4").has_value());
+  const fsm::ValveLayout l = names.layout();
+  ASSERT_EQ(l.panels(), 3);
+  EXPECT_EQ(l.valves(1), 1);
+  EXPECT_EQ(l.valves(2), 3);
+  EXPECT_EQ(l.valves(3), 4);
+  EXPECT_EQ(l.check({2, 4}), fsm::ValveCheck::kUnknownValve);
+  EXPECT_EQ(l.check({3, 4}), fsm::ValveCheck::kKnown);
 }
 
 TEST(DaemonVision, GarbageAndMissingFramesAreHarmless) {

@@ -7,6 +7,7 @@
 #include "daemon/backends/sim/sim_mapping.hpp"
 #include "daemon/drivers/lockstep/lockstep_runner.hpp"
 #include "daemon_test_support.hpp"
+#include "three_panel_scene.hpp"
 
 namespace {
 
@@ -64,6 +65,36 @@ TEST(DriverShell, OnlyTheHeadCameraIsNeededBeforeAJob) {
   shell.core().tick(in, out);
   EXPECT_EQ(shell.core().machine().state(), fsm::State::kHeadSearch);
   EXPECT_EQ(shell.camera_mask(), 1u);
+}
+
+TEST(DriverShell, TheMachineTakesJobsOnTheScenesPanelsNotTheConfigs) {
+  const valved::Config config = testing_support::daemon_config();
+  const kinematics::RobotDescription robot = valved::load_robot(config);
+  const std::filesystem::path file = testing_support::write_three_panel_scene("shell-three-panels", "");
+  const sim::Scene scene = valved::load_scene(file.string(), robot);
+  std::filesystem::remove(file);
+  // The scene's own layout (panels of 1, 3, 4 valves), and the config's (2 of 4) for comparison.
+  valved::DriverShell with_scene(config, robot, valved::valve_names(scene).layout());
+  valved::DriverShell with_config(config, robot);
+  auto ack = [&](valved::DriverShell& shell, fsm::ValveId valve) {
+    fsm::CoreInputs in;
+    fsm::CoreOutputs out;
+    in.robot.valid = true;
+    in.robot.q = {kinematics::JointVector::Zero(), kinematics::JointVector::Zero()};
+    in.command = valved::target_command(valve, kinematics::Direction::kClockwise, 1.0);
+    in.command.id = 1;
+    shell.core().tick(in, out);
+    return out.machine.ack;
+  };
+  EXPECT_TRUE(ack(with_scene, {3, 4}).accepted);
+  EXPECT_EQ(with_scene.core().machine().state(), fsm::State::kHeadSearch);
+  const fsm::CommandAck on_config = ack(with_config, {3, 4});
+  EXPECT_FALSE(on_config.accepted);
+  EXPECT_STREQ(on_config.why, "unknown panel");
+  valved::DriverShell fresh(config, robot, valved::valve_names(scene).layout());
+  const fsm::CommandAck valve_four = ack(fresh, {2, 4});  // the panel of three has no fourth valve
+  EXPECT_FALSE(valve_four.accepted);
+  EXPECT_STREQ(valve_four.why, "unknown valve");
 }
 
 TEST(DriverShell, OperatorCommandsBecomeCoreCommandsByName) {

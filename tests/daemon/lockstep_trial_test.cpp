@@ -1,7 +1,9 @@
 // A full lock-step trial: the simulator, the vision pipeline and the control core run the six
 // steps on the paper's scene until the scheduled valve is turned and the arm is back.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <tuple>
 
 #include <gtest/gtest.h>
@@ -12,6 +14,7 @@
 #include "daemon/drivers/lockstep/lockstep_runner.hpp"
 #include "fsm/state.hpp"
 #include "sim/randomize_scene.hpp"
+#include "three_panel_scene.hpp"
 
 namespace {
 
@@ -218,4 +221,39 @@ TEST(LockstepTrial, TheWayBackFromASteepLowerValveRetracesTheWayInAndTouchesNoNe
     EXPECT_EQ(r.collisions, 0) << "seed " << seed << ": " << r.commands[0].first_collision;
     EXPECT_TRUE(r.all_succeeded) << "seed " << seed << ": " << r.commands[0].reason;
   }
+}
+
+TEST(LockstepTrial, AThirdPanelOfTheScenesOwnIsTurnedWithNoConfigChange) {
+  // Three panels of 1, 3 and 4 valves at different azimuths and heights, written as a scene file
+  // and loaded as valved loads one; the shipped config (procedure.panels 2) is not touched. The
+  // job is on the third panel, the paper's right panel.
+  const Paper paper;
+  ASSERT_EQ(paper.config.procedure.panels, 2);
+  const std::filesystem::path file = testing_support::write_three_panel_scene(
+      "lockstep-three-panels", "  - {at_s: 0, valve: right/a, priority: 1, direction: cw, angle_deg: 90}\n");
+  const sim::Scene scene = valved::load_scene(file.string(), paper.robot);
+  std::filesystem::remove(file);
+  ASSERT_EQ(scene.panels.size(), 3u);
+  ASSERT_EQ(scene.panels[1].valves.size(), 3u);
+  ASSERT_EQ(scene.schedule.size(), 1u);
+
+  std::vector<fsm::Reason> reasons;
+  valved::RunOptions options;
+  options.max_sim_time_s = 240.0;
+  options.on_transition = [&](double, const fsm::Transition& t, const fsm::ControlCore&) {
+    reasons.push_back(t.reason);
+  };
+  valved::LockstepRunner runner(paper.config, paper.robot, scene, 1);
+  const valved::TrialResult r = runner.run(options);
+  ASSERT_EQ(r.commands.size(), 1u);
+  const valved::CommandOutcome& o = r.commands[0];
+  EXPECT_EQ(o.valve, "right/a");
+  EXPECT_TRUE(o.success) << o.reason;
+  EXPECT_NEAR(std::abs(o.turned_deg), 90.0, 10.0);
+  EXPECT_EQ(o.arm, "right");
+  EXPECT_EQ(o.collisions, 0);
+  // The machine took the job (panel 3) and ran it to its end.
+  ASSERT_FALSE(reasons.empty());
+  EXPECT_EQ(reasons.front(), fsm::Reason::kNewJob);
+  EXPECT_NE(std::find(reasons.begin(), reasons.end(), fsm::Reason::kInserted), reasons.end());
 }

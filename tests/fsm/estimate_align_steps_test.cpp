@@ -111,3 +111,15 @@ TEST(Machine, ValveSwitchedOffOnTheWayInAbortsAndReturns) {
   EXPECT_FALSE(d.last_result.success);
   EXPECT_EQ(d.last_result.reason, Reason::kValveSwitchedOff);
 }
+
+TEST(Machine, LedsLostWhileEstimatingAreBackToHeadSearchByTheirOwnReason) {
+  Driver d;
+  d.run_to(State::kPoseEstimation);
+  d.hand_sees_nothing(Side::kLeft);
+  const double t0 = d.in.t;
+  ASSERT_TRUE(d.until(State::kHeadSearch, 500));
+  EXPECT_EQ(d.last_transition.from, State::kPoseEstimation);
+  EXPECT_EQ(d.last_transition.reason, Reason::kLedsLostInEstimation);
+  EXPECT_GE(d.in.t - t0, d.m.params().occlusion_timeout_s);
+  EXPECT_TRUE(d.m.has_job());  // the job is still wanted
+}

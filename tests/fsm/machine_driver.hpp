@@ -60,7 +60,13 @@ class Driver {
       if (out.ack.happened) last_ack = out.ack;
       if (out.notice != Reason::kNone) last_notice = out.notice;
       in.command = {};
-      in.head_angle = out.head.move ? out.head.target_rad : in.head_angle;
+      // The head pans at the speed asked (none: straight to the target), as the core steps it.
+      if (out.head.move) {
+        const double to_go = out.head.target_rad - in.head_angle;
+        const double step = out.head.speed_rad_s * kDt;
+        in.head_angle = step > 0.0 && std::abs(to_go) > step ? in.head_angle + std::copysign(step, to_go)
+                                                             : out.head.target_rad;
+      }
     }
   }
 

@@ -158,8 +158,45 @@ TEST(Machine, StepTimeoutAbortsTheJob) {
   d.run_to(State::kArmSearch);
   const double t0 = d.in.t;
   ASSERT_TRUE(d.until(State::kAborting, 3000));
-  EXPECT_EQ(d.last_transition.reason, Reason::kStepTimeout);
+  EXPECT_EQ(d.last_transition.reason, Reason::kArmSearchTimeout);
   EXPECT_NEAR(d.in.t - t0, d.m.params().step_timeout_s, 0.1);
+  d.reach_after = 3;
+  ASSERT_TRUE(d.until(State::kIdle));
+  EXPECT_EQ(d.last_result.reason, Reason::kArmSearchTimeout);
+}
+
+TEST(Machine, EveryTimedStepTimesOutWithItsOwnReason) {
+  const State timed[] = {State::kArmSearch, State::kZoom,     State::kPoseEstimation,
+                         State::kAlignment, State::kApproach, State::kTurn,
+                         State::kRetract,   State::kReturn,   State::kPark};
+  std::vector<Reason> seen;
+  for (const State s : timed) {
+    const Reason r = fsm::step_timeout(s);
+    EXPECT_TRUE(fsm::is_step_timeout(r)) << fsm::to_string(s);
+    EXPECT_EQ(std::count(seen.begin(), seen.end(), r), 0) << fsm::to_string(r);
+    seen.push_back(r);
+  }
+  // The states without a timeout have none.
+  for (const State s :
+       {State::kIdle, State::kHeadSearch, State::kWait, State::kPaused, State::kFault, State::kAborting}) {
+    EXPECT_EQ(fsm::step_timeout(s), Reason::kNone) << fsm::to_string(s);
+  }
+  EXPECT_FALSE(fsm::is_step_timeout(Reason::kNone));
+}
+
+TEST(Machine, AJobBothArmsFailedAtFailsWithTheStepTheyFailedAt) {
+  // Each reason an arm gives the valve away for ends, with the other arm tried, in a reason of
+  // its own step: none of them shared.
+  EXPECT_EQ(fsm::no_arm_left(Reason::kLookingPoseUnreachable), Reason::kNoArmReachesLookingPose);
+  EXPECT_EQ(fsm::no_arm_left(Reason::kZoomUnreachable), Reason::kNoArmReachesZoomPose);
+  EXPECT_EQ(fsm::no_arm_left(Reason::kNoGripReachable), Reason::kNoArmReachesGrip);
+  EXPECT_EQ(fsm::no_arm_left(Reason::kLastGripBlocked), Reason::kNoArmCanInsert);
+  for (int r = 0; r < fsm::kReasonCount; ++r) {
+    const auto reason = static_cast<Reason>(r);
+    if (fsm::swaps_arm(reason)) {
+      EXPECT_TRUE(fsm::is_no_arm_left(fsm::no_arm_left(reason))) << r;
+    }
+  }
 }
 
 TEST(Machine, EveryStateAndReasonPrintsAsAWord) {

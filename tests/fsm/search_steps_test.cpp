@@ -174,7 +174,7 @@ TEST(Machine, OcclusionInArmSearchBeyondTheTimeoutReturnsToHeadSearch) {
   d.hand_sees_nothing(Side::kLeft);
   const double t0 = d.in.t;
   ASSERT_TRUE(d.until(State::kHeadSearch));
-  EXPECT_EQ(d.last_transition.reason, Reason::kLedsLost);
+  EXPECT_EQ(d.last_transition.reason, Reason::kNothingSeenAtLookingPose);
   EXPECT_GE(d.in.t - t0, d.m.params().occlusion_timeout_s);
   EXPECT_LT(d.in.t - t0, d.m.params().occlusion_timeout_s + 0.5);
   EXPECT_TRUE(d.m.has_job());  // the job is still wanted
@@ -206,7 +206,7 @@ TEST(Machine, NothingSeenFromTheLookingPoseLooksAgainFromBesideItThenGivesUp) {
     EXPECT_LE(off, p.search_shift_m + 1e-9);
   }
   EXPECT_EQ(d.m.state(), State::kHeadSearch);
-  EXPECT_EQ(d.last_transition.reason, Reason::kLedsLost);
+  EXPECT_EQ(d.last_transition.reason, Reason::kNothingSeenAtLookingPose);
 }
 
 TEST(Machine, RepeatedSearchFailuresFailTheJob) {
@@ -224,7 +224,7 @@ TEST(Machine, RepeatedSearchFailuresFailTheJob) {
   ASSERT_TRUE(d.until(State::kIdle));
   EXPECT_TRUE(d.last_result.happened);
   EXPECT_FALSE(d.last_result.success);
-  EXPECT_EQ(d.last_result.reason, Reason::kLedsLost);
+  EXPECT_EQ(d.last_result.reason, Reason::kSearchAttemptsExhausted);
 }
 
 TEST(Machine, AStalledLookingPoseIsRetriedOnceInJointSpaceBeforeTheOtherArm) {
@@ -262,9 +262,94 @@ TEST(Machine, UnreachableValveTriesTheOtherArmThenFails) {
   EXPECT_EQ(d.out.arm.side, Side::kRight);
   d.unreachable = true;
   ASSERT_TRUE(d.until(State::kAborting, 50));
-  EXPECT_EQ(d.last_transition.reason, Reason::kNoArmCanReach);
+  EXPECT_EQ(d.last_transition.reason, Reason::kNoArmReachesLookingPose);
   d.unreachable = false;
   ASSERT_TRUE(d.until(State::kIdle));
   EXPECT_FALSE(d.last_result.success);
-  EXPECT_EQ(d.last_result.reason, Reason::kNoArmCanReach);
+  EXPECT_EQ(d.last_result.reason, Reason::kNoArmReachesLookingPose);
+}
+
+TEST(Machine, ALitValveNotFoundInTwoFullHeadSweepsEndsTheJobAsNotFound) {
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  ASSERT_EQ(d.m.state(), State::kHeadSearch);
+  d.head_sees(0, false, 0.0);  // lit, but nowhere the head camera sees it
+  const fsm::MachineParams& p = d.m.params();
+  // The ends of the pan range the head arrives at (within the sweep's 0.01 rad), in order, until
+  // the job ends.
+  std::vector<double> ends;
+  for (int i = 0; i < 2000 && d.m.state() == State::kHeadSearch; ++i) {
+    d.tick();
+    for (const double end : {p.head_sweep_min_rad, p.head_sweep_max_rad}) {
+      if (std::abs(d.in.head_angle - end) < 0.01 && (ends.empty() || ends.back() != end)) ends.push_back(end);
+    }
+  }
+  ASSERT_EQ(d.m.state(), State::kIdle);
+  EXPECT_EQ(d.last_transition.reason, Reason::kNotFound);
+  ASSERT_TRUE(d.last_result.happened);
+  EXPECT_FALSE(d.last_result.success);
+  EXPECT_EQ(d.last_result.reason, Reason::kNotFound);
+  EXPECT_EQ(d.last_result.job.valve.panel, 1);
+  EXPECT_FALSE(d.m.has_job());
+  // From the middle: out to one end (not a full sweep), then across the whole range twice.
+  ASSERT_EQ(ends.size(), 3u);
+  EXPECT_DOUBLE_EQ(ends[0], p.head_sweep_max_rad);
+  EXPECT_DOUBLE_EQ(ends[1], p.head_sweep_min_rad);
+  EXPECT_DOUBLE_EQ(ends[2], p.head_sweep_max_rad);
+  EXPECT_STREQ(fsm::to_string(Reason::kNotFound), "not_found");
+}
+
+TEST(Machine, AValveFirstSeenOnTheSecondFullSweepIsStillFound) {
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(0, false, 0.0);
+  const fsm::MachineParams& p = d.m.params();
+  // Out to the upper end, then the first full sweep down to the lower end.
+  int ends = 0;
+  double last = 0.0;
+  for (int i = 0; i < 2000 && ends < 2; ++i) {
+    d.tick();
+    for (const double end : {p.head_sweep_min_rad, p.head_sweep_max_rad}) {
+      if (std::abs(d.in.head_angle - end) < 0.01 && end != last) {
+        ++ends;
+        last = end;
+      }
+    }
+  }
+  ASSERT_EQ(ends, 2);
+  ASSERT_EQ(d.m.state(), State::kHeadSearch);
+  d.head_sees(1, true, 0.3);
+  ASSERT_TRUE(d.until(State::kArmSearch, 50));
+  EXPECT_EQ(d.last_transition.reason, Reason::kValveFoundInRoi);
+  EXPECT_TRUE(d.m.has_job());
+}
+
+TEST(Machine, ANotFoundValveGivesWayToTheNextJob) {
+  Driver d;
+  d.in.command.kind = CommandKind::kTarget;
+  d.in.command.id = ++d.command_id;
+  d.in.command.job_count = 2;
+  d.in.command.jobs[0].valve = {1, 1};
+  d.in.command.jobs[1].valve = {2, 3};
+  d.tick();
+  d.head_sees(0, false, 0.0);
+  ASSERT_TRUE(d.until(State::kHeadSearch));
+  std::vector<fsm::JobResult> results;
+  for (int i = 0; i < 2000 && results.empty(); ++i) {
+    d.tick();
+    if (d.out.job_result.happened) results.push_back(d.out.job_result);
+  }
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_EQ(results[0].reason, Reason::kNotFound);
+  EXPECT_EQ(results[0].job.valve.panel, 1);
+  // The second job starts its own search, with its own two sweeps.
+  EXPECT_EQ(d.m.state(), State::kHeadSearch);
+  EXPECT_EQ(d.last_transition.reason, Reason::kNewJob);
+  ASSERT_TRUE(d.m.has_job());
+  EXPECT_EQ(d.m.job().valve.panel, 2);
+  ASSERT_TRUE(d.until(State::kIdle, 2000));
+  EXPECT_EQ(d.last_result.reason, Reason::kNotFound);
+  EXPECT_EQ(d.last_result.job.valve.panel, 2);
 }

@@ -13,7 +13,7 @@ TEST(Machine, ZoomLosingTheWheelOnceLooksAgainAndEstimatesFromThereIfNearEnough)
   d.run_to(State::kZoom);
   d.hand_sees_nothing(Side::kLeft);
   ASSERT_TRUE(d.until(State::kArmSearch));
-  EXPECT_EQ(d.last_transition.reason, Reason::kLedsLost);
+  EXPECT_EQ(d.last_transition.reason, Reason::kLedsLostInZoom);
   EXPECT_EQ(d.m.active_arm(), Side::kLeft);
   d.hand_sees(Side::kLeft);  // 0.4 m away: within zoom_limit_factor * d
   ASSERT_TRUE(d.until(State::kPoseEstimation, 500));
@@ -32,7 +32,7 @@ TEST(Machine, ZoomLosingTheWheelTwiceIsALostValve) {
   ASSERT_TRUE(d.until(State::kZoom, 500));
   d.hand_sees_nothing(Side::kLeft);
   ASSERT_TRUE(d.until(State::kHeadSearch));
-  EXPECT_EQ(d.last_transition.reason, Reason::kLedsLost);
+  EXPECT_EQ(d.last_transition.reason, Reason::kLedsLostInZoom);
 }
 
 TEST(Machine, ZoomWithoutAViaGoesStraightToItsDistance) {

@@ -81,7 +81,7 @@ struct Daemon::Impl {
         backends(std::move(b)),
         clock(clk),
         options(std::move(o)),
-        shell(c, d, Planning::kThread) {
+        shell(c, d, names.layout(), Planning::kThread) {
     if (!backends.robot) throw std::invalid_argument("daemon: no robot backend");
     // Before any thread of ours exists (DDS's below, vision, status, the backend's): they inherit
     // this thread's CPUs, so the control thread has rt.cpu to itself and its caches are not the

@@ -52,6 +52,12 @@ std::string_view ValveNames::name(fsm::ValveId id) const noexcept {
   return preferred_[static_cast<std::size_t>(flat)];
 }
 
+fsm::ValveLayout ValveNames::layout() const noexcept {
+  fsm::ValveLayout l;
+  for (const int valves : valves_per_panel_) (void)l.add_panel(valves);
+  return l;
+}
+
 std::vector<std::string> ValveNames::all() const {
   std::vector<std::string> names;
   for (const Entry& e : entries_) names.push_back(e.name);

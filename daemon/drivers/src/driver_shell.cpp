@@ -4,14 +4,27 @@
 
 namespace valved {
 
+namespace {
+
+fsm::CoreParams with_valves(fsm::CoreParams p, const fsm::ValveLayout& valves) noexcept {
+  p.machine.valves = valves;
+  return p;
+}
+
+}  // namespace
+
 DriverShell::DriverShell(const Config& c, const kinematics::RobotDescription& nominal, Planning planning)
+    : DriverShell(c, nominal, to_core_params(c).machine.valves, planning) {}
+
+DriverShell::DriverShell(const Config& c, const kinematics::RobotDescription& nominal,
+                         const fsm::ValveLayout& valves, Planning planning)
     : left_(nominal.arm(kinematics::Side::kLeft)),
       right_(nominal.arm(kinematics::Side::kRight)),
       head_(nominal.head),
       planner_(planning == Planning::kThread
                    ? std::make_unique<PlannerThread>(left_, right_, to_core_params(c))
                    : nullptr),
-      core_(left_, right_, head_, to_core_params(c), planner_.get()),
+      core_(left_, right_, head_, with_valves(to_core_params(c), valves), planner_.get()),
       pipelines_{CameraPipeline(c.cameras.head, c.vision, c.procedure, true),
                  CameraPipeline(c.cameras.left_hand, c.vision, c.procedure),
                  CameraPipeline(c.cameras.right_hand, c.vision, c.procedure)} {}

@@ -2,6 +2,7 @@
 /// Parameters of the operating procedure (sec. 4). Plain data: the daemon fills it from the
 /// `procedure:` section of its config.
 
+#include "fsm/valve_layout.hpp"
 #include "kinematics/types.hpp"
 
 namespace fsm {
@@ -11,6 +12,9 @@ struct MachineParams {
   double head_sweep_min_rad = -1.3;
   double head_sweep_max_rad = 1.3;
   double head_speed_rad_s = 0.4;
+  /// This many full sweeps of the range without a lit set in R: the valve is not found (a dark
+  /// or hidden valve would otherwise be swept for until the operator gives up).
+  int not_found_sweeps = 2;
   // Step 2, Arm Search: p_l = [r cos(theta), r sin(theta), z_l] in the base frame (x forward):
   // the paper writes [r sin, r cos, z_l] with theta measured from its own y axis.
   double looking_radius_m = 0.55;
@@ -88,8 +92,8 @@ struct MachineParams {
   double switched_off_s = 1.0;       ///< no LEDs this long in steps 5-6a: the valve was switched off
   double step_timeout_s = 60.0;      ///< any step taking longer fails the job
   // Commands.
-  int panels = 2;                   ///< valid PANEL numbers are 1..panels
-  int valves_per_panel = 4;         ///< valid VALVE numbers are 1..valves_per_panel
+  /// The valves a job may name: a scene's own panels, or the config's panels of equal size.
+  ValveLayout valves = ValveLayout::uniform(2, 4);
   double max_turn_rad = 6.2831853;  ///< largest accepted turn
 };
 

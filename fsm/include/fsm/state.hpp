@@ -33,7 +33,11 @@ enum class Reason : std::uint8_t {
   kMultipleLitValves,  ///< assumption A1 broken: refuse to guess
   kLookingPoseReached,
   kLedsFound,
-  kLedsLost,  ///< occlusion longer than the timeout
+  kNotFound,  ///< step 1: two full sweeps of the head's pan range and no lit valve in R: the job fails
+  kNothingSeenAtLookingPose,  ///< step 2: the looking pose and the poses beside it saw nothing: step 1 again
+  kSearchAttemptsExhausted,   ///< ... max_search_attempts times: the job fails
+  kLedsLostInZoom,            ///< step 3: the LEDs out of view longer than the occlusion timeout
+  kLedsLostInEstimation,      ///< step 4: the same while the samples are collected
   kCentred,
   kEstimateReady,
   kEstimateRejected,  ///< the filter kept too few samples
@@ -50,14 +54,26 @@ enum class Reason : std::uint8_t {
   kZoomUnreachable,         ///< step 3: the zoom pose stalled, planned too, too far to estimate from
   kNoGripReachable,         ///< step 5: no symmetric grip's alignment pose can be reached
   kLastGripBlocked,         ///< step 6a: the line of this arm's last grip ran into a limit
-  kNoArmCanReach,           ///< the other arm was tried already: the job fails
-  kLineBlocked,             ///< step 6a: the line ran into a limit; out again for the next grip
-  kNextGrip,                ///< step 6c: back out of a blocked line, aligning with the next grip
-  kNoArmCanInsert,          ///< step 6a: the last grip's line blocked and the other arm tried already
-  kRetractBlocked,          ///< step 6c: the retract out of a blocked line stalled
-  kParkUnreachable,         ///< the arm in the way stalled short of its park posture
+  // The other arm was tried already: the job fails, named by what it failed at.
+  kNoArmReachesLookingPose,  ///< step 2
+  kNoArmReachesZoomPose,     ///< step 3
+  kNoArmReachesGrip,         ///< step 5
+  kLineBlocked,              ///< step 6a: the line ran into a limit; out again for the next grip
+  kNextGrip,                 ///< step 6c: back out of a blocked line, aligning with the next grip
+  kNoArmCanInsert,           ///< step 6a: the last grip's line blocked and the other arm tried already
+  kRetractBlocked,           ///< step 6c: the retract out of a blocked line stalled
+  kParkUnreachable,          ///< the arm in the way stalled short of its park posture
   kValveSwitchedOff,
-  kStepTimeout,
+  // A step took longer than step_timeout_s: the job fails, named by the step.
+  kArmSearchTimeout,
+  kZoomTimeout,
+  kEstimationTimeout,
+  kAlignmentTimeout,
+  kApproachTimeout,
+  kTurnTimeout,
+  kRetractTimeout,
+  kReturnTimeout,
+  kParkTimeout,
   kStaleMeasurement,
   kPauseCommand,
   kResumeCommand,
@@ -123,6 +139,13 @@ const char* status_name(State s, Phase p) noexcept;
 bool is_reach_limit(Reason r) noexcept;
 /// The reasons an arm gives the valve to the other arm for.
 bool swaps_arm(Reason r) noexcept;
+/// The job's failure once the other arm was tried already, for the reason this arm gave it up.
+Reason no_arm_left(Reason why_swapped) noexcept;
+/// The reasons a job fails for once both arms were tried (no_arm_left's).
+bool is_no_arm_left(Reason r) noexcept;
+/// The step timeout's reason in state s (kNone for the states without a timeout).
+Reason step_timeout(State s) noexcept;
+bool is_step_timeout(Reason r) noexcept;
 
 /// Which of the paper's six steps (Fig. 6) a state belongs to; 0 for states outside them.
 int paper_step(State s) noexcept;

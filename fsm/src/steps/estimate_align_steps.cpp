@@ -101,7 +101,8 @@ StepOutcome step_pose_estimation(StepContext& c) noexcept {
   } else if (c.new_hand && valve_in_view(c.hand)) {
     s.filter.add(c.hand);
   }
-  if (in.t - s.last_leds_t > p.occlusion_timeout_s) return go_to(State::kHeadSearch, Reason::kLedsLost);
+  if (in.t - s.last_leds_t > p.occlusion_timeout_s)
+    return go_to(State::kHeadSearch, Reason::kLedsLostInEstimation);
   if (s.filter.size() < p.samples_per_estimate && s.filter.size() < SampleFilter::kCapacity) return stay();
   const ValveEstimate e =
       s.filter.result(p.filter_gate_rad, p.filter_sigmas, (p.samples_per_estimate + 1) / 2, p.spoke_count);

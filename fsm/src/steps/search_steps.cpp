@@ -44,7 +44,20 @@ StepOutcome step_head_search(StepContext& c) noexcept {
   }
   // Sweep back and forth over the configured range (the paper: pi to -pi and back).
   const double target = s.head_direction > 0 ? p.head_sweep_max_rad : p.head_sweep_min_rad;
-  if (std::abs(in.head_angle - target) < 0.01) s.head_direction = -s.head_direction;
+  if (std::abs(in.head_angle - target) < 0.01) {
+    const int end = s.head_direction > 0 ? 1 : -1;
+    if (s.sweep.last_end == -end) ++s.sweep.full_sweeps;
+    s.sweep.last_end = end;
+    s.head_direction = -s.head_direction;
+    if (s.sweep.full_sweeps >= p.not_found_sweeps) {
+      // Every bearing of the range seen that often with nothing lit in R: the job fails rather
+      // than sweep on until the operator gives up.
+      c.out.head = {true, in.head_angle, 0.0};
+      const StepOutcome then =
+          c.jobs_waiting ? next_job(State::kHeadSearch) : go_to(State::kIdle, Reason::kNotFound);
+      return finish_job(false, Reason::kNotFound, then);
+    }
+  }
   c.out.head = {true, s.head_direction > 0 ? p.head_sweep_max_rad : p.head_sweep_min_rad, p.head_speed_rad_s};
   return stay();
 }
@@ -58,7 +71,7 @@ StepOutcome try_other_arm(StepContext& c, Reason why) noexcept {
     // the damped law bounced and ran s1 and e0 into their limits.
     return start_arm_search(c, other(c.s.side), why, true);
   }
-  return abort_job(c, Reason::kNoArmCanReach, c.job.inside_wheel);
+  return abort_job(c, no_arm_left(why), c.job.inside_wheel);
 }
 
 StepOutcome start_arm_search(StepContext& c, Side side, Reason why, bool joint_space) noexcept {
@@ -169,8 +182,9 @@ StepOutcome step_arm_search(StepContext& c) noexcept {
     return go_to(State::kZoom, Reason::kLedsFound);
   }
   if (s.reached_t >= 0.0 && in.t - s.reached_t > p.occlusion_timeout_s) {
-    if (++c.job.search_attempts >= p.max_search_attempts) return abort_job(c, Reason::kLedsLost, false);
-    return go_to(State::kHeadSearch, Reason::kLedsLost);
+    if (++c.job.search_attempts >= p.max_search_attempts)
+      return abort_job(c, Reason::kSearchAttemptsExhausted, false);
+    return go_to(State::kHeadSearch, Reason::kNothingSeenAtLookingPose);
   }
   return stay();
 }

@@ -80,9 +80,9 @@ StepOutcome step_zoom(StepContext& c) noexcept {
       c.job.zoom_lost = true;
       begin_arm_search(s);
       request(c, ArmMode::kPose, ToolFrame::kCamera, s.looking, 0.0, 0.0, true);
-      return go_to(State::kArmSearch, Reason::kLedsLost);
+      return go_to(State::kArmSearch, Reason::kLedsLostInZoom);
     }
-    return go_to(State::kHeadSearch, Reason::kLedsLost);
+    return go_to(State::kHeadSearch, Reason::kLedsLostInZoom);
   }
   if (motion_reached(c) && s.reached_t < 0.0) s.reached_t = in.t;
   if (motion_reached(c) && new_hand && valve_in_view(hand) &&

@@ -1,5 +1,6 @@
 #include "daemon/drivers/lockstep/lockstep_runner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -25,7 +26,7 @@ constexpr double kRad2Deg = 180.0 / M_PI;
 
 struct LockstepRunner::Impl {
   Impl(const Config& c, const kinematics::RobotDescription& d, const sim::Scene& s, std::uint64_t seed)
-      : config(c), scene(s), world(d, s, seed, c.cameras.models()), shell(c, d) {}
+      : config(c), scene(s), world(d, s, seed, c.cameras.models()), shell(c, d, valve_names(s).layout()) {}
 
   const kinematics::Arm& arm(kinematics::Side s) const { return shell.arm(s); }
 
@@ -179,6 +180,7 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
   };
   std::deque<PendingJudgement> pending;
   std::uint32_t command_id = 0;
+  std::vector<int> command_of_id;  ///< the schedule command each core command id (from 1) was sent for
   int judged_count = 0;
   double window_start = 0.0;  ///< collisions from here on are the next judged command's
 
@@ -251,6 +253,7 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
         c.id = ++command_id;
         to_send.push_back(c);
         jobs.push_back(ev.command);
+        command_of_id.push_back(ev.command);
       } else if (ev.kind == sim::OperatorEvent::Kind::kTimedOut) {
         const int k = ev.command;
         if (!judged[k]) {
@@ -290,6 +293,22 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
     m.world.set_head_velocity(out.head_velocity);
 
     const fsm::Outputs& mo = out.machine;
+    if (mo.ack.happened && !mo.ack.accepted && mo.ack.command_id >= 1 &&
+        mo.ack.command_id <= command_of_id.size()) {
+      // The machine refused the command: it is judged now, with the machine's reason, rather
+      // than left waiting for a job that never comes.
+      const int k = command_of_id[mo.ack.command_id - 1];
+      const auto it = std::find(jobs.begin(), jobs.end(), k);
+      if (it != jobs.end()) jobs.erase(it);
+      if (!judged[k]) {
+        judged[k] = true;
+        ++judged_count;
+        outcomes[k].success = false;
+        outcomes[k].reason = std::string("rejected: ") + mo.ack.why;
+        outcomes[k].finished_s = t;
+        if (options.on_outcome) options.on_outcome(outcomes[k]);
+      }
+    }
     if (options.on_diagnostic && mo.arm.id != m.last_request) {
       // Each new motion, with how long the one before it took: where a step spends its time.
       static constexpr const char* kModes[] = {"hold", "pose", "line", "turn", "joint"};
@@ -348,8 +367,7 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
         m.track_entry(outcomes[jobs.front()], valve_of[jobs.front()]);
       if (options.on_diagnostic && !jobs.empty() &&
           (to == fsm::State::kApproach || to == fsm::State::kTurn || to == fsm::State::kRetract ||
-           fsm::is_reach_limit(mo.transition.reason) ||
-           mo.transition.reason == fsm::Reason::kNoArmCanReach)) {
+           fsm::is_reach_limit(mo.transition.reason) || fsm::is_no_arm_left(mo.transition.reason))) {
         const int k = jobs.front();
         options.on_diagnostic(t, m.diagnose(valve_of[k], m.world.commands()[k].start_angle));
       }

@@ -140,11 +140,20 @@ struct AbortState {
   Reason reason = Reason::kNone;
 };
 
+/// Step 1's sweeps since it was entered. A full sweep runs from one end of the pan range
+/// (head_sweep_min_rad, head_sweep_max_rad) to the other: the partial leg from where the head
+/// stood does not count, nor a leg turned back towards a set before it reached the other end.
+struct SweepState {
+  int last_end = 0;  ///< the end last reached: -1 min, +1 max, 0 none yet
+  int full_sweeps = 0;
+};
+
 /// Everything else the steps share; lives as long as the Machine.
 struct StepState {
   kinematics::Side side = kinematics::Side::kLeft;
   double theta = 0.0;  ///< saved by Head Search [rad]
   double head_direction = 1.0;
+  SweepState sweep;
   bool multiple_lit = false;
   bool stale_hold = false;
 

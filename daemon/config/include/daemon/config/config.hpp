@@ -91,6 +91,10 @@ struct ProcedureConfig : fsm::MachineParams {
   /// Largest accepted turn [deg]: the DDS command rules' and, as max_turn_rad, the machine's
   /// (to_core_params; the inherited max_turn_rad is not read here).
   double max_turn_deg = 360.0;
+  /// A real robot's operator names: PANEL 1..panels, VALVE 1..valves_per_panel on each (the
+  /// machine's ValveLayout, to_core_params; a scene gives its own).
+  int panels = 2;
+  int valves_per_panel = 4;
 };
 
 struct RobotConfig {

@@ -12,6 +12,7 @@
 
 #include "daemon/config/config.hpp"
 #include "fsm/job.hpp"
+#include "fsm/valve_layout.hpp"
 
 namespace valved {
 
@@ -30,6 +31,8 @@ class ValveNames {
   int flat_index(fsm::ValveId id) const noexcept;
   /// Every accepted name (for the DDS command rules).
   std::vector<std::string> all() const;
+  /// The panels' valve counts, as the machine checks a job's valve against them.
+  fsm::ValveLayout layout() const noexcept;
 
  private:
   void add(std::size_t panel, int valve, const std::string* named);

@@ -29,6 +29,10 @@ enum class Planning { kInline, kThread };
 
 class DriverShell {
  public:
+  /// The machine takes the jobs of `valves` (the scene's panels, or the operator's names).
+  DriverShell(const Config& config, const kinematics::RobotDescription& nominal,
+              const fsm::ValveLayout& valves, Planning planning = Planning::kInline);
+  /// ... of the config's procedure.panels and valves_per_panel (a real robot's).
   DriverShell(const Config& config, const kinematics::RobotDescription& nominal,
               Planning planning = Planning::kInline);
   DriverShell(const DriverShell&) = delete;

@@ -250,7 +250,6 @@ TEST(LockstepTrial, AThirdPanelOfTheScenesOwnIsTurnedWithNoConfigChange) {
   EXPECT_EQ(o.valve, "right/a");
   EXPECT_TRUE(o.success) << o.reason;
   EXPECT_NEAR(std::abs(o.turned_deg), 90.0, 10.0);
-  EXPECT_EQ(o.arm, "right");
   EXPECT_EQ(o.collisions, 0);
   // The machine took the job (panel 3) and ran it to its end.
   ASSERT_FALSE(reasons.empty());

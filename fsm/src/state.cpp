@@ -56,10 +56,6 @@ const char* to_string(Reason r) noexcept {
       return "leds_found";
     case Reason::kNotFound:
       return "not_found";
-    case Reason::kNothingSeenByHead:
-      return "nothing_seen_by_head";
-    case Reason::kNothingSeenAtSweepPose:
-      return "nothing_seen_at_sweep_pose";
     case Reason::kNothingSeenAtLookingPose:
       return "nothing_seen_at_looking_pose";
     case Reason::kSearchAttemptsExhausted:

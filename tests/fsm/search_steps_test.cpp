@@ -269,15 +269,8 @@ TEST(Machine, UnreachableValveTriesTheOtherArmThenFails) {
   EXPECT_EQ(d.last_result.reason, Reason::kNoArmReachesLookingPose);
 }
 
-/// The machine's test parameters without the hand cameras' sweep: the head alone searches.
-fsm::MachineParams head_alone() {
-  fsm::MachineParams p = Driver::params();
-  p.arm_sweep_looks = 0;
-  return p;
-}
-
 TEST(Machine, ALitValveNotFoundInTwoFullHeadSweepsEndsTheJobAsNotFound) {
-  Driver d(head_alone());
+  Driver d;
   d.target(1, 1);
   d.tick();
   ASSERT_EQ(d.m.state(), State::kHeadSearch);
@@ -334,7 +327,7 @@ TEST(Machine, AValveFirstSeenOnTheSecondFullSweepIsStillFound) {
 }
 
 TEST(Machine, ANotFoundValveGivesWayToTheNextJob) {
-  Driver d(head_alone());
+  Driver d;
   d.in.command.kind = CommandKind::kTarget;
   d.in.command.id = ++d.command_id;
   d.in.command.job_count = 2;
@@ -359,57 +352,4 @@ TEST(Machine, ANotFoundValveGivesWayToTheNextJob) {
   ASSERT_TRUE(d.until(State::kIdle, 2000));
   EXPECT_EQ(d.last_result.reason, Reason::kNotFound);
   EXPECT_EQ(d.last_result.job.valve.panel, 2);
-}
-
-TEST(Machine, WhatTheHeadDidNotSeeTheHandCamerasLookForAcrossTheRangeBeforeNotFound) {
-  Driver d;
-  const fsm::MachineParams& p = d.m.params();
-  d.target(1, 1);
-  d.tick();
-  d.head_sees(0, false, 0.0);
-  d.hand_sees_nothing(Side::kLeft);
-  d.hand_sees_nothing(Side::kRight);
-  ASSERT_TRUE(d.until(State::kArmSearch, 2000));
-  EXPECT_EQ(d.last_transition.from, State::kHeadSearch);
-  EXPECT_EQ(d.last_transition.reason, Reason::kNothingSeenByHead);
-  // One look per bearing, evenly over the head's range from its left end, each from that side's
-  // looking pose.
-  std::vector<double> bearings{d.m.theta()};
-  std::vector<Side> arms{d.m.active_arm()};
-  for (int i = 0; i < 20000 && d.m.state() != State::kIdle; ++i) {
-    d.tick();
-    if (d.out.transition.happened && d.out.transition.to == State::kArmSearch) {
-      EXPECT_EQ(d.out.transition.reason, Reason::kNothingSeenAtSweepPose);
-      bearings.push_back(d.m.theta());
-      arms.push_back(d.m.active_arm());
-    }
-  }
-  ASSERT_EQ(d.m.state(), State::kIdle);
-  ASSERT_EQ(bearings.size(), static_cast<std::size_t>(p.arm_sweep_looks));
-  const double part = (p.head_sweep_max_rad - p.head_sweep_min_rad) / p.arm_sweep_looks;
-  for (std::size_t k = 0; k < bearings.size(); ++k) {
-    EXPECT_NEAR(bearings[k], p.head_sweep_max_rad - (k + 0.5) * part, 1e-12) << k;
-    EXPECT_EQ(arms[k], bearings[k] >= 0.0 ? Side::kLeft : Side::kRight) << k;
-  }
-  ASSERT_TRUE(d.last_result.happened);
-  EXPECT_FALSE(d.last_result.success);
-  EXPECT_EQ(d.last_result.reason, Reason::kNotFound);
-}
-
-TEST(Machine, AValveTheHandCamerasSweepSeesIsZoomedOnAsAfterTheHead) {
-  Driver d;
-  d.target(2, 3);
-  d.tick();
-  d.head_sees(0, false, 0.0);
-  d.hand_sees_nothing(Side::kLeft);
-  d.hand_sees_nothing(Side::kRight);
-  ASSERT_TRUE(d.until(State::kArmSearch, 2000));
-  // The looks go left to right: wait for the first from the right arm, then it sees the wheel.
-  for (int i = 0; i < 20000 && d.m.active_arm() != Side::kRight; ++i) d.tick();
-  ASSERT_EQ(d.m.state(), State::kArmSearch);
-  ASSERT_EQ(d.m.active_arm(), Side::kRight);
-  d.hand_sees(Side::kRight, true, {0.7, -0.5, -0.15});  // a low wheel to the right
-  ASSERT_TRUE(d.until(State::kZoom, 500));
-  EXPECT_EQ(d.last_transition.reason, Reason::kLedsFound);
-  EXPECT_TRUE(d.m.has_job());
 }

@@ -186,8 +186,6 @@ void procedure_keys(V& v, ProcedureConfig& c) {
   v.number("head_sweep_min_rad", c.head_sweep_min_rad, Range::closed(-3.1416, 3.1416));
   v.number("head_sweep_max_rad", c.head_sweep_max_rad, Range::closed(-3.1416, 3.1416));
   v.integer("not_found_sweeps", c.not_found_sweeps, 1, 100);
-  v.integer("arm_sweep_looks", c.arm_sweep_looks, 0, 20);
-  v.number("arm_sweep_radius_m", c.arm_sweep_radius_m, Range::closed(0.2, 1.2));
   v.number("head_speed_rad_s", c.head_speed_rad_s, Range::open_closed(0.0, 3.0));
   v.numbers("roi_band", c.roi_band, Range::closed(0.0, 1.0));
   v.number("looking_radius_m", c.looking_radius_m, Range::open_closed(0.0, 1.5));

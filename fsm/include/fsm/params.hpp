@@ -15,11 +15,6 @@ struct MachineParams {
   /// This many full sweeps of the range without a lit set in R: the valve is not found (a dark
   /// or hidden valve would otherwise be swept for until the operator gives up).
   int not_found_sweeps = 2;
-  /// ... then the hand cameras look from the looking poses at this many bearings spread evenly
-  /// over the range before the valve is not found (0: none). The head camera's fixed tilt puts a
-  /// low wheel near the robot below its image; the looking pose's camera looks down at it.
-  int arm_sweep_looks = 5;
-  double arm_sweep_radius_m = 0.5;  ///< ... from looking poses this far out (r of p_l) [m]
   // Step 2, Arm Search: p_l = [r cos(theta), r sin(theta), z_l] in the base frame (x forward):
   // the paper writes [r sin, r cos, z_l] with theta measured from its own y axis.
   double looking_radius_m = 0.55;

@@ -33,9 +33,7 @@ enum class Reason : std::uint8_t {
   kMultipleLitValves,  ///< assumption A1 broken: refuse to guess
   kLookingPoseReached,
   kLedsFound,
-  kNotFound,  ///< steps 1-2: neither the head's sweeps nor the hand cameras' found a lit valve: the job fails
-  kNothingSeenByHead,         ///< step 1: the head's full sweeps saw nothing: the hand cameras look
-  kNothingSeenAtSweepPose,    ///< step 2: a look of that sweep saw nothing: the next bearing
+  kNotFound,  ///< step 1: two full sweeps of the head's pan range and no lit valve in R: the job fails
   kNothingSeenAtLookingPose,  ///< step 2: the looking pose and the poses beside it saw nothing: step 1 again
   kSearchAttemptsExhausted,   ///< ... max_search_attempts times: the job fails
   kLedsLostInZoom,            ///< step 3: the LEDs out of view longer than the occlusion timeout

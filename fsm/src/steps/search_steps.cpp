@@ -6,27 +6,6 @@
 
 namespace fsm::detail {
 
-namespace {
-
-/// The bearing of the hand cameras' k-th look: the middles of arm_sweep_looks equal parts of the
-/// head's range, from its upper end (left) down.
-double sweep_bearing(const MachineParams& p, int k) noexcept {
-  const double part = (p.head_sweep_max_rad - p.head_sweep_min_rad) / p.arm_sweep_looks;
-  return p.head_sweep_max_rad - (k + 0.5) * part;
-}
-
-/// The next look of the hand cameras' sweep, from the looking pose at its bearing (the arm of
-/// that side), or, all looked from, the valve is not found.
-StepOutcome next_sweep_look(StepContext& c, Reason why) noexcept {
-  JobContext& job = c.job;
-  if (++job.arm_sweep >= c.p.arm_sweep_looks) return abort_job(c, Reason::kNotFound, false);
-  c.s.theta = sweep_bearing(c.p, job.arm_sweep);
-  job.tried_other_arm = false;
-  return start_arm_search(c, valve_side(c.s), why, false);
-}
-
-}  // namespace
-
 StepOutcome step_idle(StepContext& c) noexcept {
   hold(c.s);
   if (c.jobs_waiting) return next_job(State::kHeadSearch);
@@ -71,10 +50,9 @@ StepOutcome step_head_search(StepContext& c) noexcept {
     s.sweep.last_end = end;
     s.head_direction = -s.head_direction;
     if (s.sweep.full_sweeps >= p.not_found_sweeps) {
-      // Every bearing of the range seen that often with nothing lit in R: the hand cameras look
-      // once, then the job fails rather than sweep on until the operator gives up.
+      // Every bearing of the range seen that often with nothing lit in R: the job fails rather
+      // than sweep on until the operator gives up.
       c.out.head = {true, in.head_angle, 0.0};
-      if (c.job.arm_sweep < 0 && p.arm_sweep_looks > 0) return next_sweep_look(c, Reason::kNothingSeenByHead);
       const StepOutcome then =
           c.jobs_waiting ? next_job(State::kHeadSearch) : go_to(State::kIdle, Reason::kNotFound);
       return finish_job(false, Reason::kNotFound, then);
@@ -123,10 +101,7 @@ StepOutcome start_arm_search(StepContext& c, Side side, Reason why, bool joint_s
   }
   s.side = side;
   job.has_q_back = false;  // a posture of step 5, of the arm that worked before, if any
-  // The hand cameras' sweep looks from nearer the robot: its bearings are not a lit wheel's, and a
-  // panel may stand anywhere in front of them.
-  const double radius = job.arm_sweep >= 0 ? c.p.arm_sweep_radius_m : c.p.looking_radius_m;
-  s.looking = looking_pose(s.theta, radius, c.p.looking_height_m, c.p.looking_pitch_rad);
+  s.looking = looking_pose(s.theta, c.p.looking_radius_m, c.p.looking_height_m, c.p.looking_pitch_rad);
   begin_arm_search(s);
   s.search.plan_looking = joint_space;
   request_looking(c, true);
@@ -178,9 +153,6 @@ StepOutcome step_arm_search(StepContext& c) noexcept {
       request_looking(c, true);
       return stay();
     }
-    // A look of the hand cameras' sweep out of this arm's reach is skipped: the next bearing's
-    // looks cover the range beside it, and an arm sent across for a mere look costs a park.
-    if (c.job.arm_sweep >= 0) return next_sweep_look(c, Reason::kLookingPoseUnreachable);
     return try_other_arm(c, Reason::kLookingPoseUnreachable);
   }
   if ((motion_reached(c) || motion_unreachable(c)) && s.reached_t < 0.0) s.reached_t = in.t;
@@ -210,7 +182,6 @@ StepOutcome step_arm_search(StepContext& c) noexcept {
     return go_to(State::kZoom, Reason::kLedsFound);
   }
   if (s.reached_t >= 0.0 && in.t - s.reached_t > p.occlusion_timeout_s) {
-    if (c.job.arm_sweep >= 0) return next_sweep_look(c, Reason::kNothingSeenAtSweepPose);
     if (++c.job.search_attempts >= p.max_search_attempts)
       return abort_job(c, Reason::kSearchAttemptsExhausted, false);
     return go_to(State::kHeadSearch, Reason::kNothingSeenAtLookingPose);

@@ -57,7 +57,6 @@ struct JobContext {
   bool turn_made_up = false;       ///< step 6c went in again for the rest (once per job)
   bool verifying = false;          ///< step 6c: looking at the wheel from the standoff
   int search_attempts = 0;
-  int arm_sweep = -1;  ///< the hand cameras' sweep after the head's found nothing: the look, -1 none yet
   bool tried_other_arm = false;
   bool zoom_lost = false;  ///< this arm's zoom lost the wheel once: step 2 may estimate directly
   RetractFor retract_for = RetractFor::kReturn;

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
 #include <tuple>
 
 #include <gtest/gtest.h>
@@ -255,4 +258,66 @@ TEST(LockstepTrial, AThirdPanelOfTheScenesOwnIsTurnedWithNoConfigChange) {
   ASSERT_FALSE(reasons.empty());
   EXPECT_EQ(reasons.front(), fsm::Reason::kNewJob);
   EXPECT_NE(std::find(reasons.begin(), reasons.end(), fsm::Reason::kInserted), reasons.end());
+}
+
+TEST(LockstepTrial, PanelsAboveAndBelowThePapersHeightAreTurnedWhereSeenAndAnUnseenValveIsNotFound) {
+  // The paper's panels, 0.85 m out, the left one's centre raised to 0.35 m and the right one's
+  // lowered to -0.05 m. The head camera (0.75 m up, tilted 10 deg down, +-45 deg vertical field)
+  // sees the high panel and the low panel's upper row; the low panel's lower row lies below its
+  // image. Seen, a valve is turned (the high panel's lower row, the low panel's upper row); unseen,
+  // it ends not_found after the head's two full sweeps, not at the operator's timeout. (The high
+  // panel's upper row, level with the looking camera, is outside its downward view: not yet.)
+  const Paper paper;
+  std::ifstream in(paper.root + "/etc/scenes/paper.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"[0.737, 0.516, 0.15]", "[0.696, 0.487, 0.35]"},
+        {"[0.737, -0.516, 0.15]", "[0.696, -0.487, -0.05]"}}) {
+    const std::size_t at = yaml.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    yaml.replace(at, from.size(), to);
+  }
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() / ("high-low-" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(file) << yaml;
+  const sim::Scene scene = valved::load_scene(file.string(), paper.robot);
+  std::filesystem::remove(file);
+  Paper high_low = paper;
+  high_low.scene = scene;
+  ASSERT_NEAR(scene.panels[0].T_base_panel.translation().z(), 0.35, 1e-9);
+  ASSERT_NEAR(scene.panels[1].T_base_panel.translation().z(), -0.05, 1e-9);
+
+  struct Case {
+    std::uint64_t seed;
+    const char* valve;
+    bool turned;
+  };
+  for (const Case& k : {Case{3, "left/c", true}, Case{5, "right/a", true}, Case{8, "right/d", false}}) {
+    SCOPED_TRACE(k.valve);
+    const sim::Scene trial = one_job(high_low, k.seed, k.valve, kinematics::Direction::kClockwise);
+    valved::RunOptions options;
+    options.max_sim_time_s = 240.0;
+    bool armed = false;
+    options.on_transition = [&](double, const fsm::Transition& t, const fsm::ControlCore&) {
+      armed = armed || t.to == fsm::State::kArmSearch;
+    };
+    valved::LockstepRunner runner(paper.config, paper.robot, trial, k.seed);
+    const valved::TrialResult r = runner.run(options);
+    ASSERT_EQ(r.commands.size(), 1u);
+    const valved::CommandOutcome& o = r.commands[0];
+    EXPECT_EQ(r.collisions, 0) << o.first_collision;
+    if (k.turned) {
+      EXPECT_TRUE(o.success) << o.reason;
+      EXPECT_NEAR(std::abs(o.turned_deg), 90.0, 10.0);
+    } else {
+      EXPECT_FALSE(o.success);
+      EXPECT_EQ(o.reason, "not_found");
+      EXPECT_FALSE(armed);  // the head never saw it: no arm moved
+      // Two full sweeps of the +-1.3 rad range at 0.4 rad/s from the middle: 6.5 rad, about 16 s.
+      EXPECT_LT(o.finished_s, 30.0);
+      EXPECT_NEAR(std::abs(o.turned_deg), 0.0, 1.0);
+    }
+  }
 }

@@ -321,3 +321,21 @@ TEST(LockstepTrial, PanelsAboveAndBelowThePapersHeightAreTurnedWhereSeenAndAnUns
     }
   }
 }
+
+TEST(LockstepTrial, ACommandTheCoreRefusesIsJudgedAtOnceWithTheCoresReason) {
+  // A quarter turn where the machine takes at most 45 deg: refused when sent, it is judged then,
+  // not left waiting until the run gives up.
+  Paper paper;
+  paper.config.procedure.max_turn_deg = 45.0;
+  const sim::Scene trial = one_job(paper, 1, "left/a", kinematics::Direction::kClockwise);
+  ASSERT_GT(trial.schedule[0].angle, paper.config.procedure.max_turn_deg * M_PI / 180.0);
+  valved::RunOptions options;
+  options.max_sim_time_s = 240.0;
+  valved::LockstepRunner runner(paper.config, paper.robot, trial, 1);
+  const valved::TrialResult r = runner.run(options);
+  ASSERT_EQ(r.commands.size(), 1u);
+  EXPECT_FALSE(r.commands[0].success);
+  EXPECT_EQ(r.commands[0].reason, "rejected: turn angle out of range");
+  EXPECT_LT(r.commands[0].finished_s, 1.0);
+  EXPECT_LT(r.sim_time_s, 1.0);
+}

@@ -55,9 +55,14 @@ TEST(ValveLayout, UniformPanelsAndItsLimits) {
   EXPECT_EQ(full.panels(), ValveLayout::kMaxPanels);
   EXPECT_FALSE(full.add_panel(1));
   ValveLayout l2;
-  EXPECT_FALSE(l2.add_panel(0));
+  EXPECT_FALSE(l2.add_panel(-1));
   EXPECT_FALSE(l2.add_panel(ValveLayout::kMaxValves + 1));
   EXPECT_EQ(l2.panels(), 0);
+  // A panel without valves keeps the numbers of those after it.
+  EXPECT_TRUE(l2.add_panel(0));
+  EXPECT_TRUE(l2.add_panel(2));
+  EXPECT_EQ(l2.check(id(1, 1)), ValveCheck::kUnknownValve);
+  EXPECT_EQ(l2.check(id(2, 2)), ValveCheck::kKnown);
 }
 
 TEST(ValveLayout, TheMachineTakesJobsOnEveryPanelOfItsLayoutOnly) {

@@ -33,7 +33,7 @@ enum class Reason : std::uint8_t {
   kMultipleLitValves,  ///< assumption A1 broken: refuse to guess
   kLookingPoseReached,
   kLedsFound,
-  kNotFound,  ///< step 1: two full sweeps of the head's pan range and no lit valve in R: the job fails
+  kNotFound,  ///< step 1: not_found_sweeps full sweeps of the pan range, no lit valve in R: the job fails
   kNothingSeenAtLookingPose,  ///< step 2: the looking pose and the poses beside it saw nothing: step 1 again
   kSearchAttemptsExhausted,   ///< ... max_search_attempts times: the job fails
   kLedsLostInZoom,            ///< step 3: the LEDs out of view longer than the occlusion timeout

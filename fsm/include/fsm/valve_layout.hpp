@@ -33,10 +33,10 @@ class ValveLayout {
     return l;
   }
 
-  /// Adds the next panel with `valves` valves; false, and nothing added, when the layout is full
-  /// or `valves` is not in 1..kMaxValves.
+  /// Adds the next panel with `valves` valves (none: a panel numbered, but no valve on it known);
+  /// false, and nothing added, when the layout is full or `valves` is not in 0..kMaxValves.
   bool add_panel(int valves) noexcept {
-    if (panels_ == kMaxPanels || valves < 1 || valves > kMaxValves) return false;
+    if (panels_ == kMaxPanels || valves < 0 || valves > kMaxValves) return false;
     valves_[static_cast<std::size_t>(panels_++)] = static_cast<std::uint8_t>(valves);
     return true;
   }

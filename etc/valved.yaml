@@ -92,7 +92,8 @@ procedure:                  # sec. 4
   park_right_rad: [-1.5, -0.6, 0.0, 2.0, 0.0, 1.0, 0.0]  # beside its shoulder, while the other works across
   # spoke_count (4) and led_spoke_offset_rad (0) are the wheel type: its spokes, and the LEDs' angle
   # from the first spoke; panels (2) and valves_per_panel (4) the operator's PANEL/VALVE names on a
-  # real robot (a scene gives its own); max_turn_deg (360) the largest turn accepted.
+  # real robot (a scene gives its own); max_turn_deg (360) the largest turn accepted;
+  # not_found_sweeps (2) the head's full sweeps of its range before a lit valve is not found.
 
 robot:
   model: robot/baxter.yaml  # the default, restated: the one file a robot's own calibration replaces

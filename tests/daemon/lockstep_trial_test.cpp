@@ -132,13 +132,20 @@ TEST(LockstepTrial, TheOperatorsScheduleTurnsEveryValveWhereTheArmsSwapSides) {
 }
 
 TEST(LockstepTrial, AJobIsJudgedWhereItsReturnEndedWhenTheNextStartsAtOnce) {
-  // Seed 21's schedule: left/b is returned and the next lit valve is on the panel its camera
-  // watches, so the next job starts a tick later (sec. 4). The judgement, a second later, used to
-  // find the arm already on its way to the next valve: "not returned".
+  // Left/b, then left/d, both due at once: the operator lights left/d as soon as left/b is turned,
+  // so when left/b's arm is back the next lit valve is on the panel its camera watches and the
+  // next job starts a tick later (sec. 4). The judgement, a second later, used to find the arm
+  // already on its way to the next valve: "not returned".
   const Paper paper;
   const valved::Config& config = paper.config;
   const kinematics::RobotDescription& robot = paper.robot;
-  const sim::Scene trial = sim::randomize_scene(paper.scene, 21);
+  sim::Scene trial = sim::randomize_scene(paper.scene, 21);
+  ASSERT_GE(trial.schedule.size(), 3u);
+  trial.schedule = {trial.schedule[0], trial.schedule[2]};  // left/b, left/d
+  ASSERT_EQ(trial.schedule[0].valve, sim::valve_index(trial, "left/b"));
+  ASSERT_EQ(trial.schedule[1].valve, sim::valve_index(trial, "left/d"));
+  trial.schedule[1].at_s = 0.0;
+  trial.schedule[1].priority = trial.schedule[0].priority + 1;
   valved::RunOptions options;
   options.max_sim_time_s = 300.0;
   double returned_at = -1.0;
@@ -151,7 +158,7 @@ TEST(LockstepTrial, AJobIsJudgedWhereItsReturnEndedWhenTheNextStartsAtOnce) {
   valved::LockstepRunner runner(config, robot, trial, 21);
   const valved::TrialResult r = runner.run(options);
   EXPECT_TRUE(started_at_once) << "the schedule no longer starts a job at once";
-  ASSERT_EQ(r.commands.size(), 4u);
+  ASSERT_EQ(r.commands.size(), 2u);
   for (const valved::CommandOutcome& o : r.commands) EXPECT_TRUE(o.success) << o.valve << ": " << o.reason;
 }
 

@@ -267,13 +267,48 @@ TEST(LockstepTrial, AThirdPanelOfTheScenesOwnIsTurnedWithNoConfigChange) {
   EXPECT_NE(std::find(reasons.begin(), reasons.end(), fsm::Reason::kInserted), reasons.end());
 }
 
+TEST(LockstepTrial, PanelsNearerThanThePapersAreTurnedWithTheFingersKeptOffTheirWheels) {
+  // The paper's panels 0.72 m out instead of 0.9: the paper's looking pose (0.65 m out) would
+  // stand the fingers among the wheels, which stand 0.08 m off the faces. Step 2 looks from the
+  // head's fix on the wheel instead, and nothing is touched.
+  const Paper paper;
+  std::ifstream in(paper.root + "/etc/scenes/paper.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"[0.737, 0.516, 0.15]", "[0.590, 0.413, 0.15]"},
+        {"[0.737, -0.516, 0.15]", "[0.590, -0.413, 0.15]"}}) {
+    const std::size_t at = yaml.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    yaml.replace(at, from.size(), to);
+  }
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() / ("near-" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(file) << yaml;
+  Paper near = paper;
+  near.scene = valved::load_scene(file.string(), paper.robot);
+  std::filesystem::remove(file);
+  // The upper rows: the head sees those of panels this near (their lower rows lie below its image).
+  for (const auto& [seed, valve] : {std::pair<std::uint64_t, const char*>{2, "left/b"}, {5, "right/a"}}) {
+    SCOPED_TRACE(valve);
+    const sim::Scene trial = one_job(near, seed, valve, kinematics::Direction::kClockwise);
+    valved::RunOptions options;
+    options.max_sim_time_s = 240.0;
+    valved::LockstepRunner runner(paper.config, paper.robot, trial, seed);
+    const valved::TrialResult r = runner.run(options);
+    ASSERT_EQ(r.commands.size(), 1u);
+    EXPECT_TRUE(r.commands[0].success) << r.commands[0].reason;
+    EXPECT_EQ(r.collisions, 0) << r.commands[0].first_collision;
+  }
+}
+
 TEST(LockstepTrial, PanelsAboveAndBelowThePapersHeightAreTurnedWhereSeenAndAnUnseenValveIsNotFound) {
   // The paper's panels, 0.85 m out, the left one's centre raised to 0.35 m and the right one's
   // lowered to -0.05 m. The head camera (0.75 m up, tilted 10 deg down, +-45 deg vertical field)
   // sees the high panel and the low panel's upper row; the low panel's lower row lies below its
   // image. Seen, a valve is turned (the high panel's lower row, the low panel's upper row); unseen,
-  // it ends not_found after the head's two full sweeps, not at the operator's timeout. (The high
-  // panel's upper row, level with the looking camera, is outside its downward view: not yet.)
+  // it ends not_found after the head's two full sweeps, not at the operator's timeout.
   const Paper paper;
   std::ifstream in(paper.root + "/etc/scenes/paper.yaml");
   std::stringstream text;
@@ -301,7 +336,10 @@ TEST(LockstepTrial, PanelsAboveAndBelowThePapersHeightAreTurnedWhereSeenAndAnUns
     const char* valve;
     bool turned;
   };
-  for (const Case& k : {Case{3, "left/c", true}, Case{5, "right/a", true}, Case{8, "right/d", false}}) {
+  // left/a and left/b: the high panel's upper row, 0.46 m up, which the paper's looking camera
+  // (0.45 m up, 0.9 rad down) sees 0.9 rad off its axis: looked at from the head's fix instead.
+  for (const Case& k : {Case{3, "left/c", true}, Case{5, "right/a", true}, Case{8, "right/d", false},
+                        Case{4, "left/a", true}, Case{6, "left/b", true}}) {
     SCOPED_TRACE(k.valve);
     const sim::Scene trial = one_job(high_low, k.seed, k.valve, kinematics::Direction::kClockwise);
     valved::RunOptions options;

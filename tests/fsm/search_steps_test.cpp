@@ -4,9 +4,11 @@
 #include <cmath>
 #include <vector>
 
+#include "fsm/alignment.hpp"
 #include "machine_driver.hpp"
 
 using namespace machine_test;
+using kinematics::Pose;
 
 TEST(Machine, HeadSweepsBackAndForthUntilSomethingIsLit) {
   Driver d;
@@ -74,6 +76,62 @@ TEST(Machine, ValveInRoiSavesThetaAndPicksTheArmBySign) {
     const Eigen::Vector3d view(std::cos(theta), std::sin(theta), 0.0);
     EXPECT_NEAR((d.out.arm.target.linear().col(2) - view).norm(), 0.0, 1e-12);
     EXPECT_NEAR(d.out.arm.target.linear().col(1).z(), -1.0, 1e-12);  // image down is down
+  }
+}
+
+// The head's fix on a wheel at bearing theta, `out` from the base z axis at height z.
+void head_fixes(Driver& d, double theta, double out, double z) {
+  d.in.head.has_position = true;
+  d.in.head.p_base = Eigen::Vector3d(out * std::cos(theta), out * std::sin(theta), z);
+}
+
+TEST(Machine, ThePapersLookingPoseStandsWhereItSeesTheHeadsFixNearItsAxis) {
+  // A wheel where the paper's panels put them: p_l as the paper gives it.
+  fsm::MachineParams p = Driver::params();
+  p.looking_radius_m = 0.65;
+  p.looking_height_m = 0.45;
+  p.looking_pitch_rad = 0.9;
+  p.looking_distance_m = 0.39;
+  Driver d(p);
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(1, true, 0.5);
+  head_fixes(d, 0.5, 0.65 + 0.39 * std::cos(0.9), 0.45 - 0.39 * std::sin(0.9));
+  ASSERT_TRUE(d.until(State::kArmSearch));
+  const Pose paper = fsm::looking_pose(0.5, 0.65, 0.45, 0.9);
+  EXPECT_TRUE(d.m.looking_pose().isApprox(paper, 1e-12));
+  EXPECT_TRUE(d.out.arm.target.isApprox(paper, 1e-12));
+}
+
+TEST(Machine, ANearHighOrLowWheelIsLookedAtFromTheLookingDistance) {
+  fsm::MachineParams p = Driver::params();
+  p.looking_radius_m = 0.65;
+  p.looking_height_m = 0.45;
+  p.looking_pitch_rad = 0.9;
+  p.looking_distance_m = 0.39;
+  struct Case {
+    double out, z;
+  };
+  // 0.62 m out: p_l would stand 3 cm from the wheel, its fingers in it. 0.55 m up: level with the
+  // camera, 0.9 rad off its axis. -0.3 m: below it.
+  for (const Case k : {Case{0.62, 0.15}, Case{0.80, 0.55}, Case{0.80, -0.30}}) {
+    Driver d(p);
+    d.target(1, 1);
+    d.tick();
+    d.head_sees(1, true, -0.3);
+    head_fixes(d, -0.3, k.out, k.z);
+    ASSERT_TRUE(d.until(State::kArmSearch));
+    const Pose& look = d.m.looking_pose();
+    const Eigen::Vector3d fix = d.in.head.p_base;
+    const Eigen::Vector3d to_fix = fix - look.translation();
+    // On the camera's view axis, far enough to see the wheel whole, no farther out than r, and at
+    // a height Baxter's wrist holds.
+    EXPECT_LT(std::acos(to_fix.normalized().dot(look.linear().col(2))), 1e-6) << k.out << " " << k.z;
+    EXPECT_GE(to_fix.norm(), 0.6 * p.looking_distance_m) << k.out << " " << k.z;
+    EXPECT_LE(std::hypot(look.translation().x(), look.translation().y()), p.looking_radius_m + 1e-12);
+    EXPECT_GE(look.translation().z(), p.looking_height_m - p.looking_height_range_m - 1e-12);
+    EXPECT_LE(look.translation().z(), p.looking_height_m + p.looking_height_range_m + 1e-12);
+    EXPECT_TRUE(d.out.arm.target.isApprox(look, 1e-12));
   }
 }
 

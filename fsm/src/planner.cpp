@@ -1,6 +1,7 @@
 #include "fsm/planner.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/inverse_kinematics.hpp"
@@ -42,9 +43,12 @@ PlanAnswer Planner::solve(const PlanRequest& rq) noexcept {
   switch (rq.kind) {
     case PlanKind::kPosture: {
       const ArmRequest& m = rq.motion;
+      const FrontOf wheel{m.wheel_point, m.wheel_normal, params_.wheel_keep_out_m};
+      const bool keep_front = m.keep_in_front && params_.wheel_keep_out_m > 0.0 &&
+                              m.wheel_normal.allFinite() && std::abs(m.wheel_normal.norm() - 1.0) < 1e-3;
       a.plan = plan_posture(arm, data_, cp, m.target, m.has_line_end ? &m.line_end : nullptr, m.frame, rq.q,
                             params_.plan_min_margin, m.turn_after_rad, params_.plan_backoff_m, m.joint_space,
-                            &rq.other, params_.arm_keep_out_m);
+                            &rq.other, params_.arm_keep_out_m, keep_front ? &wheel : nullptr);
       a.retreat = a.plan.found && a.plan.joint_move && params_.plan_retreat_m > 0.0;
       if (a.retreat) {
         a.retreat_pose = kinematics::forward(arm, data_, rq.q, kinematics::ToolFrame::kGripper);

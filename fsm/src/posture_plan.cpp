@@ -5,6 +5,7 @@
 
 #include "kinematics/inverse_kinematics.hpp"
 #include "kinematics/joint_turn.hpp"
+#include "kinematics/plane_clearance.hpp"
 
 namespace fsm {
 
@@ -23,7 +24,7 @@ PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
                          const kinematics::Pose* line_end, kinematics::ToolFrame frame,
                          const kinematics::JointVector& q, double good_margin, double turn_after_rad,
                          double backoff_m, bool joint_space, const kinematics::CentreLine* keep_clear,
-                         double clearance_m) noexcept {
+                         double clearance_m, const FrontOf* front_of) noexcept {
   PosturePlan plan;
   constexpr int kLast = kinematics::kArmJoints - 1;
   const double axis_sign = kinematics::last_joint_sense(arm, frame);
@@ -53,6 +54,11 @@ PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
     const bool by_joints = i > 0 || joint_space;
     if (by_joints && keep_clear != nullptr &&
         !kinematics::joint_path_keeps_clear(arm, data, q, a.q, *keep_clear, clearance_m, kPathStepRad)) {
+      continue;
+    }
+    if (by_joints && front_of != nullptr &&
+        !kinematics::joint_path_keeps_in_front(arm, data, q, a.q, front_of->point, front_of->normal,
+                                               front_of->keep_out_m, kPathStepRad)) {
       continue;
     }
     if (margin > plan.margin) {

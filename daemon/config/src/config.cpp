@@ -102,6 +102,7 @@ void control_keys(V& v, ControlConfig& c, fsm::CoreParams& k) {
   v.number("plan_retreat_m", k.plan_retreat_m, Range::closed(0.0, 0.5));
   v.number("arm_near_m", k.arm_near_m, Range::closed(0.0, 1.0));
   v.number("arm_keep_out_m", k.arm_keep_out_m, Range::closed(0.0, 0.5));
+  v.number("wheel_keep_out_m", k.wheel_keep_out_m, Range::closed(0.0, 0.5));
   v.number("arm_guard_m", k.arm_guard_m, Range::closed(0.0, 0.5));
   v.number("swing_s0_rad", k.swing.s0_rad, Range::positive());
   v.number("swing_s1_rad", k.swing.s1_rad, Range::closed(-M_PI, M_PI));

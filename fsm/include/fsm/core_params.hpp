@@ -34,6 +34,9 @@ struct CoreParams {
   /// A planned joint-space move keeps the arms' centre lines this far apart on its way [m]: the
   /// links are about 0.1 m thick.
   double arm_keep_out_m = 0.15;
+  /// ... and the hand this far in front of the wheel's plane, where its neighbours stand, when the
+  /// machine knows the wheel (kinematics::joint_path_keeps_in_front) [m] (0: not checked).
+  double wheel_keep_out_m = 0.08;
   /// No command ever brings the arms' centre lines closer than this [m] (0: no guard).
   double arm_guard_m = 0.11;
   SwingPosture swing;  ///< how a planned joint-space move swings the arm across (fsm::joint_legs)

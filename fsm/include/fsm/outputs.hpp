@@ -45,6 +45,11 @@ struct ArmRequest {
   /// kPose, kLine: > 0: unreachable after this long without progress, instead of the core's
   /// stall_timeout_s (a move that only has to go as far as it can, such as a park's back-off).
   double stall_s = 0.0;
+  /// With plan: the wheel the hand works at, whose plane (through wheel_point, normal towards the
+  /// robot) a joint-space part keeps the hand in front of: its neighbours stand in that layer.
+  bool keep_in_front = false;
+  Eigen::Vector3d wheel_point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d wheel_normal = -Eigen::Vector3d::UnitX();
 };
 
 /// A question for the core, answered next tick in Inputs::reach: can arm `side` hold `target` and

@@ -13,6 +13,13 @@
 
 namespace fsm {
 
+/// A plane a joint-space move keeps the hand (w1 -> gripper endpoint) `keep_out_m` in front of.
+struct FrontOf {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d normal = -Eigen::Vector3d::UnitX();  ///< unit, towards the side kept to
+  double keep_out_m = 0.0;
+};
+
 struct PosturePlan {
   bool found = false;       ///< some posture reaches the target (and the line's end)
   bool joint_move = false;  ///< it is not the servo's own: go there in joint space first
@@ -33,13 +40,15 @@ struct PosturePlan {
 /// posture found, the current posture's own included, is gone to in joint space.
 /// `keep_clear` (may be null): the other arm's centre line; a posture gone to in joint space must
 /// keep this arm's centre line `clearance_m` from it all along the way (a wrist flipped on the
-/// way swung the hand through the other arm, and the robot's own body).
+/// way swung the hand through the other arm, and the robot's own body). `front_of` (may be null):
+/// such a move also keeps the hand in front of that plane all along (kinematics/plane_clearance.hpp),
+/// to its back-off posture when it has one.
 PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
                          const kinematics::ControllerParams& params, const kinematics::Pose& target,
                          const kinematics::Pose* line_end, kinematics::ToolFrame frame,
                          const kinematics::JointVector& q, double good_margin, double turn_after_rad = 0.0,
                          double backoff_m = 0.0, bool joint_space = false,
-                         const kinematics::CentreLine* keep_clear = nullptr,
-                         double clearance_m = 0.0) noexcept;
+                         const kinematics::CentreLine* keep_clear = nullptr, double clearance_m = 0.0,
+                         const FrontOf* front_of = nullptr) noexcept;
 
 }  // namespace fsm

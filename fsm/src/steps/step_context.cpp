@@ -25,6 +25,10 @@ void request(StepContext& c, ArmMode mode, ToolFrame frame, const Pose& target, 
   arm.joint_space = false;
   arm.has_line_end = false;
   arm.stall_s = 0.0;
+  // The wheel this job works at, once known: its estimate, or what the zoom has of it.
+  arm.keep_in_front = c.job.estimate.valid || (c.state == State::kZoom && s.zoom.valid);
+  arm.wheel_point = c.job.estimate.valid ? c.job.estimate.p_base : s.zoom.valve;
+  arm.wheel_normal = c.job.estimate.valid ? c.job.estimate.n_base : s.zoom.normal;
   const bool fine = frame == ToolFrame::kGripper;  // alignment, lines: the gripper frame
   arm.position_tolerance_m = fine ? c.p.fine_position_tolerance_m : c.p.coarse_position_tolerance_m;
   arm.orientation_tolerance_rad =

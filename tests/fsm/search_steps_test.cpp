@@ -327,6 +327,29 @@ TEST(Machine, UnreachableValveTriesTheOtherArmThenFails) {
   EXPECT_EQ(d.last_result.reason, Reason::kNoArmReachesLookingPose);
 }
 
+TEST(Machine, ASetTheHeadTurnsAfterButNeverBringsIntoTheRoiEndsAsNotFoundInTheSweepsTime) {
+  // A lit set the head sees outside R at a fixed bearing, never inside it (half hidden at the
+  // image's edge, say): the head turns towards it from either side and never reaches an end of its
+  // range, so no sweep is ever full.
+  Driver d;
+  d.target(1, 1);
+  d.tick();
+  d.head_sees(1, false, 0.5);
+  const fsm::MachineParams& p = d.m.params();
+  const double bound =
+      (p.not_found_sweeps + 1) * (p.head_sweep_max_rad - p.head_sweep_min_rad) / p.head_speed_rad_s;
+  double t = 0.0;
+  for (int i = 0; i < 5000 && d.m.state() == State::kHeadSearch; ++i) {
+    d.tick();
+    t += 0.02;
+  }
+  ASSERT_EQ(d.m.state(), State::kIdle);
+  EXPECT_EQ(d.last_transition.reason, Reason::kNotFound);
+  ASSERT_TRUE(d.last_result.happened);
+  EXPECT_EQ(d.last_result.reason, Reason::kNotFound);
+  EXPECT_NEAR(t, bound, 0.1);
+}
+
 TEST(Machine, ALitValveNotFoundInTwoFullHeadSweepsEndsTheJobAsNotFound) {
   Driver d;
   d.target(1, 1);

@@ -24,6 +24,14 @@ Pose looking_pose_for(const StepState& s, const MachineParams& p) noexcept {
                               p.looking_height_m + p.looking_height_range_m, p.looking_pitch_rad);
 }
 
+// The lit valve was not found: the job fails, the next (if any) starts.
+StepOutcome not_found(StepContext& c) noexcept {
+  c.out.head = {true, c.in.head_angle, 0.0};
+  const StepOutcome then =
+      c.jobs_waiting ? next_job(State::kHeadSearch) : go_to(State::kIdle, Reason::kNotFound);
+  return finish_job(false, Reason::kNotFound, then);
+}
+
 }  // namespace
 
 StepOutcome step_idle(StepContext& c) noexcept {
@@ -38,6 +46,13 @@ StepOutcome step_head_search(StepContext& c) noexcept {
   const Inputs& in = c.in;
   hold(s);
   const HeadView& h = in.head;
+  // However the head was turned about (after sets that never came into R), the search ends when
+  // the full sweeps, and a leg more, would have taken.
+  if (p.not_found_sweeps > 0 && p.head_speed_rad_s > 0.0 &&
+      c.in_state >
+          (p.not_found_sweeps + 1) * (p.head_sweep_max_rad - p.head_sweep_min_rad) / p.head_speed_rad_s) {
+    return not_found(c);
+  }
   if (!h.fresh) {
     // Never sweep on, or stop, on stale data: hold the head where it is.
     c.out.head = {true, in.head_angle, 0.0};
@@ -71,14 +86,9 @@ StepOutcome step_head_search(StepContext& c) noexcept {
     if (s.sweep.last_end == -end) ++s.sweep.full_sweeps;
     s.sweep.last_end = end;
     s.head_direction = -s.head_direction;
-    if (s.sweep.full_sweeps >= p.not_found_sweeps) {
-      // Every bearing of the range seen that often with nothing lit in R: the job fails rather
-      // than sweep on until the operator gives up.
-      c.out.head = {true, in.head_angle, 0.0};
-      const StepOutcome then =
-          c.jobs_waiting ? next_job(State::kHeadSearch) : go_to(State::kIdle, Reason::kNotFound);
-      return finish_job(false, Reason::kNotFound, then);
-    }
+    // Every bearing of the range seen that often with nothing lit in R: the job fails rather
+    // than sweep on until the operator gives up.
+    if (s.sweep.full_sweeps >= p.not_found_sweeps) return not_found(c);
   }
   c.out.head = {true, s.head_direction > 0 ? p.head_sweep_max_rad : p.head_sweep_min_rad, p.head_speed_rad_s};
   return stay();

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "arm_posture.hpp"
 #include "kinematics/arm.hpp"
 #include "kinematics/arm_data.hpp"
 #include "kinematics/control_law.hpp"
@@ -46,21 +47,11 @@ bool ik_reaches(const kinematics::RobotDescription& robot, kinematics::Side side
   params.joint_speed_limit = 4.0;
   params.damping_max = 0.05;
   const double period = params.period_s;
-  const Eigen::Vector3d n = T_base_valve.linear().col(2);
   for (int k = 0; k < 4; ++k) {
     // Fingers midway between two spokes (where eq. (3)'s roll phi puts them), 20 mm in.
     const double roll = valve.spoke_angle0 + M_PI / valve.spoke_count + 2.0 * M_PI * k / 4.0;
-    const Eigen::Vector3d y_v(std::cos(roll), std::sin(roll), 0.0);
-    Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
-    const Eigen::Vector3d zg = -n, yg = T_base_valve.linear() * y_v;
-    target.linear().col(0) = yg.cross(zg);
-    target.linear().col(1) = yg;
-    target.linear().col(2) = zg;
-    target.translation() = T_base_valve.translation() - 0.02 * n;
-    kinematics::JointVector q = Eigen::Map<const kinematics::JointVector>(robot.neutral.data());
-    if (side == kinematics::Side::kRight) {
-      for (int i = 0; i < 7; i += 2) q[i] = -q[i];
-    }
+    const Eigen::Isometry3d target = detail::gripper_on_axis(T_base_valve, -0.02, roll);
+    kinematics::JointVector q = detail::posture_for(robot.neutral, side);
     for (int it = 0; it < 600; ++it) {
       const kinematics::ControlStep step = kinematics::control_step(arm, data, params, q, target);
       if (step.position_error_m < 0.002 && step.orientation_error_rad < 0.01) return true;

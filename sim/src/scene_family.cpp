@@ -5,6 +5,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "arm_posture.hpp"
 #include "kinematics/arm.hpp"
 #include "kinematics/arm_clearance.hpp"
 
@@ -50,13 +51,10 @@ std::array<kinematics::CentreLine, 2> arms_at_rest(const kinematics::RobotDescri
                                                    const Scene& s) {
   std::array<kinematics::CentreLine, 2> lines;
   for (const kinematics::Side side : {kinematics::Side::kLeft, kinematics::Side::kRight}) {
-    kinematics::JointVector q = Eigen::Map<const kinematics::JointVector>(s.robot.start_q.data());
-    if (side == kinematics::Side::kRight) {
-      for (int i = 0; i < 7; i += 2) q[i] = -q[i];
-    }
     const kinematics::Arm arm(robot.arm(side));
     kinematics::ArmData data;
-    lines[static_cast<int>(side)] = kinematics::centre_line(arm, data, q);
+    lines[static_cast<int>(side)] =
+        kinematics::centre_line(arm, data, detail::posture_for(s.robot.start_q, side));
   }
   return lines;
 }
@@ -104,12 +102,11 @@ std::vector<Panel> draw_panels(const SceneFamily& f, const std::array<kinematics
     const double depth = 0.2;  // wheels, standoff and rim, stand this far off the face at most
     if (apart && clear_of_arms(p, arms, depth, f.base.robot.arm_radius + 0.05)) panels.push_back(p);
   }
-  // Left to right as seen by the robot, named so.
+  // Left to right as seen by the robot (named so once the task check has kept its valves).
   std::sort(panels.begin(), panels.end(), [](const Panel& a, const Panel& b) {
     return std::atan2(a.T_base_panel.translation().y(), a.T_base_panel.translation().x()) >
            std::atan2(b.T_base_panel.translation().y(), b.T_base_panel.translation().x());
   });
-  for (std::size_t i = 0; i < panels.size(); ++i) panels[i].name = "p" + std::to_string(i + 1);
   return panels;
 }
 
@@ -268,19 +265,6 @@ FamilyDraw draw_scene(const SceneFamily& f, const kinematics::RobotDescription& 
     c.direction = out.direction;
     c.angle = f.turn_rad;
     s.schedule = {c};
-    int flat = 0;
-    for (const Panel& panel : s.panels) {
-      for (const Valve& v : panel.valves) {
-        if (flat++ != out.target) continue;
-        const Eigen::Isometry3d T = panel.T_base_panel * panel_to_valve(v);
-        out.azimuth_rad = std::atan2(T.translation().y(), T.translation().x());
-        out.height_m = T.translation().z();
-        out.tilt_rad =
-            std::acos(std::clamp(T.linear().col(2).dot(panel.T_base_panel.linear().col(2)), -1.0, 1.0));
-      }
-    }
-    out.haze = k.haze;
-    out.placement_error_m = s.leds.placement_error;
     out.scene = std::move(s);
     return out;
   }

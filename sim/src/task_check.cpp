@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "arm_posture.hpp"
 #include "kinematics/arm.hpp"
 #include "kinematics/arm_data.hpp"
 #include "kinematics/control_law.hpp"
@@ -12,19 +13,7 @@ namespace sim {
 
 namespace {
 
-// The gripper on the wheel axis, `along` out of the wheel plane (negative: in), its fingers at
-// `roll` in the valve frame.
-Eigen::Isometry3d gripper_at(const Eigen::Isometry3d& T_base_valve, double along, double roll) {
-  const Eigen::Vector3d n = T_base_valve.linear().col(2);
-  const Eigen::Vector3d zg = -n;
-  const Eigen::Vector3d yg = T_base_valve.linear() * Eigen::Vector3d(std::cos(roll), std::sin(roll), 0.0);
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear().col(0) = yg.cross(zg);
-  T.linear().col(1) = yg;
-  T.linear().col(2) = zg;
-  T.translation() = T_base_valve.translation() + along * n;
-  return T;
-}
+using detail::gripper_on_axis;
 
 class Solver {
  public:
@@ -77,10 +66,7 @@ bool task_reachable(const kinematics::RobotDescription& robot, kinematics::Side 
                     const Eigen::Isometry3d& T_base_valve, kinematics::Direction direction,
                     const TaskCheckParams& p) {
   Solver solver(robot.arm(side), p.joint_margin_rad);
-  kinematics::JointVector neutral = Eigen::Map<const kinematics::JointVector>(robot.neutral.data());
-  if (side == kinematics::Side::kRight) {
-    for (int i = 0; i < 7; i += 2) neutral[i] = -neutral[i];
-  }
+  const kinematics::JointVector neutral = detail::posture_for(robot.neutral, side);
   const double sense = direction == kinematics::Direction::kClockwise ? -1.0 : 1.0;
   const double sweep = p.turn_rad + p.turn_margin_rad;
   const int spokes = std::max(1, valve.spoke_count);
@@ -90,15 +76,15 @@ bool task_reachable(const kinematics::RobotDescription& robot, kinematics::Side 
   for (int k = 0; k < 2 * spokes; ++k) {
     const double roll = valve.spoke_angle0 + M_PI / spokes + M_PI * k / spokes;
     kinematics::JointVector q = neutral;
-    if (!solver.reach(q, gripper_at(T_base_valve, p.standoff_m, roll), 800)) continue;
-    bool ok = solver.reach(q, gripper_at(T_base_valve, -p.insertion_depth_m, roll), 400);
+    if (!solver.reach(q, gripper_on_axis(T_base_valve, p.standoff_m, roll), 800)) continue;
+    bool ok = solver.reach(q, gripper_on_axis(T_base_valve, -p.insertion_depth_m, roll), 400);
     const int steps = static_cast<int>(std::ceil(sweep / turn_step));
     for (int s = 1; ok && s <= steps; ++s) {
       const double a = roll + sense * sweep * s / steps;
-      ok = solver.reach(q, gripper_at(T_base_valve, -p.insertion_depth_m, a), 300);
+      ok = solver.reach(q, gripper_on_axis(T_base_valve, -p.insertion_depth_m, a), 300);
     }
     // Out again at the turned roll.
-    ok = ok && solver.reach(q, gripper_at(T_base_valve, p.standoff_m, roll + sense * sweep), 400);
+    ok = ok && solver.reach(q, gripper_on_axis(T_base_valve, p.standoff_m, roll + sense * sweep), 400);
     if (ok) return true;
   }
   return false;

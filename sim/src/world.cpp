@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "arm_posture.hpp"
 #include "kinematics/arm_clearance.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "sim/model_errors.hpp"
@@ -15,13 +16,6 @@ namespace sim {
 namespace {
 
 constexpr std::size_t kMaxCollisions = 4096;
-
-// Baxter's right arm mirrors the left: the joints about (near) vertical axes change sign.
-JointVector mirrored(const std::array<double, 7>& q) {
-  JointVector out;
-  for (int i = 0; i < 7; ++i) out[i] = (i % 2 == 0) ? -q[i] : q[i];
-  return out;
-}
 
 }  // namespace
 
@@ -77,7 +71,7 @@ World::World(const kinematics::RobotDescription& nominal, const Scene& scene, st
 
   const JointVector q0 = Eigen::Map<const JointVector>(scene_.robot.start_q.data());
   set_arm_position(Side::kLeft, q0);
-  set_arm_position(Side::kRight, mirrored(scene_.robot.start_q));
+  set_arm_position(Side::kRight, detail::posture_for(scene_.robot.start_q, Side::kRight));
   set_head_position(scene_.robot.start_head_pan);
 
   for (int c = 0; c < kCameras; ++c) renderers_[c] = std::make_unique<CameraRenderer>(intrinsics_[c]);

@@ -45,6 +45,29 @@ sim::Scene one_job(const Paper& paper, std::uint64_t seed, const char* valve,
   return trial;
 }
 
+/// The paper's scene file with its left and right panels' `position:` replaced, loaded as valved
+/// loads a scene (the file written for it is removed).
+Paper with_panels_at(const Paper& paper, const std::string& left, const std::string& right,
+                     const std::string& tag) {
+  std::ifstream in(paper.root + "/etc/scenes/paper.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"[0.737, 0.516, 0.15]", left},
+                                 {"[0.737, -0.516, 0.15]", right}}) {
+    const std::size_t at = yaml.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) yaml.replace(at, from.size(), to);
+  }
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() / (tag + "-" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(file) << yaml;
+  Paper moved = paper;
+  moved.scene = valved::load_scene(file.string(), paper.robot);
+  std::filesystem::remove(file);
+  return moved;
+}
+
 }  // namespace
 
 TEST(LockstepTrial, TurnsTheScheduledValveAndReturns) {
@@ -272,23 +295,7 @@ TEST(LockstepTrial, PanelsNearerThanThePapersAreTurnedWithTheFingersKeptOffTheir
   // stand the fingers among the wheels, which stand 0.08 m off the faces. Step 2 looks from the
   // head's fix on the wheel instead, and nothing is touched.
   const Paper paper;
-  std::ifstream in(paper.root + "/etc/scenes/paper.yaml");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string yaml = text.str();
-  for (const auto& [from, to] :
-       {std::pair<std::string, std::string>{"[0.737, 0.516, 0.15]", "[0.590, 0.413, 0.15]"},
-        {"[0.737, -0.516, 0.15]", "[0.590, -0.413, 0.15]"}}) {
-    const std::size_t at = yaml.find(from);
-    ASSERT_NE(at, std::string::npos) << from;
-    yaml.replace(at, from.size(), to);
-  }
-  const std::filesystem::path file =
-      std::filesystem::temp_directory_path() / ("near-" + std::to_string(::getpid()) + ".yaml");
-  std::ofstream(file) << yaml;
-  Paper near = paper;
-  near.scene = valved::load_scene(file.string(), paper.robot);
-  std::filesystem::remove(file);
+  const Paper near = with_panels_at(paper, "[0.590, 0.413, 0.15]", "[0.590, -0.413, 0.15]", "near");
   // The upper rows: the head sees those of panels this near (their lower rows lie below its image).
   for (const auto& [seed, valve] : {std::pair<std::uint64_t, const char*>{2, "left/b"}, {5, "right/a"}}) {
     SCOPED_TRACE(valve);
@@ -310,24 +317,8 @@ TEST(LockstepTrial, PanelsAboveAndBelowThePapersHeightAreTurnedWhereSeenAndAnUns
   // image. Seen, a valve is turned (the high panel's lower row, the low panel's upper row); unseen,
   // it ends not_found after the head's two full sweeps, not at the operator's timeout.
   const Paper paper;
-  std::ifstream in(paper.root + "/etc/scenes/paper.yaml");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string yaml = text.str();
-  for (const auto& [from, to] :
-       {std::pair<std::string, std::string>{"[0.737, 0.516, 0.15]", "[0.696, 0.487, 0.35]"},
-        {"[0.737, -0.516, 0.15]", "[0.696, -0.487, -0.05]"}}) {
-    const std::size_t at = yaml.find(from);
-    ASSERT_NE(at, std::string::npos) << from;
-    yaml.replace(at, from.size(), to);
-  }
-  const std::filesystem::path file =
-      std::filesystem::temp_directory_path() / ("high-low-" + std::to_string(::getpid()) + ".yaml");
-  std::ofstream(file) << yaml;
-  const sim::Scene scene = valved::load_scene(file.string(), paper.robot);
-  std::filesystem::remove(file);
-  Paper high_low = paper;
-  high_low.scene = scene;
+  const Paper high_low = with_panels_at(paper, "[0.696, 0.487, 0.35]", "[0.696, -0.487, -0.05]", "high-low");
+  const sim::Scene& scene = high_low.scene;
   ASSERT_NEAR(scene.panels[0].T_base_panel.translation().z(), 0.35, 1e-9);
   ASSERT_NEAR(scene.panels[1].T_base_panel.translation().z(), -0.05, 1e-9);
 

@@ -338,11 +338,9 @@ TEST(Machine, ASetTheHeadTurnsAfterButNeverBringsIntoTheRoiEndsAsNotFoundInTheSw
   const fsm::MachineParams& p = d.m.params();
   const double bound =
       (p.not_found_sweeps + 1) * (p.head_sweep_max_rad - p.head_sweep_min_rad) / p.head_speed_rad_s;
-  double t = 0.0;
-  for (int i = 0; i < 5000 && d.m.state() == State::kHeadSearch; ++i) {
-    d.tick();
-    t += 0.02;
-  }
+  const double t0 = d.in.t;
+  for (int i = 0; i < 5000 && d.m.state() == State::kHeadSearch; ++i) d.tick();
+  const double t = d.in.t - t0;
   ASSERT_EQ(d.m.state(), State::kIdle);
   EXPECT_EQ(d.last_transition.reason, Reason::kNotFound);
   ASSERT_TRUE(d.last_result.happened);

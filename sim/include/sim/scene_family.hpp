@@ -72,7 +72,7 @@ struct SceneFamily {
   TaskCheckParams check;       ///< the exclusion test (its turn_rad is set from turn_rad)
 };
 
-/// What a draw was, for the trial's report and results by condition.
+/// What a draw was, for the trial's report (the lit valve's conditions are in the scene).
 struct FamilyDraw {
   Scene scene;      ///< with one scheduled command: the target, lit at t = 0
   int target = -1;  ///< flat valve index of the lit valve
@@ -81,12 +81,6 @@ struct FamilyDraw {
   int drawn_valves = 0;    ///< placed before the task check
   int excluded_unreachable = 0;
   int excluded_unseen = 0;
-  // The target's conditions.
-  double azimuth_rad = 0.0;  ///< of its wheel centre about base z
-  double height_m = 0.0;     ///< of its wheel centre
-  double tilt_rad = 0.0;     ///< angle between its axis and its panel's normal
-  double haze = 0.0;
-  double placement_error_m = 0.0;
 };
 
 /// Draws trial `seed`'s scene. Deterministic per seed. Redraws (within a bound) until some valve

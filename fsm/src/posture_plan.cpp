@@ -39,26 +39,37 @@ PosturePlan plan_posture(const kinematics::Arm& arm, kinematics::ArmData& data,
   int best_seed = -1;
   for (int i = 0; i < n; ++i) {
     const kinematics::IkResult a = kinematics::solve_ik(arm, data, params, target, frame, seeds[i], opt);
-    if (!a.converged) continue;
+    if (!a.converged) {
+      ++plan.refused.no_ik;
+      continue;
+    }
     double margin = a.min_limit_margin;
     if (line_end != nullptr) {
       // The line is short and the servo follows it continuously: seeded from the posture.
       const kinematics::IkResult b = kinematics::solve_ik(arm, data, params, *line_end, frame, a.q, opt);
-      if (!b.converged) continue;
+      if (!b.converged) {
+        ++plan.refused.no_line;
+        continue;
+      }
       margin = std::min(margin, b.min_limit_margin);
       const double q_end = b.q[kLast] + axis_sign * turn_after_rad;
-      if (q_end < lo || q_end > hi) continue;  // the turn would end at the joint's stop
+      if (q_end < lo || q_end > hi) {  // the turn would end at the joint's stop
+        ++plan.refused.turn_stop;
+        continue;
+      }
     }
     // Gone to in joint space (every seed but the servo's own, or all of them when told): the way
     // there must pass clear of the other arm.
     const bool by_joints = i > 0 || joint_space;
     if (by_joints && keep_clear != nullptr &&
         !kinematics::joint_path_keeps_clear(arm, data, q, a.q, *keep_clear, clearance_m, kPathStepRad)) {
+      ++plan.refused.other_arm;
       continue;
     }
     if (by_joints && front_of != nullptr &&
         !kinematics::joint_path_keeps_in_front(arm, data, q, a.q, front_of->point, front_of->normal,
                                                front_of->keep_out_m, kPathStepRad)) {
+      ++plan.refused.wheel_plane;
       continue;
     }
     if (margin > plan.margin) {

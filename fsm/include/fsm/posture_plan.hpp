@@ -6,6 +6,8 @@
 /// servo's own way (the first seed, the current posture) is kept whenever it has room.
 /// RT-safe: no allocation, bounded work (at most 2 * kIkMaxSeeds IK runs).
 
+#include <cstdint>
+
 #include "kinematics/arm.hpp"
 #include "kinematics/arm_clearance.hpp"
 #include "kinematics/arm_data.hpp"
@@ -28,6 +30,12 @@ struct PosturePlan {
   int seed = -1;         ///< the kinematics::ik_seeds index it came from (0: the current posture)
   kinematics::JointVector q_backoff = kinematics::JointVector::Zero();  ///< with backoff_m
   bool has_backoff = false;
+  /// Why the seeds' postures were refused (what a failed plan reports): IK did not converge on the
+  /// target, or on the line's end; the turn would end at the last joint's stop; the joint-space way
+  /// there closes on the other arm, or passes behind the wheel's plane.
+  struct Refusals {
+    std::uint8_t no_ik = 0, no_line = 0, turn_stop = 0, other_arm = 0, wheel_plane = 0;
+  } refused;
 };
 
 /// `line_end` (may be null): the pose the straight line from `target` ends at; the posture must

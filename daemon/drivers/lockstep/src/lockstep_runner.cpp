@@ -327,7 +327,12 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
       const fsm::PosturePlan& p = out.status.plan;
       if (out.status.plan_request == mo.arm.id) {
         if (!p.found) {
-          std::snprintf(buf, sizeof buf, "  ; planned: no posture");
+          std::snprintf(
+              buf, sizeof buf,
+              "  ; planned: no posture (refused: %d no IK, %d no line, %d turn at a stop, %d other arm, %d "
+              "wheel plane)",
+              p.refused.no_ik, p.refused.no_line, p.refused.turn_stop, p.refused.other_arm,
+              p.refused.wheel_plane);
         } else {
           std::snprintf(buf, sizeof buf,
                         "  ; planned: seed %d, margin %.2f, %s, to q [%.3f %.3f %.3f %.3f %.3f %.3f %.3f]",
@@ -370,6 +375,26 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
            fsm::is_reach_limit(mo.transition.reason) || fsm::is_no_arm_left(mo.transition.reason))) {
         const int k = jobs.front();
         options.on_diagnostic(t, m.diagnose(valve_of[k], m.world.commands()[k].start_angle));
+      }
+      if (options.on_diagnostic && !jobs.empty() && to == fsm::State::kArmSearch) {
+        // Where step 2 looks from, against the true wheel: a view far off its axis sees the
+        // LEDs foreshortened, or not at all.
+        const kinematics::Pose& look = m.core.machine().looking_pose();
+        const Eigen::Isometry3d T_bw =
+            m.world.valve_truth(valve_of[jobs.front()], sim::CameraId::kHead).T_base_wheel;
+        const Eigen::Vector3d sight = (T_bw.translation() - look.translation());
+        const double off_normal =
+            std::acos(std::clamp(std::abs(sight.normalized().dot(T_bw.linear().col(2))), 0.0, 1.0));
+        const double off_view =
+            std::acos(std::clamp(sight.normalized().dot(look.linear().col(2)), -1.0, 1.0));
+        char buf[200];
+        std::snprintf(
+            buf, sizeof buf,
+            "looking from [%.3f %.3f %.3f], %.0f mm from the wheel, %.1f deg off its normal, %.1f deg "
+            "off the view axis",
+            look.translation().x(), look.translation().y(), look.translation().z(), 1000 * sight.norm(),
+            kRad2Deg * off_normal, kRad2Deg * off_view);
+        options.on_diagnostic(t, buf);
       }
       if (options.on_diagnostic && m.meas_n > 0) {
         char buf[200];

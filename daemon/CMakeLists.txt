@@ -6,7 +6,8 @@
 #              operator-command types they carry
 #   backends/  valved::backend: what a backend is (robot, camera, the daemon's clock);
 #              backends/sim/ valved::backend_sim (the one way the daemon reaches valved::sim),
-#              backends/camera/ valved::backend_camera (OpenCV capture)
+#              backends/camera/ valved::backend_camera (OpenCV capture), valved::dds_camera
+#              (cameras over DDS, and the ImageServer a robot process serves them with)
 #   drivers/   valved::drivers: the shared driver shell, camera pipelines, the RT daemon;
 #              drivers/lockstep/ valved::lockstep: the lock-step runner behind valve-eval
 #   tools/     the command-line tools (and valved::eval_plots)
@@ -19,6 +20,7 @@ add_subdirectory(drivers/lockstep)
 
 add_executable(valved main.cpp)
 # The simulator (and its scene loader) only through the sim backend.
-target_link_libraries(valved PRIVATE valved::config valved::drivers valved::backend_sim valved::backend_camera)
+target_link_libraries(valved PRIVATE valved::config valved::drivers valved::backend_sim valved::backend_camera
+                                     valved::dds_camera)
 
 add_subdirectory(tools)

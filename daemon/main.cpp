@@ -7,11 +7,13 @@
 #include <ctime>
 #include <exception>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <signal.h>
 
 #include "daemon/backends/camera/backend_opencv_camera.hpp"
+#include "daemon/backends/camera/dds_camera.hpp"
 #include "daemon/backends/sim/backend_sim.hpp"
 #include "daemon/backends/sim/sim_mapping.hpp"
 #include "daemon/config/config.hpp"
@@ -134,13 +136,16 @@ int main(int argc, char** argv) {
     valved::DaemonBackends backends;
     const std::array<const valved::CameraConfig*, 3> cams{&config.cameras.head, &config.cameras.left_hand,
                                                           &config.cameras.right_hand};
+    std::optional<valved::DdsCameras> dds_cameras;  // device dds: one participant and camera request
     for (int c = 0; c < 3; ++c) {
       const valved::CameraConfig& cc = *cams[static_cast<std::size_t>(c)];
       if (!cc.enabled) continue;
+      const auto id = static_cast<fsm::CameraId>(c);
+      if (cc.device == "dds" && !dds_cameras) dds_cameras.emplace(config, clock);
       backends.cameras[static_cast<std::size_t>(c)] =
-          cc.device == "sim"
-              ? sim->camera(static_cast<fsm::CameraId>(c))
-              : std::unique_ptr<valved::CameraBackend>(std::make_unique<valved::OpenCvCamera>(cc, clock));
+          cc.device == "sim"   ? sim->camera(id)
+          : cc.device == "dds" ? dds_cameras->camera(id)
+                               : std::unique_ptr<valved::CameraBackend>(std::make_unique<valved::OpenCvCamera>(cc, clock));
     }
     backends.robot = std::move(sim);
 
@@ -180,6 +185,10 @@ int main(int argc, char** argv) {
       if (v.results == 0) continue;
       std::printf("valved: %s camera: %llu results, capture to use p50 %.1f ms, p99 %.1f ms\n",
                   kCameraNames[c], static_cast<unsigned long long>(v.results), v.p50_ms, v.p99_ms);
+    }
+    for (std::size_t c = 0; c < r.camera_counters.size(); ++c) {
+      if (!r.camera_counters[c].empty())
+        std::printf("valved: %s camera: %s\n", kCameraNames[c], r.camera_counters[c].c_str());
     }
     if (!r.frames_dir.empty())
       std::printf("valved: %d annotated frames saved in %s\n", r.frames_saved, r.frames_dir.c_str());

@@ -14,3 +14,6 @@ valved_add_test(NAME lockstep_trial_test SOURCES lockstep_trial_test.cpp LIBS va
 valved_add_test(NAME tools_test SOURCES tools_test.cpp TIMEOUT 120)
 add_dependencies(tools_test valve-eval valve-vision)
 valved_add_test(NAME eval_plots_test SOURCES eval_plots_test.cpp LIBS valved::eval_plots TIMEOUT 60)
+# Cameras over DDS, the pure parts: Image_ -> BGR, rejections, stamps, topic keys, the two-stream rule.
+valved_add_test(NAME dds_camera_unit_test SOURCES image_message_test.cpp camera_stream_rule_test.cpp
+                LIBS valved::dds_camera valved::config TIMEOUT 60 LABELS daemon)

@@ -10,3 +10,6 @@ target_link_libraries(dds_probe PRIVATE valved::dds)
 set_target_properties(dds_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 valved_add_test(NAME dds_security_test SOURCES dds_security_test.cpp LIBS valved::dds TIMEOUT 300 LABELS dds)
 add_dependencies(dds_security_test valvectl dds_probe)
+# Cameras over DDS end to end in one process: ImageServer on the simulator's frames -> DdsCamera.
+valved_add_test(NAME dds_camera_test SOURCES dds_camera_test.cpp
+                LIBS valved::dds_camera valved::backend_sim valved::scene_loader TIMEOUT 120 LABELS dds)

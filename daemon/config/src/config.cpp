@@ -1,6 +1,7 @@
 #include "daemon/config/config.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -131,10 +132,22 @@ void check_control(const ConfigReader& r, const ControlConfig& c, const fsm::Cor
   }
 }
 
+// A DDS topic name as Cyclone and ROS 2 take it: "rt/cameras/head_camera/image".
+void check_topic(const ConfigReader& r, std::string_view key, const std::string& topic) {
+  const bool chars_ok = std::all_of(topic.begin(), topic.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '/';
+  });
+  if (topic.empty() || !chars_ok || topic.front() == '/' || topic.back() == '/' ||
+      topic.find("//") != std::string::npos) {
+    r.fail(key, "not a DDS topic name (letters, digits, '_' and inner '/'), got '" + topic + "'");
+  }
+}
+
 template <class V>
 void camera_keys(V& v, CameraConfig& c) {
   v.boolean("enabled", c.enabled);
   v.text("device", c.device);
+  v.text("topic", c.topic);
   v.integer("width", c.width, 16, 8192);
   v.integer("height", c.height, 16, 8192);
   v.number("fps", c.fps, Range::open_closed(0.0, 240.0));
@@ -255,11 +268,18 @@ void config_keys(V& v, Config& c) {
   v.section(
       "control", [&](V& s) { control_keys(s, c.control, c.core); },
       [&](const ConfigReader& r) { check_control(r, c.control, c.core); });
-  v.section("cameras", [&](V& s) {
-    s.section("head", [&](V& k) { camera_keys(k, c.cameras.head); });
-    s.section("left_hand", [&](V& k) { camera_keys(k, c.cameras.left_hand); });
-    s.section("right_hand", [&](V& k) { camera_keys(k, c.cameras.right_hand); });
-  });
+  v.section(
+      "cameras",
+      [&](V& s) {
+        for (auto& [key, cam] : {std::pair<const char*, CameraConfig&>{"head", c.cameras.head},
+                                 {"left_hand", c.cameras.left_hand},
+                                 {"right_hand", c.cameras.right_hand}}) {
+          s.section(key, [&](V& k) { camera_keys(k, cam); },
+                    [&](const ConfigReader& r) { check_topic(r, "topic", cam.topic); });
+        }
+        s.text("request_topic", c.cameras.request_topic);
+      },
+      [&](const ConfigReader& r) { check_topic(r, "request_topic", c.cameras.request_topic); });
   v.hand_camera("hand_camera", c.hand_camera);
   v.section(
       "vision", [&](V& s) { vision_keys(s, c.vision); },

@@ -364,10 +364,14 @@ struct Daemon::Impl {
     CameraPipeline& pipe = shell.pipeline(c);
     cv::Mat frame;
     std::uint64_t seq = 0;
+    bool wanted = false;
     auto next_save = std::chrono::steady_clock::now();
     try {
       while (!stop_vision.load(std::memory_order_acquire)) {
-        if ((needed_mask.load(std::memory_order_relaxed) & (1u << c)) == 0) {
+        const bool needed = (needed_mask.load(std::memory_order_relaxed) & (1u << c)) != 0;
+        if (needed != wanted) cam.set_wanted(needed);  // a camera over DDS asks for its stream
+        wanted = needed;
+        if (!needed) {
           std::this_thread::sleep_for(10ms);
           continue;
         }
@@ -695,6 +699,9 @@ DaemonReport Daemon::stop() {
   }
   for (int c = 0; c < 3; ++c) {
     m.report.frames[static_cast<std::size_t>(c)] = m.frames[static_cast<std::size_t>(c)].load();
+    if (const auto& cam = m.backends.cameras[static_cast<std::size_t>(c)]) {
+      m.report.camera_counters[static_cast<std::size_t>(c)] = cam->counters();
+    }
     m.report.vision_died[static_cast<std::size_t>(c)] = m.vision_died[static_cast<std::size_t>(c)].load();
   }
   for (std::size_t c = 0; c < m.use_hist.size(); ++c) {

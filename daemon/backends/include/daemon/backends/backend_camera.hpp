@@ -21,6 +21,11 @@ class CameraBackend {
   virtual void close() noexcept = 0;
   /// "sim head", "opencv /dev/video0", ... for logs.
   virtual std::string describe() const = 0;
+  /// Whether the daemon wants this camera's frames now (it grabs only those). A camera that
+  /// streams on request (over DDS: Baxter streams two at most) asks for them; others ignore it.
+  virtual void set_wanted(bool /*wanted*/) noexcept {}
+  /// Its counters for logs ("412 frames, rejected: wrong_size 3"); empty if it keeps none. Any thread.
+  virtual std::string counters() const { return {}; }
 };
 
 }  // namespace valved

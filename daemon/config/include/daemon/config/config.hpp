@@ -32,14 +32,25 @@ struct ControlConfig : kinematics::ControllerParams {
 /// k1 k2 p1 p2 k3; the paper's calibration by default) and how the daemon opens it.
 struct CameraConfig : vision::CameraModel {
   bool enabled = true;
-  std::string device = "sim";  ///< "sim", or an OpenCV capture source (index or URL)
+  /// "sim", "dds" (sensor_msgs Image_ on `topic`), or an OpenCV capture source (index or URL)
+  std::string device = "sim";
   double fps = 20.0;
+  std::string topic;  ///< device dds: the image topic (Baxter's, CamerasConfig's defaults)
+
+  static CameraConfig on_topic(std::string topic) {
+    CameraConfig c;
+    c.topic = std::move(topic);
+    return c;
+  }
 };
 
 struct CamerasConfig {
-  CameraConfig head;
-  CameraConfig left_hand;
-  CameraConfig right_hand;
+  CameraConfig head = CameraConfig::on_topic("rt/cameras/head_camera/image");
+  CameraConfig left_hand = CameraConfig::on_topic("rt/cameras/left_hand_camera/image");
+  CameraConfig right_hand = CameraConfig::on_topic("rt/cameras/right_hand_camera/image");
+  /// Where the daemon publishes which cameras it wants streamed (device dds; Baxter streams two
+  /// at most): valved_msgs CameraRequest_, see daemon/backends/camera/camera_request.hpp.
+  std::string request_topic = "rt/valved/camera_request";
   /// The three cameras' models in fsm::CameraId order: head, left hand, right hand.
   std::array<vision::CameraModel, 3> models() const { return {head, left_hand, right_hand}; }
 };

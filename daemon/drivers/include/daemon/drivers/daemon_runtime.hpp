@@ -81,6 +81,7 @@ struct DaemonReport {
   std::array<std::uint64_t, 3> frames{};                  ///< processed per camera
   std::array<bool, 3> vision_died{};                      ///< a vision thread ended on an exception
   std::array<VisionLatencySnapshot, 3> vision_latency{};  ///< capture -> first use, per camera
+  std::array<std::string, 3> camera_counters;             ///< CameraBackend::counters(), per camera
   std::string frames_dir;                                 ///< where annotated frames went ("" if none)
   int frames_saved = 0;
 };

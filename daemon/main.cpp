@@ -142,10 +142,14 @@ int main(int argc, char** argv) {
       if (!cc.enabled) continue;
       const auto id = static_cast<fsm::CameraId>(c);
       if (cc.device == "dds" && !dds_cameras) dds_cameras.emplace(config, clock);
-      backends.cameras[static_cast<std::size_t>(c)] =
-          cc.device == "sim"   ? sim->camera(id)
-          : cc.device == "dds" ? dds_cameras->camera(id)
-                               : std::unique_ptr<valved::CameraBackend>(std::make_unique<valved::OpenCvCamera>(cc, clock));
+      std::unique_ptr<valved::CameraBackend>& cam = backends.cameras[static_cast<std::size_t>(c)];
+      if (cc.device == "sim") {
+        cam = sim->camera(id);
+      } else if (cc.device == "dds") {
+        cam = dds_cameras->camera(id);
+      } else {
+        cam = std::make_unique<valved::OpenCvCamera>(cc, clock);
+      }
     }
     backends.robot = std::move(sim);
 

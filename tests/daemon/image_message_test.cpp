@@ -23,7 +23,8 @@ constexpr int kW = 8;
 constexpr int kH = 5;
 
 /// An Image_ over `data` (which must outlive it).
-ImageMsg message(std::vector<std::uint8_t>& data, const char* encoding, std::uint32_t step, int w = kW, int h = kH) {
+ImageMsg message(std::vector<std::uint8_t>& data, const char* encoding, std::uint32_t step, int w = kW,
+                 int h = kH) {
   ImageMsg m{};
   m.header.stamp.sec = 1'700'000'000;
   m.header.frame_id = const_cast<char*>("head_camera");
@@ -39,7 +40,8 @@ ImageMsg message(std::vector<std::uint8_t>& data, const char* encoding, std::uin
 
 /// Pixel (x, y) as (b, g, r) numbers that differ per channel and per pixel.
 std::array<std::uint8_t, 3> bgr_at(int x, int y) {
-  return {static_cast<std::uint8_t>(10 * x + y), static_cast<std::uint8_t>(100 + x), static_cast<std::uint8_t>(200 + y)};
+  return {static_cast<std::uint8_t>(10 * x + y), static_cast<std::uint8_t>(100 + x),
+          static_cast<std::uint8_t>(200 + y)};
 }
 
 TEST(ImageMessage, Bgr8WithAPaddedStepIsCopiedRowByRow) {
@@ -76,7 +78,8 @@ TEST(ImageMessage, Rgb8IsSwappedToBgr) {
   cv::Mat out;
   ASSERT_EQ(valved::image_to_bgr(message(data, "rgb8", kW * 3), kW, kH, out), ImageReject::kNone);
   for (int y = 0; y < kH; ++y)
-    for (int x = 0; x < kW; ++x) EXPECT_EQ(out.at<cv::Vec3b>(y, x), cv::Vec3b(bgr_at(x, y).data())) << x << "," << y;
+    for (int x = 0; x < kW; ++x)
+      EXPECT_EQ(out.at<cv::Vec3b>(y, x), cv::Vec3b(bgr_at(x, y).data())) << x << "," << y;
 }
 
 TEST(ImageMessage, Mono8BecomesGreyBgr) {
@@ -137,7 +140,8 @@ TEST(ImageMessage, ReasonsPrintAsWordsAndTheDescriptionGivesTheNumbers) {
   EXPECT_STREQ(valved::to_string(ImageReject::kBadStamp), "bad_stamp");
   std::vector<std::uint8_t> data(640 * 3 * 400);
   const ImageMsg m = message(data, "bgr8", 640 * 3, 640, 400);
-  EXPECT_EQ(valved::describe_reject(m, ImageReject::kWrongSize, 1280, 800), "wrong_size: 640x400, expected 1280x800");
+  EXPECT_EQ(valved::describe_reject(m, ImageReject::kWrongSize, 1280, 800),
+            "wrong_size: 640x400, expected 1280x800");
 
   valved::ImageRejectCounts counts;
   EXPECT_EQ(counts.describe(), "none");
@@ -153,16 +157,19 @@ TEST(ImageMessage, StampsBecomeMonotonicInstantsAndBackAndBadOnesAreRejected) {
   const std::int64_t mono_now = 42'000'000'000;
   std::int64_t mono = 0;
   // 30 ms ago on the sender's clock is 30 ms ago here.
-  ASSERT_EQ(valved::stamp_to_monotonic(1'700'000'000, 470'000'000, real_now, mono_now, mono), ImageReject::kNone);
+  ASSERT_EQ(valved::stamp_to_monotonic(1'700'000'000, 470'000'000, real_now, mono_now, mono),
+            ImageReject::kNone);
   EXPECT_EQ(mono, mono_now - 30'000'000);
   const auto back = valved::monotonic_to_stamp(mono, real_now, mono_now);
   EXPECT_EQ(back.sec, 1'700'000'000);
   EXPECT_EQ(back.nanosec, 470'000'000u);
   // Slightly ahead (clocks a little apart): taken as now, never a negative age.
-  ASSERT_EQ(valved::stamp_to_monotonic(1'700'000'000, 600'000'000, real_now, mono_now, mono), ImageReject::kNone);
+  ASSERT_EQ(valved::stamp_to_monotonic(1'700'000'000, 600'000'000, real_now, mono_now, mono),
+            ImageReject::kNone);
   EXPECT_EQ(mono, mono_now);
   // Far ahead, zero, or a malformed nanosecond field.
-  EXPECT_EQ(valved::stamp_to_monotonic(1'700'000'001, 500'000'000, real_now, mono_now, mono), ImageReject::kBadStamp);
+  EXPECT_EQ(valved::stamp_to_monotonic(1'700'000'001, 500'000'000, real_now, mono_now, mono),
+            ImageReject::kBadStamp);
   EXPECT_EQ(valved::stamp_to_monotonic(0, 0, real_now, mono_now, mono), ImageReject::kBadStamp);
   EXPECT_EQ(valved::stamp_to_monotonic(1'700'000'000, 1'000'000'000, real_now, mono_now, mono),
             ImageReject::kBadStamp);
@@ -225,8 +232,9 @@ TEST_F(CameraTopicConfig, TopicsDefaultToBaxtersAndAreSetPerCamera) {
   EXPECT_EQ(d.cameras.left_hand.topic, "rt/cameras/left_hand_camera/image");
   EXPECT_EQ(d.cameras.right_hand.topic, "rt/cameras/right_hand_camera/image");
   EXPECT_EQ(d.cameras.request_topic, "rt/valved/camera_request");
-  const valved::Config c = valved::load_config(
-      write("cameras:\n  left_hand:\n    device: dds\n    topic: rt/robot2/left/image\n  request_topic: rt/r2/req\n"));
+  const valved::Config c =
+      valved::load_config(write("cameras:\n  left_hand:\n    device: dds\n    topic: rt/robot2/left/image\n  "
+                                "request_topic: rt/r2/req\n"));
   EXPECT_EQ(c.cameras.left_hand.device, "dds");
   EXPECT_EQ(c.cameras.left_hand.topic, "rt/robot2/left/image");
   EXPECT_EQ(c.cameras.head.topic, "rt/cameras/head_camera/image");
@@ -239,7 +247,8 @@ TEST_F(CameraTopicConfig, ABadTopicNameIsAnErrorWithFileLineAndKey) {
     (void)valved::load_config(f);
     FAIL() << "accepted a bad topic";
   } catch (const valved::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(f + ":4: cameras.head.topic: not a DDS topic name"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find(f + ":4: cameras.head.topic: not a DDS topic name"),
+              std::string::npos)
         << e.what();
   }
   const std::string g = write("cameras:\n  request_topic: /valved/req\n");

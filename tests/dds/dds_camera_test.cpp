@@ -2,6 +2,8 @@
 // frames) -> loopback DDS -> DdsCamera (the daemon's side), on participants with the loopback
 // configuration (ctest sets CYCLONEDDS_URI). Topics carry the process id so parallel tests do not
 // hear each other.
+#include "daemon/backends/camera/dds_camera.hpp"
+
 #include <chrono>
 #include <deque>
 #include <memory>
@@ -14,7 +16,6 @@
 #include <unistd.h>
 
 #include "daemon/backends/camera/camera_request.hpp"
-#include "daemon/backends/camera/dds_camera.hpp"
 #include "daemon/backends/camera/image_message.hpp"
 #include "daemon/backends/camera/image_server.hpp"
 #include "daemon/backends/sim/backend_sim.hpp"
@@ -90,7 +91,8 @@ class DdsCameraTest : public ::testing::Test {
  protected:
   void build(int width = 0, int height = 0) {
     config_ = valved::load_config(VALVED_SOURCE_DIR "/etc/valved.yaml");
-    for (valved::CameraConfig* c : {&config_.cameras.head, &config_.cameras.left_hand, &config_.cameras.right_hand}) {
+    for (valved::CameraConfig* c :
+         {&config_.cameras.head, &config_.cameras.left_hand, &config_.cameras.right_hand}) {
       if (width > 0) resize(*c, width, height);
       c->device = "dds";
     }
@@ -114,8 +116,8 @@ class DdsCameraTest : public ::testing::Test {
     std::unique_ptr<valved::CameraBackend> cam = sim_->camera(id);
     if (record) cam = std::make_unique<RecordingCamera>(std::move(cam), std::move(record));
     const valved::CameraConfig& c = camera(id);
-    servers_.push_back(std::make_unique<valved::ImageServer>(*robot_side_, id, c.topic, std::move(cam), clock_,
-                                                             config_.cameras.request_topic));
+    servers_.push_back(std::make_unique<valved::ImageServer>(*robot_side_, id, c.topic, std::move(cam),
+                                                             clock_, config_.cameras.request_topic));
     servers_.back()->start();
     return *servers_.back();
   }
@@ -140,7 +142,8 @@ TEST_F(DdsCameraTest, RenderedFramesArriveWithTheSamePixelsAndTheirCaptureTimeAn
   valved::ImageServer& server = serve(fsm::CameraId::kLeftHand, record);
   auto daemon_side = std::make_shared<valved::DdsParticipant>(config_.dds);
   auto requests = std::make_shared<valved::CameraRequestWriter>(*daemon_side, config_.cameras.request_topic);
-  valved::DdsCamera cam(daemon_side, requests, fsm::CameraId::kLeftHand, config_.cameras.left_hand, clock_, 0.5);
+  valved::DdsCamera cam(daemon_side, requests, fsm::CameraId::kLeftHand, config_.cameras.left_hand, clock_,
+                        0.5);
 
   // Not asked for: nothing is sent.
   cv::Mat frame;
@@ -196,7 +199,8 @@ TEST_F(DdsCameraTest, RenderedFramesArriveWithTheSamePixelsAndTheirCaptureTimeAn
 class RawImageWriter {
  public:
   RawImageWriter(const valved::DdsParticipant& p, const std::string& topic) {
-    topic_ = valved::DdsEntity(dds_create_topic(p.get(), &sensor_msgs_msg_dds__Image__desc, topic.c_str(), nullptr, nullptr));
+    topic_ = valved::DdsEntity(
+        dds_create_topic(p.get(), &sensor_msgs_msg_dds__Image__desc, topic.c_str(), nullptr, nullptr));
     dds_qos_t* q = dds_create_qos();
     dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
     dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
@@ -212,13 +216,14 @@ class RawImageWriter {
   /// Writes a w x h frame of `encoding` (channels bytes a pixel, rows of `step`), every byte
   /// f(x, y, channel), stamped `stamp`, with `extra` bytes more or fewer than step x h.
   template <class F>
-  void write(int w, int h, const char* encoding, int channels, std::uint32_t step, builtin_interfaces_msg_dds__Time_ stamp,
-             F f, int extra = 0) {
+  void write(int w, int h, const char* encoding, int channels, std::uint32_t step,
+             builtin_interfaces_msg_dds__Time_ stamp, F f, int extra = 0) {
     std::vector<std::uint8_t> data(static_cast<std::size_t>(step) * h + extra, 0);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
         for (int ch = 0; ch < channels; ++ch) {
-          const std::size_t i = static_cast<std::size_t>(y) * step + static_cast<std::size_t>(x * channels + ch);
+          const std::size_t i =
+              static_cast<std::size_t>(y) * step + static_cast<std::size_t>(x * channels + ch);
           if (i < data.size()) data[i] = f(x, y, ch);
         }
     valved::ImageMsg m{};
@@ -268,10 +273,13 @@ TEST(DdsCamera, ReadsRgb8AndMono8AndCountsEachBadFrameByReason) {
   };
   auto byte = [](int x, int y, int ch) { return static_cast<std::uint8_t>(3 * x + 5 * y + 60 * ch); };
   const auto now = stamp_now_minus(0.0);
-  expect_rejected(valved::ImageReject::kWrongSize, [&] { w.write(kW / 2, kH / 2, "bgr8", 3, kW / 2 * 3, now, byte); });
-  expect_rejected(valved::ImageReject::kBadEncoding, [&] { w.write(kW, kH, "yuv422", 2, kW * 2, now, byte); });
+  expect_rejected(valved::ImageReject::kWrongSize,
+                  [&] { w.write(kW / 2, kH / 2, "bgr8", 3, kW / 2 * 3, now, byte); });
+  expect_rejected(valved::ImageReject::kBadEncoding,
+                  [&] { w.write(kW, kH, "yuv422", 2, kW * 2, now, byte); });
   expect_rejected(valved::ImageReject::kBadStep, [&] { w.write(kW, kH, "rgb8", 3, kW * 3 - 3, now, byte); });
-  expect_rejected(valved::ImageReject::kShortData, [&] { w.write(kW, kH, "bgr8", 3, kW * 3, now, byte, -1); });
+  expect_rejected(valved::ImageReject::kShortData,
+                  [&] { w.write(kW, kH, "bgr8", 3, kW * 3, now, byte, -1); });
   expect_rejected(valved::ImageReject::kLongData, [&] { w.write(kW, kH, "mono8", 1, kW, now, byte, 16); });
   expect_rejected(valved::ImageReject::kBadStamp, [&] { w.write(kW, kH, "bgr8", 3, kW * 3, {0, 0}, byte); });
   expect_rejected(valved::ImageReject::kBadStamp, [] {});  // still one: nothing new came
@@ -287,7 +295,8 @@ TEST(DdsCamera, ReadsRgb8AndMono8AndCountsEachBadFrameByReason) {
   EXPECT_NEAR(t, expected_t, 0.002);
   for (int y = 0; y < kH; ++y)
     for (int x = 0; x < kW; ++x) {
-      ASSERT_EQ(frame.at<cv::Vec3b>(y, x), cv::Vec3b(byte(x, y, 2), byte(x, y, 1), byte(x, y, 0))) << x << "," << y;
+      ASSERT_EQ(frame.at<cv::Vec3b>(y, x), cv::Vec3b(byte(x, y, 2), byte(x, y, 1), byte(x, y, 0)))
+          << x << "," << y;
     }
   // mono8 with a padded step: grey.
   w.write(kW, kH, "mono8", 1, kW + 8, stamp_now_minus(0.0), byte);
@@ -313,8 +322,8 @@ TEST(DdsCamera, CloseWakesAWaitingGrab) {
   valved::CameraConfig cc;
   cc.topic = unique("silent_camera/image");
   const valved::DaemonClock clock;
-  valved::DdsCamera cam(std::make_shared<valved::DdsParticipant>(config.dds), nullptr, fsm::CameraId::kHead, cc,
-                        clock, 60.0);
+  valved::DdsCamera cam(std::make_shared<valved::DdsParticipant>(config.dds), nullptr, fsm::CameraId::kHead,
+                        cc, clock, 60.0);
   std::atomic<bool> returned{false}, result{true};
   const auto start = Clock::now();
   std::thread grabber([&] {
@@ -341,7 +350,8 @@ TEST_F(DdsCameraTest, AtMostTwoCamerasStreamAndAThirdIsServedOnlyWhenOneIsLetGo)
   // The daemon's side as main builds it: one participant, one request writer, three cameras.
   valved::DdsCameras daemon_side(config_, clock_);
   std::array<std::unique_ptr<valved::CameraBackend>, 3> cams;
-  for (int c = 0; c < 3; ++c) cams[static_cast<std::size_t>(c)] = daemon_side.camera(static_cast<fsm::CameraId>(c));
+  for (int c = 0; c < 3; ++c)
+    cams[static_cast<std::size_t>(c)] = daemon_side.camera(static_cast<fsm::CameraId>(c));
   auto streaming = [&] {
     int n = 0;
     for (auto* s : servers) n += s->stats().streaming ? 1 : 0;

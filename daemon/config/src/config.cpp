@@ -274,8 +274,9 @@ void config_keys(V& v, Config& c) {
         for (auto& [key, cam] : {std::pair<const char*, CameraConfig&>{"head", c.cameras.head},
                                  {"left_hand", c.cameras.left_hand},
                                  {"right_hand", c.cameras.right_hand}}) {
-          s.section(key, [&](V& k) { camera_keys(k, cam); },
-                    [&](const ConfigReader& r) { check_topic(r, "topic", cam.topic); });
+          s.section(
+              key, [&](V& k) { camera_keys(k, cam); },
+              [&](const ConfigReader& r) { check_topic(r, "topic", cam.topic); });
         }
         s.text("request_topic", c.cameras.request_topic);
       },

@@ -12,7 +12,8 @@ namespace valved {
 
 namespace {
 
-constexpr std::array<const char*, fsm::kCameras> kNames{"head_camera", "left_hand_camera", "right_hand_camera"};
+constexpr std::array<const char*, fsm::kCameras> kNames{"head_camera", "left_hand_camera",
+                                                        "right_hand_camera"};
 
 }  // namespace
 
@@ -88,7 +89,8 @@ CameraMask CameraRequestReader::requested() noexcept {
     for (dds_return_t i = 0; i < n; ++i) {
       const dds_sample_info_t& si = info[static_cast<std::size_t>(i)];
       if (!si.valid_data) continue;
-      const auto& msg = *static_cast<const valved_msgs_msg_dds__CameraRequest_*>(buf[static_cast<std::size_t>(i)]);
+      const auto& msg =
+          *static_cast<const valved_msgs_msg_dds__CameraRequest_*>(buf[static_cast<std::size_t>(i)]);
       CameraMask mask = 0;
       for (std::uint32_t k = 0; k < msg.cameras._length; ++k) {
         if (const auto id = camera_from_name(msg.cameras._buffer[k])) mask |= camera_bit(*id);
@@ -113,7 +115,8 @@ CameraMask CameraRequestReader::requested() noexcept {
   for (Requester& r : requesters_) {
     if (r.writer == 0) continue;
     bool matched = false;
-    for (dds_return_t k = 0; k < m && k < kMaxRequesters; ++k) matched = matched || alive[static_cast<std::size_t>(k)] == r.writer;
+    for (dds_return_t k = 0; k < m && k < kMaxRequesters; ++k)
+      matched = matched || alive[static_cast<std::size_t>(k)] == r.writer;
     if (matched) {
       requested |= r.mask;
     } else {

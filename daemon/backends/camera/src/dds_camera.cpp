@@ -16,9 +16,9 @@ constexpr auto kLogEvery = std::chrono::seconds(10);
 
 }  // namespace
 
-DdsCamera::DdsCamera(std::shared_ptr<DdsParticipant> participant, std::shared_ptr<CameraRequestWriter> requests,
-                     fsm::CameraId id, const CameraConfig& camera, const DaemonClock& clock,
-                     double grab_timeout_s)
+DdsCamera::DdsCamera(std::shared_ptr<DdsParticipant> participant,
+                     std::shared_ptr<CameraRequestWriter> requests, fsm::CameraId id,
+                     const CameraConfig& camera, const DaemonClock& clock, double grab_timeout_s)
     : participant_(std::move(participant)),
       requests_(std::move(requests)),
       id_(id),
@@ -30,7 +30,8 @@ DdsCamera::DdsCamera(std::shared_ptr<DdsParticipant> participant, std::shared_pt
   const dds_entity_t p = participant_->get();
   topic_entity_ = camera_dds::topic(p, sensor_msgs_msg_dds__Image__desc, topic_);
   const DdsQos qos = camera_dds::image_qos();
-  reader_ = DdsEntity(dds_check(dds_create_reader(p, topic_entity_.get(), qos.get(), nullptr), topic_.c_str()));
+  reader_ =
+      DdsEntity(dds_check(dds_create_reader(p, topic_entity_.get(), qos.get(), nullptr), topic_.c_str()));
   condition_ = DdsEntity(dds_check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE), "readcondition"));
   guard_ = DdsEntity(dds_check(dds_create_guardcondition(p), "guardcondition"));
   waitset_ = DdsEntity(dds_check(dds_create_waitset(p), "dds_create_waitset"));

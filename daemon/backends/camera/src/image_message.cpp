@@ -66,7 +66,8 @@ std::string describe_reject(const ImageMsg& msg, ImageReject reason, int width, 
       return name + ": " + std::to_string(msg.data._length) + " bytes, step x height is " +
              std::to_string(static_cast<std::uint64_t>(msg.step) * msg.height);
     case ImageReject::kBadStamp:
-      return name + ": " + std::to_string(msg.header.stamp.sec) + " s " + std::to_string(msg.header.stamp.nanosec) +
+      return name + ": " + std::to_string(msg.header.stamp.sec) + " s " +
+             std::to_string(msg.header.stamp.nanosec) +
              " ns (zero, malformed, or ahead of this host's clock)";
     case ImageReject::kNone:
       break;

@@ -70,8 +70,8 @@ ImageServer::ImageServer(DdsParticipant& participant, fsm::CameraId id, std::str
   streams_ = Streams::of(participant, request_topic);
   topic_entity_ = camera_dds::topic(participant.get(), sensor_msgs_msg_dds__Image__desc, topic_);
   const DdsQos qos = camera_dds::image_qos();
-  writer_ = DdsEntity(
-      dds_check(dds_create_writer(participant.get(), topic_entity_.get(), qos.get(), nullptr), topic_.c_str()));
+  writer_ = DdsEntity(dds_check(dds_create_writer(participant.get(), topic_entity_.get(), qos.get(), nullptr),
+                                topic_.c_str()));
 }
 
 ImageServer::~ImageServer() {

@@ -37,7 +37,8 @@ class DdsCamera final : public CameraBackend {
   /// Reads camera.topic; `requests` (may be null: no requests) is told what set_wanted() says.
   /// grab() returns false after grab_timeout_s without a usable frame. Throws DdsError.
   DdsCamera(std::shared_ptr<DdsParticipant> participant, std::shared_ptr<CameraRequestWriter> requests,
-            fsm::CameraId id, const CameraConfig& camera, const DaemonClock& clock, double grab_timeout_s = 0.5);
+            fsm::CameraId id, const CameraConfig& camera, const DaemonClock& clock,
+            double grab_timeout_s = 0.5);
   ~DdsCamera() override;
 
   bool grab(cv::Mat& out_bgr, double& capture_t) override;

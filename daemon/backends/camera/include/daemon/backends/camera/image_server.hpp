@@ -47,8 +47,9 @@ class ImageServer {
  public:
   /// Creates the writer on `topic` (and, first on this participant, the request reader).
   /// Throws DdsError; std::invalid_argument for a null camera.
-  ImageServer(DdsParticipant& participant, fsm::CameraId id, std::string topic, std::unique_ptr<CameraBackend> camera,
-              const DaemonClock& clock, const std::string& request_topic = "rt/valved/camera_request");
+  ImageServer(DdsParticipant& participant, fsm::CameraId id, std::string topic,
+              std::unique_ptr<CameraBackend> camera, const DaemonClock& clock,
+              const std::string& request_topic = "rt/valved/camera_request");
   ~ImageServer();
   ImageServer(const ImageServer&) = delete;
   ImageServer& operator=(const ImageServer&) = delete;

@@ -68,6 +68,12 @@ const valved::CameraConfig& camera_of(const valved::Config& c, fsm::CameraId id)
     char b = 0;
     while (::read(fd, &b, 1) > 0) {
     }
+    for (const auto& s : servers) {
+      const valved::ImageServerStats st = s->stats();
+      std::printf("bench_dds_camera: served %s: %llu published, %llu write errors\n", s->topic().c_str(),
+                  static_cast<unsigned long long>(st.published), static_cast<unsigned long long>(st.write_errors));
+    }
+    std::fflush(stdout);
     servers.clear();
     sim.stop();
   } catch (const std::exception& e) {

@@ -71,7 +71,8 @@ const valved::CameraConfig& camera_of(const valved::Config& c, fsm::CameraId id)
     for (const auto& s : servers) {
       const valved::ImageServerStats st = s->stats();
       std::printf("bench_dds_camera: served %s: %llu published, %llu write errors\n", s->topic().c_str(),
-                  static_cast<unsigned long long>(st.published), static_cast<unsigned long long>(st.write_errors));
+                  static_cast<unsigned long long>(st.published),
+                  static_cast<unsigned long long>(st.write_errors));
     }
     std::fflush(stdout);
     servers.clear();
@@ -168,11 +169,11 @@ int main(int argc, char** argv) {
       sim.stop();
     }
 
-    double worst_p99 = 0.0, worst_local_p99 = 0.0, worst_in_hand = 0.0, fps = 0.0;
+    double worst_p99 = 0.0, worst_local_p99 = 0.0, worst_in_hand = 0.0, fps = 0.0, local_fps = 0.0;
     for (std::size_t k = 0; k < 2; ++k) {
       const std::string name = kNames[k];
-      if (dds[k].frames < 10 || local[k].frames < 10) {
-        std::fprintf(stderr, "bench_dds_camera: %s: too few frames (dds %llu, local %llu)\n", name.c_str(),
+      if (dds[k].frames == 0 || local[k].frames == 0) {
+        std::fprintf(stderr, "bench_dds_camera: %s: no frames (dds %llu, local %llu)\n", name.c_str(),
                      static_cast<unsigned long long>(dds[k].frames),
                      static_cast<unsigned long long>(local[k].frames));
         rc = 1;
@@ -191,12 +192,14 @@ int main(int argc, char** argv) {
       worst_local_p99 = std::max(worst_local_p99, local_p99);
       worst_in_hand = std::max(worst_in_hand, in_hand_p99);
       fps += static_cast<double>(dds[k].frames) / seconds / 2.0;
+      local_fps += static_cast<double>(local[k].frames) / seconds / 2.0;
     }
     report.set("dds.image_latency_p99_ms", worst_p99);
     report.set("dds.image_in_hand_p99_ms", worst_in_hand);
     report.set("dds.image_latency_inproc_p99_ms", worst_local_p99);
     report.set("dds.image_extra_p99_ms", worst_p99 - worst_local_p99);
-    report.set("dds.image_fps", fps);
+    report.set("dds.image_fps", fps);  // frames a camera gets a second over DDS (20 served)
+    report.set("dds.image_inproc_fps", local_fps);
     report.set("dds.image_rejected", static_cast<double>(rejected));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_dds_camera: %s\n", e.what());

@@ -35,6 +35,8 @@ control:                    # sec. 5.2, eqs. (11)-(15)
 # camera gives its numbers here, e.g.
 # cameras:
 #   head: {device: 0, fx: 405.1, fy: 405.3, cx: 661.2, cy: 399.8, distortion: {k1: 0.01}}
+#   left_hand: {device: dds}  # sensor_msgs Image_ on cameras.left_hand.topic (Baxter's
+#                             # rt/cameras/left_hand_camera/image); README, "Cameras over DDS"
 
 hand_camera:                # where each hand camera sits on its hand (R_ec and the offsets of eq. (5)):
   {}                        # robot/baxter.yaml's hand_to_camera unless calibrated here, e.g.

@@ -102,7 +102,7 @@ void DdsCamera::log_reject(const std::string& what) {
   const auto now = std::chrono::steady_clock::now();
   if (now < next_log_) return;
   next_log_ = now + kLogEvery;
-  std::fprintf(stderr, "valved: %s camera (%s): frame rejected, %s (rejected so far: %s)\n",
+  std::fprintf(stderr, "valved: camera %s (%s): frame rejected, %s (rejected so far: %s)\n",
                baxter_camera_name(id_), topic_.c_str(), what.c_str(), rejects_.describe().c_str());
 }
 

@@ -12,6 +12,7 @@
 #include <thread>
 #include <vector>
 
+#include <dds/ddsi/ddsi_serdata.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -315,6 +316,75 @@ TEST(DdsCamera, ReadsRgb8AndMono8AndCountsEachBadFrameByReason) {
   EXPECT_NE(counters.find("wrong_size 1, bad_encoding 1, bad_step 1, short_data 1, long_data 1, bad_stamp 1"),
             std::string::npos)
       << counters;
+}
+
+/// The bytes a ROS 2 node on rmw_cyclonedds sends for sensor_msgs/Image (XCDR1 little endian,
+/// fields in order) and those Cyclone sends for our Image_, which must be the same.
+TEST(DdsCamera, ImageBytesMatchTheRos2Layout) {
+  valved::Config config = valved::load_config(VALVED_SOURCE_DIR "/etc/valved.yaml");
+  valved::DdsParticipant p(config.dds);
+  const std::string topic = unique("layout/image");
+  RawImageWriter w(p, topic);
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
+  dds_qset_data_representation(q, 1, &xcdr1);
+  const valved::DdsEntity t(
+      dds_create_topic(p.get(), &sensor_msgs_msg_dds__Image__desc, topic.c_str(), nullptr, nullptr));
+  const valved::DdsEntity reader(dds_create_reader(p.get(), t.get(), q, nullptr));
+  dds_delete_qos(q);
+  ASSERT_GT(reader.get(), 0);
+  ASSERT_TRUE(eventually([&] { return w.matched(); }));
+  // 3 x 2 rgb8 with a step of 10 (one padding byte a row), stamped 1700000000.000000123.
+  w.write(3, 2, "rgb8", 3, 10, {1'700'000'000, 123},
+          [](int x, int y, int ch) { return static_cast<std::uint8_t>(16 * y + 4 * x + ch + 1); });
+
+  std::vector<std::uint8_t> want{0x00, 0x01, 0x00, 0x00};  // CDR_LE
+  auto align = [&](std::size_t n) {
+    while ((want.size() - 4) % n != 0) want.push_back(0);
+  };
+  auto u32 = [&](std::uint32_t v) {
+    align(4);
+    for (int i = 0; i < 4; ++i) want.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+  };
+  auto str = [&](const std::string& v) {
+    u32(static_cast<std::uint32_t>(v.size() + 1));
+    want.insert(want.end(), v.begin(), v.end());
+    want.push_back(0);
+  };
+  u32(1'700'000'000);  // header.stamp.sec (int32)
+  u32(123);            // header.stamp.nanosec
+  str("head_camera");  // header.frame_id
+  u32(2);              // height
+  u32(3);              // width
+  str("rgb8");         // encoding
+  want.push_back(0);   // is_bigendian
+  u32(10);             // step
+  u32(20);             // data: length, then the bytes
+  for (int y = 0; y < 2; ++y) {
+    for (int x = 0; x < 3; ++x)
+      for (int ch = 0; ch < 3; ++ch) want.push_back(static_cast<std::uint8_t>(16 * y + 4 * x + ch + 1));
+    want.push_back(0);
+  }
+
+  std::vector<std::uint8_t> got;
+  ASSERT_TRUE(eventually([&] {
+    ddsi_serdata* sd = nullptr;
+    dds_sample_info_t info;
+    if (dds_takecdr(reader.get(), &sd, 1, &info, DDS_ANY_STATE) != 1) return false;
+    got.resize(ddsi_serdata_size(sd));
+    ddsi_serdata_to_ser(sd, 0, got.size(), got.data());
+    ddsi_serdata_unref(sd);
+    return true;
+  }));
+  char name[128] = {};
+  dds_get_type_name(t.get(), name, sizeof name);
+  EXPECT_STREQ(name, "sensor_msgs::msg::dds_::Image_");
+  ASSERT_GE(got.size(), want.size());
+  EXPECT_EQ(got[1], 0x01) << "not XCDR1 little-endian";
+  EXPECT_EQ(std::vector<std::uint8_t>(got.begin() + 4, got.begin() + static_cast<long>(want.size())),
+            std::vector<std::uint8_t>(want.begin() + 4, want.end()));
 }
 
 TEST(DdsCamera, CloseWakesAWaitingGrab) {

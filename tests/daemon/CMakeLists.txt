@@ -19,4 +19,5 @@ valved_add_test(NAME dds_camera_unit_test SOURCES image_message_test.cpp camera_
                 LIBS valved::dds_camera valved::config TIMEOUT 60 LABELS daemon)
 # The daemon's cameras over DDS, served by ImageServers on the simulator's frames in the same process.
 valved_add_test(NAME daemon_dds_camera_test SOURCES daemon_dds_camera_test.cpp
-                LIBS valved::drivers valved::dds_camera valved::backend_sim valved::scene_loader TIMEOUT 120 LABELS daemon)
+                LIBS valved::drivers valved::dds_camera valved::backend_sim valved::scene_loader opencv_imgproc TIMEOUT 120
+                LABELS daemon)

@@ -285,6 +285,7 @@ TEST(DdsCamera, ReadsRgb8AndMono8AndCountsEachBadFrameByReason) {
   expect_rejected(valved::ImageReject::kBadStamp, [&] { w.write(kW, kH, "bgr8", 3, kW * 3, {0, 0}, byte); });
   expect_rejected(valved::ImageReject::kBadStamp, [] {});  // still one: nothing new came
   EXPECT_EQ(cam.rejects().total(), 6u);
+  EXPECT_EQ(cam.rejected(), 6u);
   EXPECT_EQ(cam.frames(), 0u);
 
   // rgb8, captured 50 ms before it was sent: BGR pixels, and that capture time on our clock.

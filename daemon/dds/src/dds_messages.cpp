@@ -121,7 +121,7 @@ void to_dds(const StatusSnapshot& s, std::string_view robot_id, DdsStatusSample&
               s.timing.wake_p50_us,    s.timing.wake_p99_us,    s.timing.wake_max_us,
               s.timing.compute_p50_us, s.timing.compute_p99_us, s.timing.compute_max_us};
   for (std::size_t c = 0; c < s.vision.size(); ++c)
-    m.vision[c] = {s.vision[c].results, s.vision[c].p50_ms, s.vision[c].p99_ms};
+    m.vision[c] = {s.vision[c].results, s.vision[c].p50_ms, s.vision[c].p99_ms, s.vision[c].rejected};
   m.rt.ok = s.rt.ok;
   m.rt.enforced = s.rt.enforced;
   m.rt.memory_locked = s.rt.memory_locked;
@@ -160,7 +160,7 @@ void from_dds(const valved_msg_Status& m, StatusSnapshot& s) noexcept {
               m.timing.wake_p50_us,    m.timing.wake_p99_us,    m.timing.wake_max_us,
               m.timing.compute_p50_us, m.timing.compute_p99_us, m.timing.compute_max_us};
   for (std::size_t c = 0; c < s.vision.size(); ++c)
-    s.vision[c] = {m.vision[c].results, m.vision[c].p50_ms, m.vision[c].p99_ms};
+    s.vision[c] = {m.vision[c].results, m.vision[c].p50_ms, m.vision[c].p99_ms, m.vision[c].rejected};
   s.rt.ok = m.rt.ok;
   s.rt.enforced = m.rt.enforced;
   s.rt.memory_locked = m.rt.memory_locked;

@@ -116,7 +116,8 @@ std::string status_to_json(const RobotStatus& r) {
   static constexpr const char* kCameraNames[] = {"head", "left_hand", "right_hand"};
   for (std::size_t c = 0; c < s.vision.size(); ++c) {
     o << (c ? "," : "") << quoted(kCameraNames[c]) << ":{\"results\":" << s.vision[c].results
-      << ",\"p50_ms\":" << num(s.vision[c].p50_ms) << ",\"p99_ms\":" << num(s.vision[c].p99_ms) << "}";
+      << ",\"p50_ms\":" << num(s.vision[c].p50_ms) << ",\"p99_ms\":" << num(s.vision[c].p99_ms)
+      << ",\"rejected\":" << s.vision[c].rejected << "}";
   }
   o << "},\"rt\":{\"ok\":" << (s.rt.ok ? "true" : "false")
     << ",\"enforced\":" << (s.rt.enforced ? "true" : "false")
@@ -167,6 +168,14 @@ std::string status_to_text(const RobotStatus& r) {
       s.vision[0].p50_ms, s.vision[0].p99_ms, s.vision[1].p50_ms, s.vision[1].p99_ms, s.vision[2].p50_ms,
       s.vision[2].p99_ms);
   o << b;
+  if (s.vision[0].rejected + s.vision[1].rejected + s.vision[2].rejected > 0) {
+    std::snprintf(b, sizeof b,
+                  "  camera frames rejected: head %llu, left %llu, right %llu (the daemon's log says why)\n",
+                  static_cast<unsigned long long>(s.vision[0].rejected),
+                  static_cast<unsigned long long>(s.vision[1].rejected),
+                  static_cast<unsigned long long>(s.vision[2].rejected));
+    o << b;
+  }
   o << "  rt: " << (s.rt.ok ? "ok" : "degraded") << " (" << s.rt.message.view() << ")\n";
   o << "  faults:";
   if (s.fault_count == 0) o << " none";

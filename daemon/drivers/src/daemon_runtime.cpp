@@ -330,6 +330,7 @@ struct Daemon::Impl {
       s.vision[c].results = use_hist[c].count();
       s.vision[c].p50_ms = 1e-6 * static_cast<double>(use_hist[c].percentile(0.5));
       s.vision[c].p99_ms = 1e-6 * static_cast<double>(use_hist[c].percentile(0.99));
+      s.vision[c].rejected = backends.cameras[c] ? backends.cameras[c]->rejected() : 0;
     }
     if (!rt_copied && rt_ready.load(std::memory_order_acquire)) {
       s.rt = rt_snapshot;
@@ -707,7 +708,8 @@ DaemonReport Daemon::stop() {
   for (std::size_t c = 0; c < m.use_hist.size(); ++c) {
     m.report.vision_latency[c] = {m.use_hist[c].count(),
                                   1e-6 * static_cast<double>(m.use_hist[c].percentile(0.5)),
-                                  1e-6 * static_cast<double>(m.use_hist[c].percentile(0.99))};
+                                  1e-6 * static_cast<double>(m.use_hist[c].percentile(0.99)),
+                                  m.backends.cameras[c] ? m.backends.cameras[c]->rejected() : 0};
   }
   m.report.events_dropped = m.dropped.load() + dds_dropped;
   m.report.frames_dir = m.options.frames_dir;

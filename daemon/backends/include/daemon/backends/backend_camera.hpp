@@ -3,6 +3,7 @@
 /// get it with its capture time on the DaemonClock. Blocking and allocating are allowed here;
 /// this is never called from the control thread.
 
+#include <cstdint>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -26,6 +27,8 @@ class CameraBackend {
   virtual void set_wanted(bool /*wanted*/) noexcept {}
   /// Its counters for logs ("412 frames, rejected: wrong_size 3"); empty if it keeps none. Any thread.
   virtual std::string counters() const { return {}; }
+  /// Frames it refused so far (over DDS: wrong size, encoding, step, data or stamp). RT-safe.
+  virtual std::uint64_t rejected() const noexcept { return 0; }
 };
 
 }  // namespace valved

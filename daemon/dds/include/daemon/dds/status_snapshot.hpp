@@ -46,6 +46,7 @@ struct TimingSnapshot {
 struct VisionLatencySnapshot {
   std::uint64_t results = 0;
   double p50_ms = 0.0, p99_ms = 0.0;
+  std::uint64_t rejected = 0;  ///< frames the camera refused (CameraBackend::rejected)
 };
 
 /// What the real-time set-up obtained (priority, affinity, memory locking) and what it was refused.

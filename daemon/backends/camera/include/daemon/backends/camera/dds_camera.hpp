@@ -47,6 +47,7 @@ class DdsCamera final : public CameraBackend {
   void set_wanted(bool wanted) noexcept override;
   /// "412 frames, 3 superseded, rejected: wrong_size 3". Any thread.
   std::string counters() const override;
+  std::uint64_t rejected() const noexcept override { return rejects_.total(); }
 
   /// Frames handed out by grab(). Any thread.
   std::uint64_t frames() const noexcept { return frames_.load(std::memory_order_relaxed); }

@@ -51,7 +51,7 @@ TEST(DdsMessages, StatusRoundTripsThroughTheSample) {
   s.filtered.alpha_rad = 0.05;
   s.e_p_m = 0.0021;
   s.timing.missed_periods = 3;
-  s.vision[1] = {120, 41.5, 77.25};
+  s.vision[1] = {120, 41.5, 77.25, 4};
   s.rt.priority = 80;
   s.rt.message.assign("SCHED_FIFO 80 refused: EPERM");
   s.fault_count = 2;
@@ -80,6 +80,7 @@ TEST(DdsMessages, StatusRoundTripsThroughTheSample) {
   EXPECT_EQ(back.vision[1].results, 120u);
   EXPECT_DOUBLE_EQ(back.vision[1].p50_ms, 41.5);
   EXPECT_DOUBLE_EQ(back.vision[1].p99_ms, 77.25);
+  EXPECT_EQ(back.vision[1].rejected, 4u);
   EXPECT_EQ(back.vision[0].results, 0u);
   EXPECT_EQ(back.rt.message.view(), "SCHED_FIFO 80 refused: EPERM");
   ASSERT_EQ(back.fault_count, 2);

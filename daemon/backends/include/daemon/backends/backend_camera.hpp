@@ -1,7 +1,7 @@
 #pragma once
 /// valved::CameraBackend: one camera as a vision thread sees it: wait for the next frame and
 /// get it with its capture time on the DaemonClock. Blocking and allocating are allowed here;
-/// this is never called from the control thread.
+/// nothing but rejected() is called from the control thread.
 
 #include <cstdint>
 #include <string>
@@ -27,7 +27,8 @@ class CameraBackend {
   virtual void set_wanted(bool /*wanted*/) noexcept {}
   /// Its counters for logs ("412 frames, rejected: wrong_size 3"); empty if it keeps none. Any thread.
   virtual std::string counters() const { return {}; }
-  /// Frames it refused so far (over DDS: wrong size, encoding, step, data or stamp). RT-safe.
+  /// Frames it refused so far (over DDS: wrong size, encoding, step, data or stamp). RT-safe:
+  /// the control thread puts it in status.
   virtual std::uint64_t rejected() const noexcept { return 0; }
 };
 

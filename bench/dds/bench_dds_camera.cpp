@@ -1,10 +1,11 @@
-// Cameras over DDS: capture stamp -> vision result ready for the control core, per camera, with
-// Baxter's two streams at once (head and left hand, 1280x800 at 20 fps, the simulator's rendered
-// frames). The robot's side (SimBackend cameras behind ImageServers) runs in a forked process, as
-// valve-simbot does; this process reads them through DdsCamera and runs each camera's
-// CameraPipeline as the daemon's vision threads do. The baseline, in the same run: the same
-// pipeline on the simulator's cameras in this process (the daemon with backend sim). The wait
-// for the next control tick (up to one period) comes on top of both alike and is left out.
+// Cameras over DDS: capture stamp -> the result in the control core, per camera, with Baxter's
+// two streams at once (head and left hand, 1280x800 at 20 fps, the simulator's rendered frames).
+// The robot's side (SimBackend cameras behind ImageServers) runs in a forked process, as
+// valve-simbot does; this process reads them through DdsCamera, runs each camera's CameraPipeline
+// as the daemon's vision threads do and hands the result through an rt::LatestValue to a thread
+// ticking at the control period, which records capture -> the first tick that sees it (what the
+// daemon's status vision[] reports). The baseline, in the same run: the same on the simulator's
+// cameras in this process (the daemon with backend sim).
 //   bench_dds_camera [--json=FILE] [--mode=full|quick]
 #include <algorithm>
 #include <atomic>
@@ -28,6 +29,7 @@
 #include "daemon/config/robot_loader.hpp"
 #include "daemon/config/scene/scene_loader.hpp"
 #include "daemon/drivers/camera_pipeline.hpp"
+#include "rt/latest_value.hpp"
 
 namespace {
 
@@ -87,13 +89,34 @@ const valved::CameraConfig& camera_of(const valved::Config& c, fsm::CameraId id)
 struct Latencies {
   std::vector<double> in_hand_ms;  ///< capture stamp -> frame in hand
   std::vector<double> result_ms;   ///< capture stamp -> vision result ready for the core
+  std::vector<double> core_ms;     ///< capture stamp -> the first control tick that sees it
   std::uint64_t frames = 0;
 };
 
-/// Each camera on its own thread for `seconds`: grab, then the camera's pipeline.
+/// Each camera on its own thread for `seconds`: grab, then the camera's pipeline, its result
+/// to a tick thread at the control period.
 std::array<Latencies, 2> measure(const valved::Config& config, std::array<valved::CameraBackend*, 2> cams,
                                  const valved::DaemonClock& clock, double seconds) {
   std::array<Latencies, 2> out;
+  std::array<rt::LatestValue<double>, 2> results;  // capture time of the newest result
+  std::atomic<bool> done{false};
+  std::thread tick([&] {
+    std::array<std::uint64_t, 2> used{};
+    const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(config.control.period_s));
+    auto next = std::chrono::steady_clock::now();
+    while (!done.load()) {
+      next += period;
+      std::this_thread::sleep_until(next);
+      const double now = clock.now();
+      for (std::size_t k = 0; k < 2; ++k) {
+        std::uint64_t seq = 0;
+        const double t = results[k].peek(&seq);
+        if (seq != 0 && seq != used[k]) out[k].core_ms.push_back(1e3 * (now - t));
+        used[k] = seq;
+      }
+    }
+  });
   std::array<std::thread, 2> threads;
   for (std::size_t k = 0; k < 2; ++k) {
     threads[k] = std::thread([&, k] {
@@ -108,6 +131,7 @@ std::array<Latencies, 2> measure(const valved::Config& config, std::array<valved
         (void)pipe.process(frame, t, ++seq);
         const double result = clock.now();
         if (seq <= 5) continue;  // discovery and first-frame allocations
+        results[k].write(t);
         out[k].in_hand_ms.push_back(1e3 * (in_hand - t));
         out[k].result_ms.push_back(1e3 * (result - t));
         ++out[k].frames;
@@ -115,6 +139,8 @@ std::array<Latencies, 2> measure(const valved::Config& config, std::array<valved
     });
   }
   for (auto& t : threads) t.join();
+  done.store(true);
+  tick.join();
   return out;
 }
 
@@ -172,22 +198,24 @@ int main(int argc, char** argv) {
     double worst_p99 = 0.0, worst_local_p99 = 0.0, worst_in_hand = 0.0, fps = 0.0, local_fps = 0.0;
     for (std::size_t k = 0; k < 2; ++k) {
       const std::string name = kNames[k];
-      if (dds[k].frames == 0 || local[k].frames == 0) {
+      if (dds[k].core_ms.empty() || local[k].core_ms.empty()) {
         std::fprintf(stderr, "bench_dds_camera: %s: no frames (dds %llu, local %llu)\n", name.c_str(),
                      static_cast<unsigned long long>(dds[k].frames),
                      static_cast<unsigned long long>(local[k].frames));
         rc = 1;
         continue;
       }
-      const double p99 = bench::percentile(dds[k].result_ms, 0.99);
-      const double local_p99 = bench::percentile(local[k].result_ms, 0.99);
+      const double p99 = bench::percentile(dds[k].core_ms, 0.99);
+      const double local_p99 = bench::percentile(local[k].core_ms, 0.99);
       const double in_hand_p99 = bench::percentile(dds[k].in_hand_ms, 0.99);
-      report.set("dds.image_latency_" + name + "_p50_ms", bench::percentile(dds[k].result_ms, 0.5));
+      report.set("dds.image_latency_" + name + "_p50_ms", bench::percentile(dds[k].core_ms, 0.5));
       report.set("dds.image_latency_" + name + "_p99_ms", p99);
       report.set("dds.image_latency_" + name + "_max_ms",
-                 *std::max_element(dds[k].result_ms.begin(), dds[k].result_ms.end()));
+                 *std::max_element(dds[k].core_ms.begin(), dds[k].core_ms.end()));
+      report.set("dds.image_result_" + name + "_p99_ms", bench::percentile(dds[k].result_ms, 0.99));
       report.set("dds.image_in_hand_" + name + "_p99_ms", in_hand_p99);
       report.set("dds.image_latency_inproc_" + name + "_p99_ms", local_p99);
+      report.set("dds.image_result_inproc_" + name + "_p99_ms", bench::percentile(local[k].result_ms, 0.99));
       worst_p99 = std::max(worst_p99, p99);
       worst_local_p99 = std::max(worst_local_p99, local_p99);
       worst_in_hand = std::max(worst_in_hand, in_hand_p99);

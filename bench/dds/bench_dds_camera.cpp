@@ -196,6 +196,7 @@ int main(int argc, char** argv) {
     }
 
     double worst_p99 = 0.0, worst_local_p99 = 0.0, worst_in_hand = 0.0, fps = 0.0, local_fps = 0.0;
+    double worst_result = 0.0, worst_local_result = 0.0;
     for (std::size_t k = 0; k < 2; ++k) {
       const std::string name = kNames[k];
       if (dds[k].core_ms.empty() || local[k].core_ms.empty()) {
@@ -219,13 +220,19 @@ int main(int argc, char** argv) {
       worst_p99 = std::max(worst_p99, p99);
       worst_local_p99 = std::max(worst_local_p99, local_p99);
       worst_in_hand = std::max(worst_in_hand, in_hand_p99);
+      worst_result = std::max(worst_result, bench::percentile(dds[k].result_ms, 0.99));
+      worst_local_result = std::max(worst_local_result, bench::percentile(local[k].result_ms, 0.99));
       fps += static_cast<double>(dds[k].frames) / seconds / 2.0;
       local_fps += static_cast<double>(local[k].frames) / seconds / 2.0;
     }
     report.set("dds.image_latency_p99_ms", worst_p99);
     report.set("dds.image_in_hand_p99_ms", worst_in_hand);
     report.set("dds.image_latency_inproc_p99_ms", worst_local_p99);
-    report.set("dds.image_extra_p99_ms", worst_p99 - worst_local_p99);
+    report.set("dds.image_result_p99_ms", worst_result);
+    report.set("dds.image_result_inproc_p99_ms", worst_local_result);
+    // What DDS adds, up to the result: the tick's wait on top depends on the phase between the
+    // frames and the ticks (both 20 Hz), which differs from run to run, not on the transport.
+    report.set("dds.image_extra_p99_ms", worst_result - worst_local_result);
     report.set("dds.image_fps", fps);  // frames a camera gets a second over DDS (20 served)
     report.set("dds.image_inproc_fps", local_fps);
     report.set("dds.image_rejected", static_cast<double>(rejected));

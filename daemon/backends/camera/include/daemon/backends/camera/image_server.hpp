@@ -9,6 +9,7 @@
 /// one participant share one request reader and one CameraStreamRule, so a third requested
 /// camera is refused (stats().refused) until one of the two is no longer requested.
 ///
+///   sim.start();                                               // capture times are the world's
 ///   valved::DdsParticipant participant(config.dds);            // one for the robot process
 ///   valved::ImageServer head(participant, fsm::CameraId::kHead, config.cameras.head.topic,
 ///                            sim.camera(fsm::CameraId::kHead), clock, config.cameras.request_topic);

@@ -12,6 +12,7 @@
 #include <signal.h>
 
 #include "daemon/backends/camera/backend_opencv_camera.hpp"
+#include "daemon/backends/dds/backend_dds_robot.hpp"
 #include "daemon/backends/sim/backend_sim.hpp"
 #include "daemon/backends/sim/sim_mapping.hpp"
 #include "daemon/config/config.hpp"
@@ -119,17 +120,21 @@ int main(int argc, char** argv) {
     }
     if (a.time_scale > 0.0) config.backend.time_scale = a.time_scale;
     if (a.seed >= 0) config.backend.seed = a.seed;
-    if (config.backend.kind != "sim") {
-      std::fprintf(stderr, "valved: backend '%s' has no robot driver yet; only 'sim' runs\n",
-                   config.backend.kind.c_str());
+    const bool on_robot = config.backend.kind == "dds";
+    if (on_robot && (a.demo || a.time_scale > 0.0)) {
+      std::fprintf(stderr, "valved: --demo and --time-scale need backend.kind sim (a robot runs in real time)\n");
       return kExitUsage;
     }
     const kinematics::RobotDescription robot = valved::load_robot(config);
+    // With the robot over DDS the scene file is the plant's valve layout (the names operators use).
     const sim::Scene scene = valved::load_scene(a.scene.empty() ? config.backend.scene : a.scene, robot);
-    const valved::DaemonClock clock(config.backend.time_scale);
+    const valved::DaemonClock clock(on_robot ? 1.0 : config.backend.time_scale);
 
-    auto sim = std::make_unique<valved::SimBackend>(config, robot, scene,
-                                                    static_cast<std::uint64_t>(config.backend.seed), clock);
+    std::unique_ptr<valved::SimBackend> sim;
+    if (!on_robot) {
+      sim = std::make_unique<valved::SimBackend>(config, robot, scene,
+                                                 static_cast<std::uint64_t>(config.backend.seed), clock);
+    }
     valved::SimBackend* sim_ptr = sim.get();
     valved::DaemonBackends backends;
     const std::array<const valved::CameraConfig*, 3> cams{&config.cameras.head, &config.cameras.left_hand,
@@ -137,12 +142,22 @@ int main(int argc, char** argv) {
     for (int c = 0; c < 3; ++c) {
       const valved::CameraConfig& cc = *cams[static_cast<std::size_t>(c)];
       if (!cc.enabled) continue;
+      if (cc.device == "sim" && !sim) {
+        static constexpr const char* kKeys[] = {"head", "left_hand", "right_hand"};
+        std::fprintf(stderr, "valved: %s: cameras.%s.device: 'sim' needs backend.kind sim\n", config.file.c_str(),
+                     kKeys[c]);
+        return kExitUsage;
+      }
       backends.cameras[static_cast<std::size_t>(c)] =
           cc.device == "sim"
               ? sim->camera(static_cast<fsm::CameraId>(c))
               : std::unique_ptr<valved::CameraBackend>(std::make_unique<valved::OpenCvCamera>(cc, clock));
     }
-    backends.robot = std::move(sim);
+    if (sim) {
+      backends.robot = std::move(sim);
+    } else {
+      backends.robot = std::make_unique<valved::DdsRobotBackend>(config, robot, clock);
+    }
 
     valved::DaemonOptions options;
     options.dds = a.dds;
@@ -150,7 +165,7 @@ int main(int argc, char** argv) {
     options.frames_dir = a.frames;
     options.demo = a.demo;
     options.max_wall_s = a.max_time_s;
-    options.schedule_progress = [sim_ptr] { return sim_ptr->schedule_progress(); };
+    if (sim_ptr != nullptr) options.schedule_progress = [sim_ptr] { return sim_ptr->schedule_progress(); };
 
     valved::Daemon daemon(config, robot, valved::valve_names(scene), std::move(backends), clock,
                           std::move(options));

@@ -102,7 +102,16 @@ robot:
   model: robot/baxter.yaml  # the default, restated: the one file a robot's own calibration replaces
 
 # backend: the simulator by default (kind: sim, scene: scenes/paper.yaml, seed: 1, time_scale: 1.0);
-# a robot's deployment names its own here (kind: dds).
+# a robot's deployment names its own here (kind: dds; etc/valved-baxter.yaml, docs/dds-robot.md).
+# With kind: dds the scene file is the plant's valve layout only, and backend.topics are the
+# robot's DDS topics, Baxter's through a ROS 2 bridge by default (ROS /a/b is DDS rt/a/b):
+#   topics:
+#     joint_states: rt/robot/joint_states               # sensor_msgs/JointState in, ~100 Hz
+#     left_command: rt/robot/limb/left/joint_command    # baxter_core_msgs/JointCommand out (VELOCITY)
+#     right_command: rt/robot/limb/right/joint_command
+#     head_command: rt/robot/head/command_head_pan      # baxter_core_msgs/HeadPanCommand out
+#     head_state: rt/robot/head/head_state              # baxter_core_msgs/HeadState in
+#     robot_state: rt/robot/state                       # baxter_core_msgs/AssemblyState in
 
 dds:                        # by default domain 0, cyclonedds-loopback.xml, robot_id baxter, status at 50 Hz
   security:                 # OMG DDS Security; see README "DDS Security". Off: any participant

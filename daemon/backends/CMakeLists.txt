@@ -7,3 +7,4 @@ target_link_libraries(valved_backend INTERFACE valved::fsm valved::kinematics op
 
 add_subdirectory(sim)
 add_subdirectory(camera)
+add_subdirectory(dds)

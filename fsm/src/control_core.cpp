@@ -420,7 +420,7 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
   // The robot reading: finite and near the limits, else it is not believed.
   const RobotReading& r = in.robot;
   if (r.valid) {
-    bool ok = std::isfinite(r.head_pan) && std::isfinite(r.stamp_t);
+    bool ok = !r.rejected && std::isfinite(r.head_pan) && std::isfinite(r.stamp_t);
     for (int s = 0; s < 2 && ok; ++s) {
       ok = finite(r.q[s]) && (r.q[s].array() >= arms_[s]->lower().array() - 0.05).all() &&
            (r.q[s].array() <= arms_[s]->upper().array() + 0.05).all();

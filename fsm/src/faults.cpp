@@ -9,7 +9,7 @@ const char* fault_name(std::uint32_t bit) noexcept {
     case Faults::kRobotSilent:
       return "robot_silent";
     case Faults::kBadRobotReading:
-      return "bad_robot_reading";
+      return "robot_reading_bad";
     case Faults::kNonFiniteCommand:
       return "non_finite_command";
     case Faults::kOverruns:

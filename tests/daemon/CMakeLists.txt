@@ -14,3 +14,8 @@ valved_add_test(NAME lockstep_trial_test SOURCES lockstep_trial_test.cpp LIBS va
 valved_add_test(NAME tools_test SOURCES tools_test.cpp TIMEOUT 120)
 add_dependencies(tools_test valve-eval valve-vision)
 valved_add_test(NAME eval_plots_test SOURCES eval_plots_test.cpp LIBS valved::eval_plots TIMEOUT 60)
+# The robot over DDS (issue 22): the backend against a stand-in Baxter on loopback.
+valved_add_test(NAME dds_robot_backend_test SOURCES dds_robot_backend_test.cpp LIBS valved::backend_dds_robot valved_test_alloc TIMEOUT 120 LABELS daemon dds)
+# ... and through two processes: valve-simbot and valved (backend.kind: dds) on loopback.
+valved_add_test(NAME dds_robot_process_test SOURCES dds_robot_process_test.cpp LIBS valved::dds valved::config TIMEOUT 300 LABELS daemon dds)
+add_dependencies(dds_robot_process_test valved valvectl valve-simbot)

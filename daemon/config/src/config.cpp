@@ -1,6 +1,7 @@
 #include "daemon/config/config.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -251,6 +252,34 @@ void check_procedure(const ConfigReader& r, const ProcedureConfig& c) {
 }
 
 template <class V>
+void robot_topic_keys(V& v, RobotTopicsConfig& t) {
+  v.text("joint_states", t.joint_states);
+  v.text("left_command", t.left_command);
+  v.text("right_command", t.right_command);
+  v.text("head_command", t.head_command);
+  v.text("head_state", t.head_state);
+  v.text("robot_state", t.robot_state);
+}
+
+// A DDS topic name: what Cyclone accepts, and no ROS-style leading '/' (ROS 2 maps /a/b to rt/a/b).
+void check_robot_topics(const ConfigReader& r, const RobotTopicsConfig& t) {
+  for (const auto& [key, name] : {std::pair<const char*, const std::string&>{"joint_states", t.joint_states},
+                                  {"left_command", t.left_command},
+                                  {"right_command", t.right_command},
+                                  {"head_command", t.head_command},
+                                  {"head_state", t.head_state},
+                                  {"robot_state", t.robot_state}}) {
+    if (name.empty()) r.fail(key, "must not be empty");
+    if (name.front() == '/') r.fail(key, "a DDS topic name, not a ROS one: '" + name + "' is 'rt" + name + "' on DDS");
+    for (const char ch : name) {
+      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '/')) {
+        r.fail(key, "'" + name + "': only letters, digits, '_' and '/' in a topic name");
+      }
+    }
+  }
+}
+
+template <class V>
 void config_keys(V& v, Config& c) {
   v.section(
       "control", [&](V& s) { control_keys(s, c.control, c.core); },
@@ -273,6 +302,9 @@ void config_keys(V& v, Config& c) {
     s.text("scene", c.backend.scene);
     s.integer("seed", c.backend.seed, 0, 2147483647L);
     s.number("time_scale", c.backend.time_scale, Range::open_closed(0.0, 1000.0));
+    s.section(
+        "topics", [&](V& t) { robot_topic_keys(t, c.backend.topics); },
+        [&](const ConfigReader& r) { check_robot_topics(r, c.backend.topics); });
   });
   v.section("dds", [&](V& s) {
     s.integer("domain_id", c.dds.domain_id, 0, 232);

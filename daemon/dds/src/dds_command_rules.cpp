@@ -58,6 +58,13 @@ std::optional<std::string> validate_command(const Command& c, const CommandRules
       return std::nullopt;
     case CommandKind::kResume:
       if (state != "paused") return "cannot resume" + in_state + " (not paused)";
+      for (std::size_t f = 0; f < latest->fault_count && f < latest->faults.size(); ++f) {
+        // The robot backend's condition (daemon/backends/backend_robot.hpp): a person first.
+        const std::string_view name = latest->faults[f].view();
+        if (name == "robot_disabled" || name == "robot_estop" || name == "robot_error") {
+          return "cannot resume: " + std::string(name) + " (release the e-stop and enable the robot first)";
+        }
+      }
       return std::nullopt;
     case CommandKind::kAbort:
       if (state == "idle" || state == "aborting" || state == "fault") return "cannot abort" + in_state;

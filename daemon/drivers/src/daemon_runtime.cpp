@@ -125,12 +125,15 @@ struct Daemon::Impl {
     RobotSample reading;
     in.t = t;
     in.robot.valid = backends.robot->read(reading) && reading.valid;
+    in.robot.rejected = in.robot.valid && reading.rejected;
     if (in.robot.valid) {
       in.robot.stamp_t = reading.stamp_t;
       in.robot.q = reading.q;
       in.robot.head_pan = reading.head_pan;
-      last_reading = reading;
+      if (!reading.rejected) last_reading = reading;
+      robot_condition = reading.condition;
     }
+    const bool robot_ready = robot_condition == RobotCondition::kReady;
     for (int c = 0; c < fsm::kCameras; ++c) {
       std::uint64_t seq = 0;
       const auto& o = observations[static_cast<std::size_t>(c)].peek(&seq);
@@ -148,8 +151,17 @@ struct Daemon::Impl {
     in.command = {};
     Command dds;
     std::uint64_t source_id = 0;
-    if (endpoint && endpoint->pop_command(dds)) {
-      if (to_core(dds, in.command)) source_id = dds.id;
+    const fsm::State state = core.machine().state();
+    if (!robot_ready && state != fsm::State::kIdle && state != fsm::State::kPaused && state != fsm::State::kFault) {
+      // A robot that takes no commands (disabled, e-stopped): the job waits, paused, until the
+      // operator resumes it on a ready robot.
+      in.command.kind = fsm::CommandKind::kPause;
+    } else if (endpoint && endpoint->pop_command(dds)) {
+      if (!robot_ready && dds.kind == CommandKind::kResume) {
+        reject_for_robot(dds.id, t);
+      } else if (to_core(dds, in.command)) {
+        source_id = dds.id;
+      }
     } else if (!backends.robot->poll_operator(in.command)) {
       in.command = {};
     }
@@ -163,6 +175,7 @@ struct Daemon::Impl {
     core.tick(in, out);
     last_command.qdot = out.qdot;
     last_command.head_velocity = out.head_velocity;
+    if (!robot_ready) last_command = RobotCommandSample{};
     backends.robot->command(last_command);
 
     needed_mask.store(shell.camera_mask(), std::memory_order_relaxed);
@@ -178,6 +191,16 @@ struct Daemon::Impl {
     cycles.store(info.cycle + 1, std::memory_order_relaxed);
     if (options.hook.function != nullptr) options.hook.function(options.hook.context, info.cycle);
     return rt::CycleAction::kContinue;
+  }
+
+  void reject_for_robot(std::uint64_t command_id, double t) noexcept {
+    LogRecord r;
+    r.t = t;
+    r.event.kind = EventKind::kCommandRejected;
+    r.event.stamp_ns = DaemonClock::realtime_ns();
+    r.event.command_id = command_id;
+    r.event.reason.assign(fault_name(robot_condition));
+    log(r, true);
   }
 
   void report_events(double t) noexcept {
@@ -232,6 +255,15 @@ struct Daemon::Impl {
       log(r, true);
     }
     last_faults = faults;
+    if (robot_condition != last_condition && robot_condition != RobotCondition::kReady) {
+      LogRecord r;
+      r.t = t;
+      r.event.kind = EventKind::kFault;
+      r.event.stamp_ns = DaemonClock::realtime_ns();
+      r.event.reason.assign(fault_name(robot_condition));
+      log(r, true);
+    }
+    last_condition = robot_condition;
     if (mo.notice != fsm::Reason::kNone && mo.notice != last_notice) {
       LogRecord r;
       r.t = t;
@@ -344,6 +376,7 @@ struct Daemon::Impl {
       const std::uint32_t bit = 1u << b;
       if ((out.status.faults & bit) != 0) add_fault(fsm::fault_name(bit));
     }
+    if (robot_condition != RobotCondition::kReady) add_fault(fault_name(robot_condition));
     if (out.status.stale_hold) add_fault("stale_hold");
     if (m.multiple_lit_valves()) add_fault("multiple_lit_valves");
     for (int c = 0; c < 3; ++c) {
@@ -556,6 +589,8 @@ struct Daemon::Impl {
   RobotCommandSample last_command;
   fsm::Transition last_transition;
   std::uint32_t last_faults = 0;
+  RobotCondition robot_condition = RobotCondition::kReady;  ///< from the newest reading
+  RobotCondition last_condition = RobotCondition::kReady;
   fsm::Reason last_notice = fsm::Reason::kNone;
   std::uint32_t next_core_command = 0;
   std::array<std::uint64_t, 64> dds_ids{};  ///< core command id -> DDS command id (0: the schedule)
@@ -607,6 +642,15 @@ Daemon::~Daemon() {
 void Daemon::start() {
   Impl& m = *impl_;
   m.backends.robot->start();
+  if (!m.backends.robot->simulator()) {
+    // A robot over the wire is heard only after discovery: the first tick without a reading
+    // would latch robot_silent. One that stays silent this long faults as it should.
+    const auto until = std::chrono::steady_clock::now() + 5s;
+    RobotSample first;
+    while (std::chrono::steady_clock::now() < until &&
+           !(m.backends.robot->read(first) && first.valid && first.condition == RobotCondition::kReady))
+      std::this_thread::sleep_for(5ms);
+  }
   m.shell.start_planner();
   for (int c = 0; c < 3; ++c) {
     if (m.backends.cameras[static_cast<std::size_t>(c)])

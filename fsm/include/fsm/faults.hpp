@@ -9,7 +9,7 @@ namespace fsm {
 
 struct Faults {
   static constexpr std::uint32_t kRobotSilent = 1u << 0;       ///< no joint reading within the timeout
-  static constexpr std::uint32_t kBadRobotReading = 1u << 1;   ///< NaN or out-of-range joints
+  static constexpr std::uint32_t kBadRobotReading = 1u << 1;   ///< NaN, out-of-range or refused joints (robot_reading_bad)
   static constexpr std::uint32_t kNonFiniteCommand = 1u << 2;  ///< the law produced NaN/inf (never sent)
   static constexpr std::uint32_t kOverruns = 1u << 3;    ///< repeated deadline overruns (from the driver)
   static constexpr std::uint32_t kVisionDown = 1u << 4;  ///< an active camera silent far beyond its age

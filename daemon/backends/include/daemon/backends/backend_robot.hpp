@@ -13,9 +13,37 @@
 
 namespace valved {
 
+/// Whether the robot takes commands (Baxter's /robot/state). Anything but kReady is a fault
+/// that pauses the job; the simulator is always ready.
+enum class RobotCondition : std::uint8_t {
+  kReady,     ///< enabled, not stopped, no error
+  kDisabled,  ///< motors off (or no state heard yet)
+  kEstop,     ///< stopped: the e-stop (or another stop source)
+  kError,     ///< the robot reports an error
+};
+
+/// "robot_disabled", "robot_estop", "robot_error" (the status fault's name); "" for kReady.
+inline const char* fault_name(RobotCondition c) noexcept {
+  switch (c) {
+    case RobotCondition::kReady:
+      return "";
+    case RobotCondition::kDisabled:
+      return "robot_disabled";
+    case RobotCondition::kEstop:
+      return "robot_estop";
+    case RobotCondition::kError:
+      return "robot_error";
+  }
+  return "robot_error";
+}
+
 /// The robot's joint state at one instant, on the DaemonClock.
 struct RobotSample {
   bool valid = false;
+  /// The backend refused this reading (a joint missing, or a jump beyond a joint's speed since
+  /// the last one): the control core faults robot_reading_bad and does not use it.
+  bool rejected = false;
+  RobotCondition condition = RobotCondition::kReady;
   double stamp_t = 0.0;  ///< when it was measured [s]
   std::array<kinematics::JointVector, 2> q{kinematics::JointVector::Zero(),
                                            kinematics::JointVector::Zero()};  ///< by Side [rad]

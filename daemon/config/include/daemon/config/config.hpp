@@ -101,11 +101,23 @@ struct RobotConfig {
   std::string model = "robot/baxter.yaml";  ///< resolved to an absolute path by load_config
 };
 
+/// backend.topics: the robot's DDS topics (kind dds), Baxter's through a ROS 2 bridge by default
+/// (docs/dds-robot.md).
+struct RobotTopicsConfig {
+  std::string joint_states = "rt/robot/joint_states";             ///< sensor_msgs JointState_, in
+  std::string left_command = "rt/robot/limb/left/joint_command";  ///< JointCommand_, out
+  std::string right_command = "rt/robot/limb/right/joint_command";
+  std::string head_command = "rt/robot/head/command_head_pan";  ///< HeadPanCommand_, out
+  std::string head_state = "rt/robot/head/head_state";          ///< HeadState_, in
+  std::string robot_state = "rt/robot/state";                   ///< AssemblyState_, in
+};
+
 struct BackendConfig {
   std::string kind = "sim";                 ///< "sim" (default) or "dds"
   std::string scene = "scenes/paper.yaml";  ///< sim: resolved path of the scene file
   long seed = 1;
   double time_scale = 1.0;  ///< sim: simulated seconds per wall second
+  RobotTopicsConfig topics;  ///< dds: the robot's topics
 };
 
 /// OMG DDS Security (Cyclone's builtin PKI-DH authentication, access control and AES-GCM

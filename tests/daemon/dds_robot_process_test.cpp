@@ -1,0 +1,264 @@
+// The robot over DDS through two real processes (issue 22): valve-simbot plays Baxter on its
+// topics, valved runs with backend.kind: dds, both on the loopback Cyclone configuration; the
+// operator is valvectl (and a DdsClient here, for event time stamps). The cameras are off in
+// these configs: cameras over DDS are not in this branch, so the jobs here run up to the head
+// search (the head moves; the arms hold), which is what these safety paths need.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include "child_process.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/dds/dds_client.hpp"
+#include "run_command.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using testing_support::ChildProcess;
+
+const std::string kValved = std::string(VALVED_BINARY_DIR) + "/bin/valved";
+const std::string kSimbot = std::string(VALVED_BINARY_DIR) + "/bin/valve-simbot";
+
+/// etc/valved.yaml for the DDS backend: absolute paths, its own robot id and topic prefix (so
+/// tests running at once do not hear each other), cameras off, the given joint-state timeout.
+struct TestConfig {
+  std::string path, robot;
+};
+TestConfig dds_config(const std::string& name, double robot_state_timeout_s) {
+  std::ifstream in(VALVED_SOURCE_DIR "/etc/valved.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string t = ss.str();
+  const std::string robot = name + "-" + std::to_string(::getpid());
+  auto set_in = [&t](const std::string& section, const std::string& keys) {
+    const std::size_t at = t.find("\n" + section + ":");
+    if (at == std::string::npos) {
+      t += section + ":\n" + keys;
+    } else {
+      t.insert(t.find('\n', at + 1) + 1, keys);
+    }
+  };
+  const std::string model = "model: robot/baxter.yaml";
+  t.replace(t.find(model), model.size(), "model: " VALVED_SOURCE_DIR "/etc/robot/baxter.yaml");
+  std::string topics = "  topics:\n";
+  for (const auto& [key, tail] : {std::pair<const char*, const char*>{"joint_states", "joint_states"},
+                                  {"left_command", "limb/left/joint_command"},
+                                  {"right_command", "limb/right/joint_command"},
+                                  {"head_command", "head/command_head_pan"},
+                                  {"head_state", "head/head_state"},
+                                  {"robot_state", "state"}}) {
+    std::string id = robot;
+    for (char& ch : id) ch = ch == '-' ? '_' : ch;
+    topics += std::string("    ") + key + ": rt/" + id + "/robot/" + tail + "\n";
+  }
+  set_in("backend", "  kind: dds\n  scene: " VALVED_SOURCE_DIR "/etc/scenes/paper.yaml\n" + topics);
+  set_in("dds", "  config: " VALVED_SOURCE_DIR "/etc/cyclonedds-loopback.xml\n  robot_id: " + robot + "\n");
+  set_in("control", "  robot_state_timeout_s: " + std::to_string(robot_state_timeout_s) + "\n");
+  set_in("cameras", "  head: {enabled: false}\n  left_hand: {enabled: false}\n  right_hand: {enabled: false}\n");
+  const std::string path = (std::filesystem::temp_directory_path() / (robot + ".yaml")).string();
+  std::ofstream(path) << t;
+  return {path, robot};
+}
+
+testing_support::ProcessResult valvectl(const TestConfig& c, const std::string& args) {
+  return testing_support::run_command(std::string(VALVED_BINARY_DIR) + "/bin/valvectl --config " + c.path +
+                                      " --robot " + c.robot + " --timeout 10 " + args);
+}
+
+std::string state_of(const TestConfig& c) {
+  const auto r =
+      valvectl(c, "status --json | python3 -c 'import json,sys; d=json.load(sys.stdin); print(d[\"state\"], "
+                  "\",\".join(d[\"faults\"]))'");
+  return r.output;
+}
+
+/// The simbot's --report: when each command that moved something came (simbot time).
+std::vector<double> motion_times(const std::string& report_path) {
+  std::ifstream in(report_path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string t = ss.str();
+  std::vector<double> out;
+  const std::size_t at = t.find("\"motion_t\": [");
+  if (at == std::string::npos) return out;
+  std::istringstream list(t.substr(at + 13, t.find(']', at) - at - 13));
+  std::string item;
+  while (std::getline(list, item, ',')) out.push_back(std::stod(item));
+  return out;
+}
+/// A transition as valved prints it ("%-22s -> %-22s (%s)").
+std::string transition(const std::string& from, const std::string& to, const std::string& reason) {
+  auto pad = [](std::string x) { return x + std::string(x.size() < 22 ? 22 - x.size() : 0, ' '); };
+  return pad(from) + " -> " + pad(to) + " (" + reason + ")";
+}
+
+int motions_between(const std::vector<double>& t, double from, double to) {
+  int n = 0;
+  for (double x : t) n += x >= from && x <= to ? 1 : 0;
+  return n;
+}
+
+/// simbot then valved, both running and the daemon idle on a ready robot.
+struct Pair {
+  Pair(const TestConfig& c, std::vector<std::string> simbot_args)
+      : bot([&] {
+          std::vector<std::string> a{kSimbot, "--config", c.path, "--report", c.path + ".report.json"};
+          a.insert(a.end(), simbot_args.begin(), simbot_args.end());
+          return a;
+        }()),
+        daemon({kValved, "--config", c.path}) {}
+  ChildProcess bot;
+  ChildProcess daemon;
+};
+
+TEST(DdsRobotProcess, SimbotKilledTheDaemonFaultsRobotSilentWithinATenthOfASecond) {
+  const TestConfig c = dds_config("dds-kill", 0.06);
+  ChildProcess bot({kSimbot, "--config", c.path});
+  ASSERT_TRUE(bot.wait_for_output("valve-simbot: running", 30.0)) << bot.output();
+  ChildProcess daemon({kValved, "--config", c.path});
+  ASSERT_TRUE(daemon.wait_for_output("valved: running (dds backend", 30.0)) << daemon.output();
+  valved::Config config = valved::load_config(c.path);
+  valved::DdsClient client(config.dds);
+  const auto until = Clock::now() + std::chrono::seconds(20);
+  bool ready = false;
+  while (!ready && Clock::now() < until) {
+    const auto st = client.status(c.robot, 1.0);
+    ready = st && st->snapshot.state == "idle" && st->snapshot.fault_count == 0;
+  }
+  ASSERT_TRUE(ready) << daemon.output();
+  while (client.next_event(c.robot, 0.2)) {
+  }
+  const std::int64_t killed_ns = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+  }();
+  bot.kill_now();
+  std::int64_t fault_ns = 0;
+  const auto end = Clock::now() + std::chrono::seconds(5);
+  while (fault_ns == 0 && Clock::now() < end) {
+    const auto e = client.next_event(c.robot, 0.5);
+    if (e && e->event.kind == valved::EventKind::kFault &&
+        std::string(e->event.reason.view()).find("robot_silent") != std::string::npos)
+      fault_ns = e->event.stamp_ns;
+  }
+  ASSERT_NE(fault_ns, 0) << "no robot_silent event\n" << daemon.output();
+  const double after_s = 1e-9 * static_cast<double>(fault_ns - killed_ns);
+  EXPECT_GE(after_s, 0.0);
+  EXPECT_LT(after_s, 0.1) << daemon.output();
+  std::printf("robot_silent %.1f ms after the simbot was killed\n", after_s * 1e3);
+  ::kill(daemon.pid(), SIGTERM);
+  EXPECT_EQ(daemon.wait_exit(10.0), 0) << daemon.output();
+  std::filesystem::remove(c.path);
+}
+
+TEST(DdsRobotProcess, EstopMidJobPausesItNamedAndOnlyResumeOnAReadyRobotRestartsIt) {
+  // The e-stop at 10 s of simbot time, released and the robot re-enabled 4 s later.
+  const TestConfig c = dds_config("dds-estop", 0.5);
+  Pair p(c, {"--estop-at", "10", "--estop-for", "4"});
+  ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
+  const auto target = valvectl(c, "target left/b:cw:90");
+  ASSERT_EQ(target.exit_code, 0) << target.output;
+  ASSERT_TRUE(p.daemon.wait_for_output("-> head_search", 10.0)) << p.daemon.output();
+  ASSERT_TRUE(p.daemon.wait_for_output("FAULT: robot_estop", 20.0)) << p.daemon.output();
+  ASSERT_TRUE(p.daemon.wait_for_output(transition("head_search", "paused", "pause_command"), 2.0)) << p.daemon.output();
+  const auto refused = valvectl(c, "resume");
+  EXPECT_EQ(refused.exit_code, 3) << refused.output;
+  EXPECT_NE(refused.output.find("robot_estop"), std::string::npos) << refused.output;
+  // Released and enabled: the fault goes, the job stays paused until the operator says.
+  const auto until = Clock::now() + std::chrono::seconds(15);
+  std::string s = state_of(c);
+  while (s.find("robot_estop") != std::string::npos && Clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    s = state_of(c);
+  }
+  ASSERT_EQ(s.find("robot_estop"), std::string::npos) << s;
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  EXPECT_EQ(state_of(c).rfind("paused", 0), 0u) << state_of(c);
+  const std::size_t mark = p.daemon.output().size();
+  const auto resumed = valvectl(c, "resume");
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_TRUE(p.daemon.wait_for_output(transition("paused", "head_search", "resume_command"), 5.0, mark))
+      << p.daemon.output();
+  ::kill(p.daemon.pid(), SIGTERM);
+  EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
+  ::kill(p.bot.pid(), SIGTERM);
+  EXPECT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
+  // The robot's own record: nothing non-zero reached either arm while it was stopped, and no
+  // head target from 0.1 s after the e-stop to its release; the head did move before it.
+  EXPECT_NE(p.bot.output().find("\"nonzero_while_held\": 0, "), std::string::npos) << p.bot.output();
+  const auto motions = motion_times(c.path + ".report.json");
+  EXPECT_GT(motions_between(motions, 8.0, 10.0), 0) << "the head search did not move the head";
+  EXPECT_EQ(motions_between(motions, 10.1, 14.0), 0);
+  for (const auto& f : {c.path, c.path + ".report.json"}) std::filesystem::remove(f);
+}
+
+TEST(DdsRobotProcess, NanJumpAndSilenceFaultAndNothingMovesUntilTheOperatorStartsAgain) {
+  // Bad readings from the simbot at 8 s (a NaN), 16 s (left_s0 0.5 rad off) and 24 s (0.5 s of
+  // silence, beyond 3 control periods): each faults the daemon, after each the test waits 3.5 s,
+  // checks the fault holds, and starts a new job (stop, target).
+  const TestConfig c = dds_config("dds-bad", 0.06);
+  Pair p(c, {"--nan-at", "8", "--jump-at", "16", "--silent-at", "24", "--silent-for", "0.5"});
+  ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
+  std::size_t mark = 0;
+  for (const char* fault : {"FAULT: robot_reading_bad", "FAULT: robot_reading_bad", "FAULT: robot_silent"}) {
+    const auto stop = valvectl(c, "stop");
+    EXPECT_EQ(stop.exit_code, 0) << stop.output;
+    const auto target = valvectl(c, "target left/b:cw:90");
+    ASSERT_EQ(target.exit_code, 0) << target.output;
+    ASSERT_TRUE(p.daemon.wait_for_output("-> head_search", 10.0, mark)) << p.daemon.output();
+    ASSERT_TRUE(p.daemon.wait_for_output(fault, 20.0, mark)) << fault << "\n" << p.daemon.output();
+    mark = p.daemon.output().find(fault, mark) + 1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(3500));
+    EXPECT_EQ(state_of(c).rfind("fault", 0), 0u) << state_of(c);
+  }
+  ::kill(p.daemon.pid(), SIGTERM);
+  EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
+  ::kill(p.bot.pid(), SIGTERM);
+  EXPECT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
+  const auto motions = motion_times(c.path + ".report.json");
+  for (double at : {8.0, 16.0, 24.0}) {
+    EXPECT_GT(motions_between(motions, at - 1.0, at), 0) << "the head was not moving before " << at << " s";
+    EXPECT_EQ(motions_between(motions, at + 0.1, at + 3.0), 0) << "a command moved the robot after " << at << " s";
+  }
+  for (const auto& f : {c.path, c.path + ".report.json"}) std::filesystem::remove(f);
+}
+
+TEST(DdsRobotProcess, SigtermLeavesALastZeroCommandOnBothLimbsAtTheRobot) {
+  const TestConfig c = dds_config("dds-term", 0.5);
+  Pair p(c, {});
+  ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
+  const auto target = valvectl(c, "target left/b:cw:90");
+  ASSERT_EQ(target.exit_code, 0) << target.output;
+  ASSERT_TRUE(p.daemon.wait_for_output("-> head_search", 10.0)) << p.daemon.output();
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  ::kill(p.daemon.pid(), SIGTERM);
+  EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
+  EXPECT_NE(p.daemon.output().find("last command max |v| 0.000000 rad/s (zero velocity)"), std::string::npos)
+      << p.daemon.output();
+  ::kill(p.bot.pid(), SIGTERM);
+  EXPECT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
+  const std::string& out = p.bot.output();
+  // Both limbs' last command at the robot is zero, and it came: the limbs had commands.
+  for (const char* limb : {"\"left\": {", "\"right\": {"}) {
+    const std::size_t at = out.find(limb);
+    ASSERT_NE(at, std::string::npos) << out;
+    const std::string rec = out.substr(at, out.find('}', at) - at);
+    EXPECT_NE(rec.find("\"last_max_abs\": 0,"), std::string::npos) << rec;
+    EXPECT_EQ(rec.find("\"commands\": 0,"), std::string::npos) << rec;
+  }
+  std::filesystem::remove(c.path);
+  std::filesystem::remove(c.path + ".report.json");
+}
+
+}  // namespace

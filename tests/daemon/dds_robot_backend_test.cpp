@@ -345,25 +345,38 @@ class Cdr {
   std::vector<std::uint8_t> bytes_;
 };
 
-/// The payload (after the 4-byte encapsulation header) of sample as Cyclone serializes it, and
-/// the topic's type name.
-std::vector<std::uint8_t> serialized(const dds_topic_descriptor_t& desc, const void* sample, std::string& type) {
+/// The payload (after the 4-byte encapsulation header) of sample as Cyclone puts it on the wire
+/// (written and taken back as CDR on loopback), and the topic's type name.
+template <class T>
+std::vector<std::uint8_t> serialized(const dds_topic_descriptor_t& desc, const T& sample, std::string& type) {
   valved::DdsConfig c;
   c.config = VALVED_SOURCE_DIR "/etc/cyclonedds-loopback.xml";
   valved::DdsParticipant p(c);
   const std::string name = "valved_test/idl_" + std::to_string(::getpid());
   valved::DdsTopic topic(p, desc, name.c_str(), valved::DdsTopicKind::kRos);
+  valved::DdsReader<T> reader(topic);
+  valved::DdsWriter<T> writer(topic);
   char buf[256] = {};
   dds_get_type_name(topic.get(), buf, sizeof buf);
   type = buf;
-  ddsi_serdata* sd = ddsi_serdata_from_sample(
-      reinterpret_cast<const ddsi_sertype*>(dds_get_entity_sertype(topic.get())), SDK_DATA, sample);
   std::vector<std::uint8_t> out;
-  if (sd == nullptr) return out;
-  out.resize(ddsi_serdata_size(sd));
-  ddsi_serdata_to_ser(sd, 0, out.size(), out.data());
-  ddsi_serdata_unref(sd);
-  EXPECT_GE(out.size(), 4u);
+  const auto deadline = Clock::now() + std::chrono::seconds(10);
+  while (reader.matched() == 0 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_EQ(writer.write(sample), DDS_RETCODE_OK);
+  while (out.empty() && Clock::now() < deadline) {
+    reader.wait(0.1);
+    ddsi_serdata* sd = nullptr;
+    dds_sample_info_t info;
+    if (dds_takecdr(reader.get(), &sd, 1, &info, DDS_ANY_STATE) == 1) {
+      out.resize(ddsi_serdata_size(sd));
+      ddsi_serdata_to_ser(sd, 0, out.size(), out.data());
+      ddsi_serdata_unref(sd);
+    }
+  }
+  if (out.size() < 4) {
+    ADD_FAILURE() << "no sample came back on loopback";
+    return out;
+  }
   EXPECT_EQ(out[1], 0x01) << "not XCDR1 little-endian";
   return std::vector<std::uint8_t>(out.begin() + 4, out.end());
 }
@@ -390,7 +403,7 @@ TEST(BaxterIdl, JointCommandBytesMatchTheRos2Layout) {
   cdr.str("left_s0");
   cdr.str("left_w2");
   std::string type;
-  const auto got = serialized(baxter_core_msgs_msg_dds__JointCommand__desc, &m, type);
+  const auto got = serialized(baxter_core_msgs_msg_dds__JointCommand__desc, m, type);
   EXPECT_EQ(type, "baxter_core_msgs::msg::dds_::JointCommand_");
   EXPECT_EQ(prefix(got, cdr.bytes().size()), cdr.bytes());
 }
@@ -402,7 +415,7 @@ TEST(BaxterIdl, HeadAndAssemblyStateBytesMatchTheRos2Layout) {
   ch.put<double>(0.5);
   ch.put<std::uint8_t>(1);
   std::string type;
-  EXPECT_EQ(prefix(serialized(baxter_core_msgs_msg_dds__HeadPanCommand__desc, &h, type), ch.bytes().size()),
+  EXPECT_EQ(prefix(serialized(baxter_core_msgs_msg_dds__HeadPanCommand__desc, h, type), ch.bytes().size()),
             ch.bytes());
   EXPECT_EQ(type, "baxter_core_msgs::msg::dds_::HeadPanCommand_");
 
@@ -410,13 +423,13 @@ TEST(BaxterIdl, HeadAndAssemblyStateBytesMatchTheRos2Layout) {
   Cdr chs;
   chs.put<double>(-0.5);
   for (std::uint8_t b : {1, 0, 1}) chs.put<std::uint8_t>(b);
-  EXPECT_EQ(prefix(serialized(baxter_core_msgs_msg_dds__HeadState__desc, &hs, type), chs.bytes().size()), chs.bytes());
+  EXPECT_EQ(prefix(serialized(baxter_core_msgs_msg_dds__HeadState__desc, hs, type), chs.bytes().size()), chs.bytes());
   EXPECT_EQ(type, "baxter_core_msgs::msg::dds_::HeadState_");
 
   baxter_core_msgs_msg_dds__AssemblyState_ a{true, false, true, 3, 4};
   Cdr ca;
   for (std::uint8_t b : {1, 0, 1, 3, 4}) ca.put<std::uint8_t>(b);
-  EXPECT_EQ(prefix(serialized(baxter_core_msgs_msg_dds__AssemblyState__desc, &a, type), ca.bytes().size()), ca.bytes());
+  EXPECT_EQ(prefix(serialized(baxter_core_msgs_msg_dds__AssemblyState__desc, a, type), ca.bytes().size()), ca.bytes());
   EXPECT_EQ(type, "baxter_core_msgs::msg::dds_::AssemblyState_");
 }
 

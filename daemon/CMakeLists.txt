@@ -23,6 +23,6 @@ add_subdirectory(simbot)
 add_executable(valved main.cpp)
 # The simulator (and its scene loader) only through the sim backend.
 target_link_libraries(valved PRIVATE valved::config valved::drivers valved::backend_sim valved::backend_camera
-                                     valved::backend_dds_robot)
+                                     valved::backend_dds_robot valved::camera_world_tee)
 
 add_subdirectory(tools)

@@ -13,6 +13,7 @@
 
 #include "daemon/backends/camera/backend_opencv_camera.hpp"
 #include "daemon/backends/dds/backend_dds_robot.hpp"
+#include "daemon/backends/dds/camera_world_tee.hpp"
 #include "daemon/backends/sim/backend_sim.hpp"
 #include "daemon/backends/sim/sim_mapping.hpp"
 #include "daemon/config/config.hpp"
@@ -130,31 +131,34 @@ int main(int argc, char** argv) {
     const sim::Scene scene = valved::load_scene(a.scene.empty() ? config.backend.scene : a.scene, robot);
     const valved::DaemonClock clock(on_robot ? 1.0 : config.backend.time_scale);
 
+    const std::array<const valved::CameraConfig*, 3> cams{&config.cameras.head, &config.cameras.left_hand,
+                                                          &config.cameras.right_hand};
+    bool sim_cameras = false;
+    for (const valved::CameraConfig* cc : cams) sim_cameras = sim_cameras || (cc->enabled && cc->device == "sim");
+    // The robot's world with the simulator; with the DDS robot, a world that only renders the
+    // cameras (CameraWorldTee), until cameras come over DDS.
     std::unique_ptr<valved::SimBackend> sim;
-    if (!on_robot) {
+    if (!on_robot || sim_cameras) {
       sim = std::make_unique<valved::SimBackend>(config, robot, scene,
                                                  static_cast<std::uint64_t>(config.backend.seed), clock);
     }
-    valved::SimBackend* sim_ptr = sim.get();
+    valved::SimBackend* sim_ptr = on_robot ? nullptr : sim.get();
     valved::DaemonBackends backends;
-    const std::array<const valved::CameraConfig*, 3> cams{&config.cameras.head, &config.cameras.left_hand,
-                                                          &config.cameras.right_hand};
     for (int c = 0; c < 3; ++c) {
       const valved::CameraConfig& cc = *cams[static_cast<std::size_t>(c)];
       if (!cc.enabled) continue;
-      if (cc.device == "sim" && !sim) {
-        static constexpr const char* kKeys[] = {"head", "left_hand", "right_hand"};
-        std::fprintf(stderr, "valved: %s: cameras.%s.device: 'sim' needs backend.kind sim\n", config.file.c_str(),
-                     kKeys[c]);
-        return kExitUsage;
-      }
       backends.cameras[static_cast<std::size_t>(c)] =
           cc.device == "sim"
               ? sim->camera(static_cast<fsm::CameraId>(c))
               : std::unique_ptr<valved::CameraBackend>(std::make_unique<valved::OpenCvCamera>(cc, clock));
     }
-    if (sim) {
+    if (!on_robot) {
       backends.robot = std::move(sim);
+    } else if (sim) {
+      std::printf("valved: cameras rendered by an in-process simulator world driven by the same commands "
+                  "as the robot (a stand-in until cameras over DDS)\n");
+      backends.robot = std::make_unique<valved::CameraWorldTee>(
+          std::make_unique<valved::DdsRobotBackend>(config, robot, clock), *sim);
     } else {
       backends.robot = std::make_unique<valved::DdsRobotBackend>(config, robot, clock);
     }

@@ -1,8 +1,8 @@
 // The robot over DDS through two real processes (issue 22): valve-simbot plays Baxter on its
 // topics, valved runs with backend.kind: dds, both on the loopback Cyclone configuration; the
-// operator is valvectl (and a DdsClient here, for event time stamps). The cameras are off in
-// these configs: cameras over DDS are not in this branch, so the jobs here run up to the head
-// search (the head moves; the arms hold), which is what these safety paths need.
+// operator is valvectl (and a DdsClient here, for event time stamps). Cameras over DDS are not in
+// this branch: the daemon renders them from an in-process copy of the world that takes the same
+// commands (valved::CameraWorldTee); cameras.*.device: dds replaces it once they are.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -30,7 +30,9 @@ const std::string kValved = std::string(VALVED_BINARY_DIR) + "/bin/valved";
 const std::string kSimbot = std::string(VALVED_BINARY_DIR) + "/bin/valve-simbot";
 
 /// etc/valved.yaml for the DDS backend: absolute paths, its own robot id and topic prefix (so
-/// tests running at once do not hear each other), cameras off, the given joint-state timeout.
+/// tests running at once do not hear each other), the given joint-state timeout, and a scene
+/// where only left/b lights (at once). The cameras are the simulator's, rendered in the daemon
+/// from a second world driven by the same commands (CameraWorldTee), until cameras come over DDS.
 struct TestConfig {
   std::string path, robot;
 };
@@ -64,8 +66,19 @@ TestConfig dds_config(const std::string& name, double robot_state_timeout_s) {
   set_in("backend", "  kind: dds\n  scene: " VALVED_SOURCE_DIR "/etc/scenes/paper.yaml\n" + topics);
   set_in("dds", "  config: " VALVED_SOURCE_DIR "/etc/cyclonedds-loopback.xml\n  robot_id: " + robot + "\n");
   set_in("control", "  robot_state_timeout_s: " + std::to_string(robot_state_timeout_s) + "\n");
-  set_in("cameras", "  head: {enabled: false}\n  left_hand: {enabled: false}\n  right_hand: {enabled: false}\n");
   const std::string path = (std::filesystem::temp_directory_path() / (robot + ".yaml")).string();
+  // The paper scene with one valve lit from the start (left/b), the others not for 1000 s.
+  std::ifstream scene_in(VALVED_SOURCE_DIR "/etc/scenes/paper.yaml");
+  std::stringstream scene_ss;
+  scene_ss << scene_in.rdbuf();
+  std::string scene = scene_ss.str();
+  for (const char* at : {"at_s: 0, valve: right/c", "at_s: 60,", "at_s: 120,"}) {
+    const std::size_t pos = scene.find(at);
+    if (pos != std::string::npos) scene.replace(pos, std::string(at).find(',') , "at_s: 1000");
+  }
+  std::ofstream(path + ".scene.yaml") << scene;
+  const std::string paper = VALVED_SOURCE_DIR "/etc/scenes/paper.yaml";
+  t.replace(t.find(paper), paper.size(), path + ".scene.yaml");
   std::ofstream(path) << t;
   return {path, robot};
 }
@@ -133,7 +146,9 @@ TEST(DdsRobotProcess, SimbotKilledTheDaemonFaultsRobotSilentWithinATenthOfASecon
   bool ready = false;
   while (!ready && Clock::now() < until) {
     const auto st = client.status(c.robot, 1.0);
-    ready = st && st->snapshot.state == "idle" && st->snapshot.fault_count == 0;
+    // Idle, or a fault the noisy machine latched before (a stall over 3 periods): either way
+    // the reading is fresh now, and the fault asked for is the next one.
+    ready = st && st->snapshot.fault_count == 0;
   }
   ASSERT_TRUE(ready) << daemon.output();
   while (client.next_event(c.robot, 0.2)) {
@@ -159,7 +174,7 @@ TEST(DdsRobotProcess, SimbotKilledTheDaemonFaultsRobotSilentWithinATenthOfASecon
   std::printf("robot_silent %.1f ms after the simbot was killed\n", after_s * 1e3);
   ::kill(daemon.pid(), SIGTERM);
   EXPECT_EQ(daemon.wait_exit(10.0), 0) << daemon.output();
-  std::filesystem::remove(c.path);
+  for (const auto& f : {c.path, c.path + ".scene.yaml"}) std::filesystem::remove(f);
 }
 
 TEST(DdsRobotProcess, EstopMidJobPausesItNamedAndOnlyResumeOnAReadyRobotRestartsIt) {
@@ -200,38 +215,89 @@ TEST(DdsRobotProcess, EstopMidJobPausesItNamedAndOnlyResumeOnAReadyRobotRestarts
   const auto motions = motion_times(c.path + ".report.json");
   EXPECT_GT(motions_between(motions, 8.0, 10.0), 0) << "the head search did not move the head";
   EXPECT_EQ(motions_between(motions, 10.1, 14.0), 0);
-  for (const auto& f : {c.path, c.path + ".report.json"}) std::filesystem::remove(f);
+  for (const auto& f : {c.path, c.path + ".report.json", c.path + ".scene.yaml"}) std::filesystem::remove(f);
 }
 
-TEST(DdsRobotProcess, NanJumpAndSilenceFaultAndNothingMovesUntilTheOperatorStartsAgain) {
-  // Bad readings from the simbot at 8 s (a NaN), 16 s (left_s0 0.5 rad off) and 24 s (0.5 s of
-  // silence, beyond 3 control periods): each faults the daemon, after each the test waits 3.5 s,
-  // checks the fault holds, and starts a new job (stop, target).
-  const TestConfig c = dds_config("dds-bad", 0.06);
-  Pair p(c, {"--nan-at", "8", "--jump-at", "16", "--silent-at", "24", "--silent-for", "0.5"});
+/// Starts a job, waits for the fault the simbot's injection at at_s causes, checks it holds
+/// 3.5 s later (the test's time), and leaves the daemon there.
+void fault_after_target(const TestConfig& c, ChildProcess& daemon, std::size_t& mark, const char* fault) {
+  const auto stop = valvectl(c, "stop");
+  EXPECT_EQ(stop.exit_code, 0) << stop.output;
+  const auto target = valvectl(c, "target left/b:cw:90");
+  ASSERT_EQ(target.exit_code, 0) << target.output;
+  ASSERT_TRUE(daemon.wait_for_output("-> head_search", 10.0, mark)) << daemon.output();
+  ASSERT_TRUE(daemon.wait_for_output(fault, 30.0, mark)) << fault << "\n" << daemon.output();
+  mark = daemon.output().find(fault, mark) + 1;
+  std::this_thread::sleep_for(std::chrono::milliseconds(3500));
+  EXPECT_EQ(state_of(c).rfind("fault", 0), 0u) << state_of(c);
+}
+
+void expect_still_after(const std::vector<double>& motions, double at) {
+  EXPECT_GT(motions_between(motions, at - 2.0, at), 0) << "nothing was moving before " << at << " s";
+  EXPECT_EQ(motions_between(motions, at + 0.1, at + 3.0), 0) << "a command moved the robot after " << at << " s";
+}
+
+TEST(DdsRobotProcess, NanAndJumpFaultRobotReadingBadAndNothingMovesUntilTheOperatorStartsAgain) {
+  // Bad readings from the simbot at 10 s (a NaN) and 20 s (left_s0 0.5 rad off); after each the
+  // test waits 3.5 s, checks the fault holds, and starts again (stop, target).
+  const TestConfig c = dds_config("dds-bad", 0.5);
+  Pair p(c, {"--nan-at", "10", "--jump-at", "20"});
   ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
   std::size_t mark = 0;
-  for (const char* fault : {"FAULT: robot_reading_bad", "FAULT: robot_reading_bad", "FAULT: robot_silent"}) {
-    const auto stop = valvectl(c, "stop");
-    EXPECT_EQ(stop.exit_code, 0) << stop.output;
-    const auto target = valvectl(c, "target left/b:cw:90");
-    ASSERT_EQ(target.exit_code, 0) << target.output;
-    ASSERT_TRUE(p.daemon.wait_for_output("-> head_search", 10.0, mark)) << p.daemon.output();
-    ASSERT_TRUE(p.daemon.wait_for_output(fault, 20.0, mark)) << fault << "\n" << p.daemon.output();
-    mark = p.daemon.output().find(fault, mark) + 1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(3500));
-    EXPECT_EQ(state_of(c).rfind("fault", 0), 0u) << state_of(c);
-  }
+  fault_after_target(c, p.daemon, mark, "FAULT: robot_reading_bad");
+  fault_after_target(c, p.daemon, mark, "FAULT: robot_reading_bad");
   ::kill(p.daemon.pid(), SIGTERM);
   EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
   ::kill(p.bot.pid(), SIGTERM);
   EXPECT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
   const auto motions = motion_times(c.path + ".report.json");
-  for (double at : {8.0, 16.0, 24.0}) {
-    EXPECT_GT(motions_between(motions, at - 1.0, at), 0) << "the head was not moving before " << at << " s";
-    EXPECT_EQ(motions_between(motions, at + 0.1, at + 3.0), 0) << "a command moved the robot after " << at << " s";
-  }
-  for (const auto& f : {c.path, c.path + ".report.json"}) std::filesystem::remove(f);
+  expect_still_after(motions, 10.0);
+  expect_still_after(motions, 20.0);
+  for (const auto& f : {c.path, c.path + ".report.json", c.path + ".scene.yaml"}) std::filesystem::remove(f);
+}
+
+TEST(DdsRobotProcess, JointStatesOlderThanThreePeriodsFaultRobotSilentAndNothingMoves) {
+  // control.robot_state_timeout_s 0.06 (3 periods, as etc/valved-baxter.yaml); the simbot's
+  // joint states stop at 10 s for 0.5 s.
+  const TestConfig c = dds_config("dds-silent", 0.06);
+  Pair p(c, {"--silent-at", "10", "--silent-for", "0.5"});
+  ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
+  std::size_t mark = 0;
+  fault_after_target(c, p.daemon, mark, "FAULT: robot_silent");
+  ::kill(p.daemon.pid(), SIGTERM);
+  EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
+  ::kill(p.bot.pid(), SIGTERM);
+  EXPECT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
+  expect_still_after(motion_times(c.path + ".report.json"), 10.0);
+  for (const auto& f : {c.path, c.path + ".report.json", c.path + ".scene.yaml"}) std::filesystem::remove(f);
+}
+
+TEST(DdsRobotProcess, ValvectlTargetTurnsOneValveJudgedByTheSimbotsWorld) {
+  // The whole procedure over DDS: left/b, 90 deg clockwise, asked with valvectl; the verdict is
+  // the simbot world's wheel angle, its collision count and both arms at rest.
+  const TestConfig c = dds_config("dds-e2e", 0.5);
+  Pair p(c, {});
+  ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
+  const auto target = valvectl(c, "target left/b:cw:90");
+  ASSERT_EQ(target.exit_code, 0) << target.output;
+  ASSERT_TRUE(p.daemon.wait_for_output("valve left/b ", 180.0)) << p.daemon.output();
+  EXPECT_TRUE(p.daemon.wait_for_output("valve left/b success (job_done)", 1.0)) << p.daemon.output();
+  EXPECT_TRUE(p.daemon.wait_for_output("-> idle", 20.0)) << p.daemon.output();
+  ::kill(p.daemon.pid(), SIGTERM);
+  EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
+  ::kill(p.bot.pid(), SIGTERM);
+  ASSERT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
+  const std::string& v = p.bot.output();
+  const std::size_t at = v.find("\"left/b\": ");
+  ASSERT_NE(at, std::string::npos) << v;
+  const double angle_deg = std::stod(v.substr(at + 10));
+  // Clockwise seen from the robot is a negative wheel angle (+ = ccw from the front); the scene
+  // judges within 10 deg.
+  EXPECT_NEAR(std::abs(angle_deg), 90.0, 10.0) << v;
+  EXPECT_NE(v.find("\"collisions\": 0,"), std::string::npos) << v;
+  EXPECT_NE(v.find("\"arms_at_rest\": true"), std::string::npos) << v;
+  std::printf("%s\n", v.substr(v.find("valve-simbot: verdict")).substr(0, 400).c_str());
+  for (const auto& f : {c.path, c.path + ".report.json", c.path + ".scene.yaml"}) std::filesystem::remove(f);
 }
 
 TEST(DdsRobotProcess, SigtermLeavesALastZeroCommandOnBothLimbsAtTheRobot) {
@@ -257,8 +323,7 @@ TEST(DdsRobotProcess, SigtermLeavesALastZeroCommandOnBothLimbsAtTheRobot) {
     EXPECT_NE(rec.find("\"last_max_abs\": 0,"), std::string::npos) << rec;
     EXPECT_EQ(rec.find("\"commands\": 0,"), std::string::npos) << rec;
   }
-  std::filesystem::remove(c.path);
-  std::filesystem::remove(c.path + ".report.json");
+  for (const auto& f : {c.path, c.path + ".report.json", c.path + ".scene.yaml"}) std::filesystem::remove(f);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "daemon/dds/dds_participant.hpp"
 #include "daemon/dds/dds_topic.hpp"
 #include "ros2.h"
+#include "rt/rt_setup.hpp"
 #include "sim/scene.hpp"
 
 namespace valved {
@@ -258,6 +259,15 @@ void SimBot::publish(double now) noexcept {
 }
 
 void SimBot::run() noexcept {
+  if (options_.rt_priority > 0) {
+    rt::RtPolicy policy;
+    policy.priority = options_.rt_priority;
+    policy.lock_memory = false;
+    try {
+      (void)rt::RtSetup(policy).apply_to_current_thread();  // "try": refused is fine
+    } catch (...) {
+    }
+  }
   const double period = 1.0 / options_.publish_rate_hz;
   double next_publish = clock_.now();
   while (!stop_.load(std::memory_order_acquire)) {

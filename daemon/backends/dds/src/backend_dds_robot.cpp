@@ -8,6 +8,7 @@
 #include "daemon/dds/dds_participant.hpp"
 #include "daemon/dds/dds_topic.hpp"
 #include "ros2.h"
+#include "rt/rt_setup.hpp"
 
 namespace valved {
 
@@ -99,6 +100,7 @@ DdsRobotBackend::DdsRobotBackend(const Config& config, const kinematics::RobotDe
     : clock_(clock),
       period_s_(config.control.period_s),
       head_vmax_(robot.head.pan.velocity),
+      rt_priority_(std::max(1, config.rt.priority - 10)),
       dds_(std::make_unique<Dds>(config)),
       check_(robot) {
   newest_.condition = RobotCondition::kDisabled;
@@ -210,6 +212,15 @@ void DdsRobotBackend::write_command(const RobotCommandSample& requested, double 
 }
 
 void DdsRobotBackend::run() noexcept {
+  {
+    rt::RtPolicy policy;
+    policy.priority = rt_priority_;
+    policy.lock_memory = false;  // the control thread's set-up locks the process's memory
+    try {
+      (void)rt::RtSetup(policy).apply_to_current_thread();  // tried: refused, it runs as a normal thread
+    } catch (...) {
+    }
+  }
   std::uint64_t last_seq = 0;
   double last_command_t = clock_.now();
   bool lapsed = true;  // no command yet: nothing to zero

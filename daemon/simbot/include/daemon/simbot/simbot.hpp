@@ -40,6 +40,9 @@ struct SimBotOptions {
   double jump_at_s = -1.0;         ///< one joint state with left_s0 0.5 rad off at this time
   double silent_at_s = -1.0;       ///< joint states stop at this time ...
   double silent_for_s = 0.0;       ///< ... for this long
+  /// SCHED_FIFO priority of the robot's thread, tried (Baxter's own controller is real-time);
+  /// 0: normal scheduling.
+  int rt_priority = 60;
 };
 
 /// One limb's commands as the robot received them.

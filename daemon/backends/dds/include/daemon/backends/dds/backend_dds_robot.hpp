@@ -1,6 +1,7 @@
 #pragma once
 /// valved::DdsRobotBackend (backend.kind: dds): Baxter over DDS, as its ROS 2 bridge publishes it
-/// (docs/dds-robot.md). Its own thread (normal priority, off the control CPU with rt.isolate)
+/// (docs/dds-robot.md). Its own thread (tries SCHED_FIFO 10 below rt.priority: a late joint state
+/// is a stale one; off the control CPU with rt.isolate)
 /// takes rt/robot/joint_states, rt/robot/head/head_state and rt/robot/state, and writes each new
 /// command of the control thread as one VELOCITY-mode JointCommand_ per limb and a head pan
 /// target. The control thread only touches two wait-free boxes (read(), command()).
@@ -68,6 +69,7 @@ class DdsRobotBackend final : public RobotBackend {
   const DaemonClock& clock_;
   double period_s_;
   double head_vmax_;
+  int rt_priority_;
   std::unique_ptr<Dds> dds_;
   JointStateCheck check_;
   RobotSample newest_;  // the thread's newest sample, accepted or not

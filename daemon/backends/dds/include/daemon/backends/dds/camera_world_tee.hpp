@@ -1,0 +1,46 @@
+#pragma once
+/// valved::CameraWorldTee: a stand-in until the cameras come over DDS. The robot is `robot` (the
+/// DDS backend: joint states from it, commands to it), and a second simulator world in this
+/// process, `camera_world`, takes the very same commands open-loop so that its rendered cameras
+/// (cameras.*.device: sim) look where the robot process's world looks. The two worlds share the
+/// scene, seed and dynamics but not their clocks' origin, so they agree to within the commands'
+/// delivery jitter, not exactly. read() never comes from the camera world: only images do.
+/// RT-safe as the two backends are (two wait-free writes per command).
+
+#include <memory>
+
+#include "daemon/backends/backend_robot.hpp"
+#include "daemon/backends/sim/backend_sim.hpp"
+
+namespace valved {
+
+class CameraWorldTee final : public RobotBackend {
+ public:
+  /// camera_world must outlive the tee (its cameras are the daemon's).
+  CameraWorldTee(std::unique_ptr<RobotBackend> robot, SimBackend& camera_world)
+      : robot_(std::move(robot)), camera_world_(camera_world) {}
+
+  void start() override {
+    camera_world_.start();
+    robot_->start();
+  }
+  void stop() override {
+    robot_->stop();
+    camera_world_.stop();
+  }
+  bool read(RobotSample& out) noexcept override { return robot_->read(out); }
+  void command(const RobotCommandSample& command) noexcept override {
+    robot_->command(command);
+    camera_world_.command(command);
+  }
+  /// Lights the camera world's valve (what the daemon's cameras see); the robot's world is its own.
+  bool set_valve_lit(int flat_valve, bool lit) noexcept override { return camera_world_.set_valve_lit(flat_valve, lit); }
+
+  RobotBackend& robot() noexcept { return *robot_; }
+
+ private:
+  std::unique_ptr<RobotBackend> robot_;
+  SimBackend& camera_world_;
+};
+
+}  // namespace valved

@@ -274,11 +274,23 @@ TEST_F(DdsRobotBackendTest, RejectsNanJumpsAndMissingJointsIgnoresGripperOnlyMes
   baxter_.publish({"l_gripper_l_finger_joint"}, {0.01}, realtime_ns_at(clock_, t));
   ASSERT_TRUE(eventually([&] { return count(V::kForeign) == 1; }));
 
-  // A small, plausible motion is believed again.
+  // A small, plausible motion is accepted, but the reading stays marked rejected for 3 control
+  // periods after a bad one (so a control tick cannot miss it); then it is believed again.
+  // (A NaN and, at once, a good one: whenever they are taken, the good one is within the latch.)
+  t += 0.010;
+  baxter_.publish_pose(std::nan(""), 0.0, 0.0, realtime_ns_at(clock_, t));
   t += 0.010;
   baxter_.publish_pose(0.001, 0.0, 0.0, realtime_ns_at(clock_, t));
-  ASSERT_TRUE(eventually([&] { return backend_.read(s) && !s.rejected && s.q[0][0] == 0.001; }));
+  ASSERT_TRUE(eventually([&] { return backend_.read(s) && s.q[0][0] == 0.001; }));
+  EXPECT_TRUE(s.rejected);
   EXPECT_EQ(count(V::kAccepted), 2u);
+  EXPECT_EQ(count(V::kNotFinite), 2u);
+  ASSERT_TRUE(eventually([&] {
+    t += 0.010;
+    baxter_.publish_pose(0.001, 0.0, 0.0, realtime_ns_at(clock_, t));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return backend_.read(s) && !s.rejected;
+  }));
 }
 
 TEST_F(DdsRobotBackendTest, StopWritesALastZeroOnBothLimbs) {

@@ -186,7 +186,10 @@ TEST(DdsRobotProcess, EstopMidJobPausesItNamedAndOnlyResumeOnAReadyRobotRestarts
   ASSERT_EQ(target.exit_code, 0) << target.output;
   ASSERT_TRUE(p.daemon.wait_for_output("-> head_search", 10.0)) << p.daemon.output();
   ASSERT_TRUE(p.daemon.wait_for_output("FAULT: robot_estop", 20.0)) << p.daemon.output();
-  ASSERT_TRUE(p.daemon.wait_for_output(transition("head_search", "paused", "pause_command"), 2.0)) << p.daemon.output();
+  // Wherever the job was (head or arm search by then), the daemon paused it for the robot.
+  ASSERT_TRUE(p.daemon.wait_for_output(" -> " + transition("paused", "", "pause_command").substr(0, 22), 2.0))
+      << p.daemon.output();
+  EXPECT_TRUE(p.daemon.wait_for_output("(pause_command)", 2.0)) << p.daemon.output();
   const auto refused = valvectl(c, "resume");
   EXPECT_EQ(refused.exit_code, 3) << refused.output;
   EXPECT_NE(refused.output.find("robot_estop"), std::string::npos) << refused.output;
@@ -203,8 +206,8 @@ TEST(DdsRobotProcess, EstopMidJobPausesItNamedAndOnlyResumeOnAReadyRobotRestarts
   const std::size_t mark = p.daemon.output().size();
   const auto resumed = valvectl(c, "resume");
   EXPECT_EQ(resumed.exit_code, 0) << resumed.output;
-  EXPECT_TRUE(p.daemon.wait_for_output(transition("paused", "head_search", "resume_command"), 5.0, mark))
-      << p.daemon.output();
+  EXPECT_TRUE(p.daemon.wait_for_output(transition("paused", "", "").substr(0, 26), 5.0, mark)) << p.daemon.output();
+  EXPECT_TRUE(p.daemon.wait_for_output("(resume_command)", 5.0, mark)) << p.daemon.output();
   ::kill(p.daemon.pid(), SIGTERM);
   EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
   ::kill(p.bot.pid(), SIGTERM);
@@ -280,7 +283,7 @@ TEST(DdsRobotProcess, ValvectlTargetTurnsOneValveJudgedByTheSimbotsWorld) {
   ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
   const auto target = valvectl(c, "target left/b:cw:90");
   ASSERT_EQ(target.exit_code, 0) << target.output;
-  ASSERT_TRUE(p.daemon.wait_for_output("valve left/b ", 180.0)) << p.daemon.output();
+  ASSERT_TRUE(p.daemon.wait_for_output("s] valve left/b ", 180.0)) << p.daemon.output();
   EXPECT_TRUE(p.daemon.wait_for_output("valve left/b success (job_done)", 1.0)) << p.daemon.output();
   EXPECT_TRUE(p.daemon.wait_for_output("-> idle", 20.0)) << p.daemon.output();
   ::kill(p.daemon.pid(), SIGTERM);

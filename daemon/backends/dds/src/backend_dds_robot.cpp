@@ -177,6 +177,12 @@ void DdsRobotBackend::take_inputs(double now) noexcept {
     const double stamp_t = clock_.at(stamp_ns - offset_ns);
     const JointStateVerdict v = check_.check(m, stamp_t, now, newest_);
     verdicts_[static_cast<std::size_t>(v)].fetch_add(1, std::memory_order_relaxed);
+    const bool bad = v != JointStateVerdict::kAccepted && v != JointStateVerdict::kForeign &&
+                     v != JointStateVerdict::kOutOfOrder;
+    if (bad) rejected_until_ = now + kStalePeriods * period_s_;
+    // One bad reading among good ones 10 ms apart could fall between two control ticks: the
+    // samples after it stay rejected for kStalePeriods periods, so the core always sees it.
+    if (v == JointStateVerdict::kAccepted && now < rejected_until_) newest_.rejected = true;
     fresh = fresh || (v != JointStateVerdict::kForeign && v != JointStateVerdict::kOutOfOrder);
   });
   if (fresh || newest_.condition != condition) {

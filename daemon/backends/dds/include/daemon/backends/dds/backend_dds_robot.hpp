@@ -8,7 +8,8 @@
 ///
 /// Safety on this side of the wire, whatever the control thread asks:
 ///   - a joint state older than kStalePeriods control periods, rejected, or not heard yet: the
-///     limbs are commanded zero;
+///     limbs are commanded zero; after a rejected reading the next ones are marked rejected for
+///     kStalePeriods periods too, so the control thread sees it whenever it reads;
 ///   - a robot that is not ready (disabled, e-stopped, in error): zero, and the sample says so;
 ///   - stop() (and the destructor) writes a last zero command on both limbs.
 /// Baxter itself holds an arm whose last command is older than 0.2 s.
@@ -74,6 +75,7 @@ class DdsRobotBackend final : public RobotBackend {
   JointStateCheck check_;
   RobotSample newest_;  // the thread's newest sample, accepted or not
   bool head_moving_ = false;
+  double rejected_until_ = -1.0;  // samples stay rejected until then after a bad one [s]
 
   rt::LatestValue<rt::NothrowCopy<RobotSample>> readings_;         // thread -> control thread
   rt::LatestValue<rt::NothrowCopy<RobotCommandSample>> commands_;  // control thread -> thread

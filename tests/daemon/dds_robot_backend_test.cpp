@@ -248,7 +248,7 @@ TEST_F(DdsRobotBackendTest, AnEstoppedRobotIsNamedInTheSampleAndGetsZero) {
   EXPECT_TRUE(stream_until(0.0, [&] { return backend_.read(s) && s.condition == RobotCondition::kDisabled; }));
 }
 
-TEST_F(DdsRobotBackendTest, RejectsNanJumpsAndMissingJointsIgnoresGripperOnlyMessages) {
+TEST_F(DdsRobotBackendTest, RejectsNanJumpsMissingJointsAndFutureStampsIgnoresGripperOnlyMessages) {
   using V = valved::JointStateVerdict;
   RobotSample s;
   double t = clock_.now();
@@ -256,37 +256,45 @@ TEST_F(DdsRobotBackendTest, RejectsNanJumpsAndMissingJointsIgnoresGripperOnlyMes
   ASSERT_TRUE(eventually([&] { return backend_.read(s) && s.valid && !s.rejected; }));
   auto count = [&](V v) { return backend_.stats().verdicts[static_cast<int>(v)]; };
 
-  // 0.5 rad in 10 ms: far beyond any Baxter joint's speed.
-  t += 0.010;
+  // 0.5 rad within milliseconds: far beyond any Baxter joint's speed.
+  t = std::max(t + 0.001, clock_.now());  // real stamps: none from the future
   baxter_.publish_pose(0.5, 0.0, 0.0, realtime_ns_at(clock_, t));
   ASSERT_TRUE(eventually([&] { return count(V::kJump) == 1; }));
   ASSERT_TRUE(eventually([&] { return backend_.read(s) && s.rejected; }));
 
-  t += 0.010;
+  t = std::max(t + 0.001, clock_.now());  // real stamps: none from the future
   baxter_.publish_pose(std::nan(""), 0.0, 0.0, realtime_ns_at(clock_, t));
   ASSERT_TRUE(eventually([&] { return count(V::kNotFinite) == 1; }));
 
-  t += 0.010;
+  t = std::max(t + 0.001, clock_.now());  // real stamps: none from the future
   baxter_.publish({"left_s0", "left_s1"}, {0.0, 0.0}, realtime_ns_at(clock_, t));
   ASSERT_TRUE(eventually([&] { return count(V::kMissing) == 1; }));
 
-  t += 0.010;
+  t = std::max(t + 0.001, clock_.now());  // real stamps: none from the future
   baxter_.publish({"l_gripper_l_finger_joint"}, {0.01}, realtime_ns_at(clock_, t));
   ASSERT_TRUE(eventually([&] { return count(V::kForeign) == 1; }));
 
   // A small, plausible motion is accepted, but the reading stays marked rejected for 3 control
   // periods after a bad one (so a control tick cannot miss it); then it is believed again.
   // (A NaN and, at once, a good one: whenever they are taken, the good one is within the latch.)
-  t += 0.010;
+  t = std::max(t + 0.001, clock_.now());  // real stamps: none from the future
   baxter_.publish_pose(std::nan(""), 0.0, 0.0, realtime_ns_at(clock_, t));
-  t += 0.010;
+  t = std::max(t + 0.001, clock_.now());  // real stamps: none from the future
   baxter_.publish_pose(0.001, 0.0, 0.0, realtime_ns_at(clock_, t));
   ASSERT_TRUE(eventually([&] { return backend_.read(s) && s.q[0][0] == 0.001; }));
   EXPECT_TRUE(s.rejected);
-  EXPECT_EQ(count(V::kAccepted), 2u);
-  EXPECT_EQ(count(V::kNotFinite), 2u);
+  // Both taken (keep-last 1 may drop the NaN when the two arrive together; then only the good).
+  ASSERT_TRUE(eventually([&] { return count(V::kAccepted) == 2; })) << [&] {
+    std::string v;
+    for (int i = 0; i < static_cast<int>(V::kCount); ++i)
+      v += std::string(valved::to_string(static_cast<V>(i))) + " " + std::to_string(count(static_cast<V>(i))) + "; ";
+    return v;
+  }();
+  // A stamp a second ahead: the robot's clock and this PC's are not in sync.
+  baxter_.publish_pose(0.001, 0.0, 0.0, realtime_ns_at(clock_, clock_.now() + 1.0));
+  ASSERT_TRUE(eventually([&] { return count(V::kFuture) == 1; }));
   ASSERT_TRUE(eventually([&] {
-    t += 0.010;
+    t = clock_.now();
     baxter_.publish_pose(0.001, 0.0, 0.0, realtime_ns_at(clock_, t));
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
     return backend_.read(s) && !s.rejected;

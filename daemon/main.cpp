@@ -123,7 +123,8 @@ int main(int argc, char** argv) {
     if (a.seed >= 0) config.backend.seed = a.seed;
     const bool on_robot = config.backend.kind == "dds";
     if (on_robot && (a.demo || a.time_scale > 0.0)) {
-      std::fprintf(stderr, "valved: --demo and --time-scale need backend.kind sim (a robot runs in real time)\n");
+      std::fprintf(stderr,
+                   "valved: --demo and --time-scale need backend.kind sim (a robot runs in real time)\n");
       return kExitUsage;
     }
     const kinematics::RobotDescription robot = valved::load_robot(config);
@@ -134,7 +135,8 @@ int main(int argc, char** argv) {
     const std::array<const valved::CameraConfig*, 3> cams{&config.cameras.head, &config.cameras.left_hand,
                                                           &config.cameras.right_hand};
     bool sim_cameras = false;
-    for (const valved::CameraConfig* cc : cams) sim_cameras = sim_cameras || (cc->enabled && cc->device == "sim");
+    for (const valved::CameraConfig* cc : cams)
+      sim_cameras = sim_cameras || (cc->enabled && cc->device == "sim");
     // The robot's world with the simulator; with the DDS robot, a world that only renders the
     // cameras (CameraWorldTee), until cameras come over DDS.
     std::unique_ptr<valved::SimBackend> sim;
@@ -155,8 +157,9 @@ int main(int argc, char** argv) {
     if (!on_robot) {
       backends.robot = std::move(sim);
     } else if (sim) {
-      std::printf("valved: cameras rendered by an in-process simulator world driven by the same commands "
-                  "as the robot (a stand-in until cameras over DDS)\n");
+      std::printf(
+          "valved: cameras rendered by an in-process simulator world driven by the same commands "
+          "as the robot (a stand-in until cameras over DDS)\n");
       backends.robot = std::make_unique<valved::CameraWorldTee>(
           std::make_unique<valved::DdsRobotBackend>(config, robot, clock), *sim);
     } else {

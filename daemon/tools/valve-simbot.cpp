@@ -31,20 +31,21 @@ constexpr int kExitFailure = 1;
 constexpr int kExitUsage = 2;
 
 void usage(std::FILE* to) {
-  std::fprintf(to,
-               "usage: valve-simbot [--config FILE] [--scene FILE] [--seed N] [--max-time S] [--report FILE]\n"
-               "                    [--operator] [--estop-at S [--estop-for D]] [--nan-at S] [--jump-at S]\n"
-               "                    [--silent-at S --silent-for D]\n"
-               "  --config FILE   the daemon's config: robot model, cameras, dds, backend.topics\n"
-               "  --scene FILE    the world (default backend.scene); --seed N its draw (default backend.seed)\n"
-               "  --max-time S    exit after S seconds (default: until SIGTERM or SIGINT)\n"
-               "  --report FILE   also write the world's verdict (JSON, with motion_t: when each command\n"
-               "                  that moves something came) there at exit\n"
-               "  --operator      send the scene schedule's lit valves to the daemon as targets over DDS\n"
-               "  --estop-at S    the e-stop at S s; --estop-for D: released and re-enabled D s later\n"
-               "  --nan-at S      one joint state with a NaN at S s; --jump-at S: one with left_s0 0.5 rad off\n"
-               "  --silent-at S --silent-for D   no joint states from S s for D s\n"
-               "Times are seconds since start. At exit it prints 'valve-simbot: verdict {JSON}'.\n");
+  std::fprintf(
+      to,
+      "usage: valve-simbot [--config FILE] [--scene FILE] [--seed N] [--max-time S] [--report FILE]\n"
+      "                    [--operator] [--estop-at S [--estop-for D]] [--nan-at S] [--jump-at S]\n"
+      "                    [--silent-at S --silent-for D]\n"
+      "  --config FILE   the daemon's config: robot model, cameras, dds, backend.topics\n"
+      "  --scene FILE    the world (default backend.scene); --seed N its draw (default backend.seed)\n"
+      "  --max-time S    exit after S seconds (default: until SIGTERM or SIGINT)\n"
+      "  --report FILE   also write the world's verdict (JSON, with motion_t: when each command\n"
+      "                  that moves something came) there at exit\n"
+      "  --operator      send the scene schedule's lit valves to the daemon as targets over DDS\n"
+      "  --estop-at S    the e-stop at S s; --estop-for D: released and re-enabled D s later\n"
+      "  --nan-at S      one joint state with a NaN at S s; --jump-at S: one with left_s0 0.5 rad off\n"
+      "  --silent-at S --silent-for D   no joint states from S s for D s\n"
+      "Times are seconds since start. At exit it prints 'valve-simbot: verdict {JSON}'.\n");
 }
 
 bool parse_number(const char* text, double lo, double& out) {
@@ -120,9 +121,12 @@ int main(int argc, char** argv) {
       seed = static_cast<long>(v);
     } else if (f == "--operator") {
       operator_on = true;
-    } else if ((f == "--max-time" && number(0.0, max_time_s)) || (f == "--estop-at" && number(0.0, o.estop_at_s)) ||
-               (f == "--estop-for" && number(0.0, o.estop_for_s)) || (f == "--nan-at" && number(0.0, o.nan_at_s)) ||
-               (f == "--jump-at" && number(0.0, o.jump_at_s)) || (f == "--silent-at" && number(0.0, o.silent_at_s)) ||
+    } else if ((f == "--max-time" && number(0.0, max_time_s)) ||
+               (f == "--estop-at" && number(0.0, o.estop_at_s)) ||
+               (f == "--estop-for" && number(0.0, o.estop_for_s)) ||
+               (f == "--nan-at" && number(0.0, o.nan_at_s)) ||
+               (f == "--jump-at" && number(0.0, o.jump_at_s)) ||
+               (f == "--silent-at" && number(0.0, o.silent_at_s)) ||
                (f == "--silent-for" && number(0.0, o.silent_for_s))) {
     } else if (f == "--help" || f == "-h") {
       usage(stdout);
@@ -143,8 +147,10 @@ int main(int argc, char** argv) {
   try {
     const valved::Config config = valved::load_config(config_path);
     const kinematics::RobotDescription robot = valved::load_robot(config);
-    const sim::Scene scene = valved::load_scene(scene_path.empty() ? config.backend.scene : scene_path, robot);
-    valved::SimBot bot(config, robot, scene, static_cast<std::uint64_t>(seed >= 0 ? seed : config.backend.seed), o);
+    const sim::Scene scene =
+        valved::load_scene(scene_path.empty() ? config.backend.scene : scene_path, robot);
+    valved::SimBot bot(config, robot, scene,
+                       static_cast<std::uint64_t>(seed >= 0 ? seed : config.backend.seed), o);
 
     // ---- Cameras over DDS: the camera helper's image publisher (daemon/backends/camera/) goes
     // here, one per enabled camera, fed by bot.world().camera(fsm::CameraId::...) and
@@ -156,8 +162,9 @@ int main(int argc, char** argv) {
     if (operator_on) {
       op = std::thread([&] { forward_operator(bot, config, valved::valve_names(scene), stop_operator); });
     }
-    std::printf("valve-simbot: running (scene %s, seed %ld, joint states at %.0f Hz on %s)\n", scene.name.c_str(),
-                seed >= 0 ? seed : config.backend.seed, o.publish_rate_hz, config.backend.topics.joint_states.c_str());
+    std::printf("valve-simbot: running (scene %s, seed %ld, joint states at %.0f Hz on %s)\n",
+                scene.name.c_str(), seed >= 0 ? seed : config.backend.seed, o.publish_rate_hz,
+                config.backend.topics.joint_states.c_str());
     std::fflush(stdout);
 
     const auto started = std::chrono::steady_clock::now();

@@ -1,8 +1,6 @@
 // DdsRobotBackend (backend.kind: dds) against a stand-in Baxter: real Cyclone participants on the
 // loopback configuration, the robot's side written here with the same IDL types a ROS 2 bridge
 // would carry. Also the IDL's bytes against the ROS 2 layout, and the topics' config keys.
-#include "daemon/backends/dds/backend_dds_robot.hpp"
-
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -19,6 +17,7 @@
 
 #include "alloc_counter.hpp"
 #include "baxter_core_msgs.h"
+#include "daemon/backends/dds/backend_dds_robot.hpp"
 #include "daemon/config/config_error.hpp"
 #include "daemon/config/robot_loader.hpp"
 #include "daemon/dds/dds_messages.hpp"
@@ -68,7 +67,9 @@ class StandInBaxter {
         right_(right_topic_),
         head_(head_topic_) {}
 
-  bool matched() const { return js_.matched() > 0 && state_.matched() > 0 && left_.matched() > 0 && right_.matched() > 0; }
+  bool matched() const {
+    return js_.matched() > 0 && state_.matched() > 0 && left_.matched() > 0 && right_.matched() > 0;
+  }
 
   /// One JointState_: names as given, q by name, stamped stamp_ns (CLOCK_REALTIME).
   void publish(const std::vector<std::string>& names, const std::vector<double>& q, std::int64_t stamp_ns) {
@@ -124,8 +125,8 @@ class StandInBaxter {
   }
 
  private:
-  static bool take(valved::DdsReader<baxter_core_msgs_msg_dds__JointCommand_>& r, std::vector<std::string>& names,
-                   std::vector<double>& v, int& mode) {
+  static bool take(valved::DdsReader<baxter_core_msgs_msg_dds__JointCommand_>& r,
+                   std::vector<std::string>& names, std::vector<double>& v, int& mode) {
     bool got = false;
     r.take([&](const baxter_core_msgs_msg_dds__JointCommand_& c, const dds_sample_info_t& info) {
       if (!info.valid_data) return;
@@ -152,7 +153,10 @@ std::int64_t realtime_ns_at(const valved::DaemonClock& clock, double t) {
 class DdsRobotBackendTest : public ::testing::Test {
  protected:
   DdsRobotBackendTest()
-      : config_(test_config()), robot_(valved::load_robot(config_)), baxter_(config_), backend_(config_, robot_, clock_) {
+      : config_(test_config()),
+        robot_(valved::load_robot(config_)),
+        baxter_(config_),
+        backend_(config_, robot_, clock_) {
     backend_.start();
     EXPECT_TRUE(eventually([&] { return baxter_.matched(); })) << "no match on loopback";
   }
@@ -212,7 +216,8 @@ TEST_F(DdsRobotBackendTest, CommandsVelocityModePerLimbByNameAndZeroWhenTheReadi
   EXPECT_EQ(names[0], "left_s0");
   EXPECT_EQ(names[6], "left_w2");
   for (int j = 0; j < 7; ++j) EXPECT_DOUBLE_EQ(got[static_cast<std::size_t>(j)], v[j]);
-  ASSERT_TRUE(eventually([&] { return baxter_.take_right(names, got, mode) && !got.empty() && got[6] == -0.7; }));
+  ASSERT_TRUE(
+      eventually([&] { return baxter_.take_right(names, got, mode) && !got.empty() && got[6] == -0.7; }));
   EXPECT_EQ(names[0], "right_s0");
 
   // Joint states stop: after 3 control periods the same request goes out as zero.
@@ -245,7 +250,8 @@ TEST_F(DdsRobotBackendTest, AnEstoppedRobotIsNamedInTheSampleAndGetsZero) {
   for (double x : got) EXPECT_EQ(x, 0.0);
   EXPECT_GT(backend_.stats().zero_for_robot, 0u);
   baxter_.publish_state(false, false);
-  EXPECT_TRUE(stream_until(0.0, [&] { return backend_.read(s) && s.condition == RobotCondition::kDisabled; }));
+  EXPECT_TRUE(
+      stream_until(0.0, [&] { return backend_.read(s) && s.condition == RobotCondition::kDisabled; }));
 }
 
 TEST_F(DdsRobotBackendTest, RejectsNanJumpsMissingJointsAndFutureStampsIgnoresGripperOnlyMessages) {
@@ -287,7 +293,8 @@ TEST_F(DdsRobotBackendTest, RejectsNanJumpsMissingJointsAndFutureStampsIgnoresGr
   ASSERT_TRUE(eventually([&] { return count(V::kAccepted) == 2; })) << [&] {
     std::string v;
     for (int i = 0; i < static_cast<int>(V::kCount); ++i)
-      v += std::string(valved::to_string(static_cast<V>(i))) + " " + std::to_string(count(static_cast<V>(i))) + "; ";
+      v += std::string(valved::to_string(static_cast<V>(i))) + " " +
+           std::to_string(count(static_cast<V>(i))) + "; ";
     return v;
   }();
   // A stamp a second ahead: the robot's clock and this PC's are not in sync.
@@ -381,7 +388,8 @@ std::vector<std::uint8_t> serialized(const dds_topic_descriptor_t& desc, const T
   type = buf;
   std::vector<std::uint8_t> out;
   const auto deadline = Clock::now() + std::chrono::seconds(10);
-  while (reader.matched() == 0 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  while (reader.matched() == 0 && Clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   EXPECT_EQ(writer.write(sample), DDS_RETCODE_OK);
   while (out.empty() && Clock::now() < deadline) {
     reader.wait(0.1);
@@ -443,20 +451,23 @@ TEST(BaxterIdl, HeadAndAssemblyStateBytesMatchTheRos2Layout) {
   Cdr chs;
   chs.put<double>(-0.5);
   for (std::uint8_t b : {1, 0, 1}) chs.put<std::uint8_t>(b);
-  EXPECT_EQ(prefix(serialized(baxter_core_msgs_msg_dds__HeadState__desc, hs, type), chs.bytes().size()), chs.bytes());
+  EXPECT_EQ(prefix(serialized(baxter_core_msgs_msg_dds__HeadState__desc, hs, type), chs.bytes().size()),
+            chs.bytes());
   EXPECT_EQ(type, "baxter_core_msgs::msg::dds_::HeadState_");
 
   baxter_core_msgs_msg_dds__AssemblyState_ a{true, false, true, 3, 4};
   Cdr ca;
   for (std::uint8_t b : {1, 0, 1, 3, 4}) ca.put<std::uint8_t>(b);
-  EXPECT_EQ(prefix(serialized(baxter_core_msgs_msg_dds__AssemblyState__desc, a, type), ca.bytes().size()), ca.bytes());
+  EXPECT_EQ(prefix(serialized(baxter_core_msgs_msg_dds__AssemblyState__desc, a, type), ca.bytes().size()),
+            ca.bytes());
   EXPECT_EQ(type, "baxter_core_msgs::msg::dds_::AssemblyState_");
 }
 
 // ---- backend.topics ---------------------------------------------------------------------------
 
 std::string write_temp(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()) + ".yaml");
+  const auto path =
+      std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()) + ".yaml");
   std::ofstream(path) << text;
   return path.string();
 }
@@ -472,10 +483,13 @@ TEST(RobotTopicsConfig, DefaultsAreBaxtersAndABadNameStopsWithFileLineAndKey) {
 
   const std::string robot = "robot:\n  model: " VALVED_SOURCE_DIR "/etc/robot/baxter.yaml\n";
   const std::string dds = "dds:\n  config: " VALVED_SOURCE_DIR "/etc/cyclonedds-loopback.xml\n";
-  const std::string ok = write_temp("topics-ok", robot + dds + "backend:\n  kind: dds\n  topics:\n    joint_states: rt/site/joint_states\n");
+  const std::string ok =
+      write_temp("topics-ok",
+                 robot + dds + "backend:\n  kind: dds\n  topics:\n    joint_states: rt/site/joint_states\n");
   EXPECT_EQ(valved::load_config(ok).backend.topics.joint_states, "rt/site/joint_states");
   const std::string bad =
-      write_temp("topics-bad", robot + dds + "backend:\n  kind: dds\n  topics:\n    head_state: /robot/head/head_state\n");
+      write_temp("topics-bad",
+                 robot + dds + "backend:\n  kind: dds\n  topics:\n    head_state: /robot/head/head_state\n");
   try {
     (void)valved::load_config(bad);
     ADD_FAILURE() << "a ROS name was accepted";
@@ -484,7 +498,8 @@ TEST(RobotTopicsConfig, DefaultsAreBaxtersAndABadNameStopsWithFileLineAndKey) {
     EXPECT_NE(what.find(bad + ":8: backend.topics.head_state"), std::string::npos) << what;
     EXPECT_NE(what.find("rt/robot/head/head_state"), std::string::npos) << what;
   }
-  const std::string typo = write_temp("topics-typo", robot + dds + "backend:\n  topics:\n    joint_state: x\n");
+  const std::string typo =
+      write_temp("topics-typo", robot + dds + "backend:\n  topics:\n    joint_state: x\n");
   EXPECT_THROW((void)valved::load_config(typo), valved::ConfigError);
   for (const auto& p : {ok, bad, typo}) std::filesystem::remove(p);
 }

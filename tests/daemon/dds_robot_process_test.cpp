@@ -74,7 +74,7 @@ TestConfig dds_config(const std::string& name, double robot_state_timeout_s) {
   std::string scene = scene_ss.str();
   for (const char* at : {"at_s: 0, valve: right/c", "at_s: 60,", "at_s: 120,"}) {
     const std::size_t pos = scene.find(at);
-    if (pos != std::string::npos) scene.replace(pos, std::string(at).find(',') , "at_s: 1000");
+    if (pos != std::string::npos) scene.replace(pos, std::string(at).find(','), "at_s: 1000");
   }
   std::ofstream(path + ".scene.yaml") << scene;
   const std::string paper = VALVED_SOURCE_DIR "/etc/scenes/paper.yaml";
@@ -90,8 +90,9 @@ testing_support::ProcessResult valvectl(const TestConfig& c, const std::string& 
 
 std::string state_of(const TestConfig& c) {
   const auto r =
-      valvectl(c, "status --json | python3 -c 'import json,sys; d=json.load(sys.stdin); print(d[\"state\"], "
-                  "\",\".join(d[\"faults\"]))'");
+      valvectl(c,
+               "status --json | python3 -c 'import json,sys; d=json.load(sys.stdin); print(d[\"state\"], "
+               "\",\".join(d[\"faults\"]))'");
   return r.output;
 }
 
@@ -206,7 +207,8 @@ TEST(DdsRobotProcess, EstopMidJobPausesItNamedAndOnlyResumeOnAReadyRobotRestarts
   const std::size_t mark = p.daemon.output().size();
   const auto resumed = valvectl(c, "resume");
   EXPECT_EQ(resumed.exit_code, 0) << resumed.output;
-  EXPECT_TRUE(p.daemon.wait_for_output(transition("paused", "", "").substr(0, 26), 5.0, mark)) << p.daemon.output();
+  EXPECT_TRUE(p.daemon.wait_for_output(transition("paused", "", "").substr(0, 26), 5.0, mark))
+      << p.daemon.output();
   EXPECT_TRUE(p.daemon.wait_for_output("(resume_command)", 5.0, mark)) << p.daemon.output();
   ::kill(p.daemon.pid(), SIGTERM);
   EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
@@ -237,7 +239,8 @@ void fault_after_target(const TestConfig& c, ChildProcess& daemon, std::size_t& 
 
 void expect_still_after(const std::vector<double>& motions, double at) {
   EXPECT_GT(motions_between(motions, at - 2.0, at), 0) << "nothing was moving before " << at << " s";
-  EXPECT_EQ(motions_between(motions, at + 0.1, at + 3.0), 0) << "a command moved the robot after " << at << " s";
+  EXPECT_EQ(motions_between(motions, at + 0.1, at + 3.0), 0)
+      << "a command moved the robot after " << at << " s";
 }
 
 TEST(DdsRobotProcess, NanAndJumpFaultRobotReadingBadAndNothingMovesUntilTheOperatorStartsAgain) {

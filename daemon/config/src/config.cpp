@@ -270,7 +270,8 @@ void check_robot_topics(const ConfigReader& r, const RobotTopicsConfig& t) {
                                   {"head_state", t.head_state},
                                   {"robot_state", t.robot_state}}) {
     if (name.empty()) r.fail(key, "must not be empty");
-    if (name.front() == '/') r.fail(key, "a DDS topic name, not a ROS one: '" + name + "' is 'rt" + name + "' on DDS");
+    if (name.front() == '/')
+      r.fail(key, "a DDS topic name, not a ROS one: '" + name + "' is 'rt" + name + "' on DDS");
     for (const char ch : name) {
       if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '/')) {
         r.fail(key, "'" + name + "': only letters, digits, '_' and '/' in a topic name");

@@ -152,7 +152,8 @@ struct Daemon::Impl {
     Command dds;
     std::uint64_t source_id = 0;
     const fsm::State state = core.machine().state();
-    if (!robot_ready && state != fsm::State::kIdle && state != fsm::State::kPaused && state != fsm::State::kFault) {
+    if (!robot_ready && state != fsm::State::kIdle && state != fsm::State::kPaused &&
+        state != fsm::State::kFault) {
       // A robot that takes no commands (disabled, e-stopped): the job waits, paused, until the
       // operator resumes it on a ready robot.
       in.command.kind = fsm::CommandKind::kPause;

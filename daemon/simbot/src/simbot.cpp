@@ -43,16 +43,16 @@ struct SimBot::Dds {
       : participant(c.dds),
         js_topic(participant, sensor_msgs_msg_dds__JointState__desc, c.backend.topics.joint_states.c_str(),
                  DdsTopicKind::kRos),
-        state_topic(participant, baxter_core_msgs_msg_dds__AssemblyState__desc, c.backend.topics.robot_state.c_str(),
-                    DdsTopicKind::kRos),
-        head_state_topic(participant, baxter_core_msgs_msg_dds__HeadState__desc, c.backend.topics.head_state.c_str(),
-                         DdsTopicKind::kRos),
-        left_topic(participant, baxter_core_msgs_msg_dds__JointCommand__desc, c.backend.topics.left_command.c_str(),
-                   DdsTopicKind::kRos),
-        right_topic(participant, baxter_core_msgs_msg_dds__JointCommand__desc, c.backend.topics.right_command.c_str(),
-                    DdsTopicKind::kRos),
-        head_topic(participant, baxter_core_msgs_msg_dds__HeadPanCommand__desc, c.backend.topics.head_command.c_str(),
-                   DdsTopicKind::kRos),
+        state_topic(participant, baxter_core_msgs_msg_dds__AssemblyState__desc,
+                    c.backend.topics.robot_state.c_str(), DdsTopicKind::kRos),
+        head_state_topic(participant, baxter_core_msgs_msg_dds__HeadState__desc,
+                         c.backend.topics.head_state.c_str(), DdsTopicKind::kRos),
+        left_topic(participant, baxter_core_msgs_msg_dds__JointCommand__desc,
+                   c.backend.topics.left_command.c_str(), DdsTopicKind::kRos),
+        right_topic(participant, baxter_core_msgs_msg_dds__JointCommand__desc,
+                    c.backend.topics.right_command.c_str(), DdsTopicKind::kRos),
+        head_topic(participant, baxter_core_msgs_msg_dds__HeadPanCommand__desc,
+                   c.backend.topics.head_command.c_str(), DdsTopicKind::kRos),
         js(js_topic),
         state(state_topic),
         head_state(head_state_topic),
@@ -186,8 +186,7 @@ void SimBot::apply(double now) noexcept {
       const LimbRecord& rec = limbs_[static_cast<std::size_t>(side)];
       // Baxter's rule: no fresh command for hold_after_s, and the arm holds where it is.
       const bool fresh = rec.last_t >= 0.0 && now - rec.last_t <= options_.hold_after_s;
-      c.qdot[static_cast<std::size_t>(side)] =
-          fresh && !held ? rec.last : kinematics::JointVector::Zero();
+      c.qdot[static_cast<std::size_t>(side)] = fresh && !held ? rec.last : kinematics::JointVector::Zero();
     }
     if (has_head_target_ && !held) {
       const double lim = head_speed_ratio_ * head_vmax_;
@@ -300,8 +299,10 @@ SimBotReport SimBot::report() const {
   r.arms_at_rest = r.schedule.arms_at_rest;
   sim_->with_world([&](const sim::World& w) {
     for (int p = 0, flat = 0; p < static_cast<int>(scene_.panels.size()); ++p) {
-      for (int v = 0; v < static_cast<int>(scene_.panels[static_cast<std::size_t>(p)].valves.size()); ++v, ++flat) {
-        r.valve_angles_deg.emplace_back(sim::qualified_name(scene_, p, v), w.valve(flat).angle * 180.0 / M_PI);
+      for (int v = 0; v < static_cast<int>(scene_.panels[static_cast<std::size_t>(p)].valves.size());
+           ++v, ++flat) {
+        r.valve_angles_deg.emplace_back(sim::qualified_name(scene_, p, v),
+                                        w.valve(flat).angle * 180.0 / M_PI);
       }
     }
     return 0;

@@ -33,7 +33,7 @@ namespace fsm {
 struct RobotReading {
   bool valid = false;
   bool rejected = false;  ///< the backend refused it (a missing joint, a jump): robot_reading_bad
-  double stamp_t = 0.0;  ///< when it was read [s], same clock as tick time
+  double stamp_t = 0.0;   ///< when it was read [s], same clock as tick time
   std::array<kinematics::JointVector, 2> q{kinematics::JointVector::Zero(), kinematics::JointVector::Zero()};
   double head_pan = 0.0;
 };

@@ -66,16 +66,16 @@ RobotCondition condition_of(const baxter_core_msgs_msg_dds__AssemblyState_& s) n
 struct DdsRobotBackend::Dds {
   Dds(const Config& c)
       : participant(c.dds),
-        joint_states_topic(participant, sensor_msgs_msg_dds__JointState__desc, c.backend.topics.joint_states.c_str(),
-                           DdsTopicKind::kRos),
-        left_topic(participant, baxter_core_msgs_msg_dds__JointCommand__desc, c.backend.topics.left_command.c_str(),
-                   DdsTopicKind::kRos),
+        joint_states_topic(participant, sensor_msgs_msg_dds__JointState__desc,
+                           c.backend.topics.joint_states.c_str(), DdsTopicKind::kRos),
+        left_topic(participant, baxter_core_msgs_msg_dds__JointCommand__desc,
+                   c.backend.topics.left_command.c_str(), DdsTopicKind::kRos),
         right_topic(participant, baxter_core_msgs_msg_dds__JointCommand__desc,
                     c.backend.topics.right_command.c_str(), DdsTopicKind::kRos),
         head_command_topic(participant, baxter_core_msgs_msg_dds__HeadPanCommand__desc,
                            c.backend.topics.head_command.c_str(), DdsTopicKind::kRos),
-        head_state_topic(participant, baxter_core_msgs_msg_dds__HeadState__desc, c.backend.topics.head_state.c_str(),
-                         DdsTopicKind::kRos),
+        head_state_topic(participant, baxter_core_msgs_msg_dds__HeadState__desc,
+                         c.backend.topics.head_state.c_str(), DdsTopicKind::kRos),
         robot_state_topic(participant, baxter_core_msgs_msg_dds__AssemblyState__desc,
                           c.backend.topics.robot_state.c_str(), DdsTopicKind::kRos),
         joint_states(joint_states_topic),
@@ -86,7 +86,8 @@ struct DdsRobotBackend::Dds {
         robot_state(robot_state_topic) {}
 
   DdsParticipant participant;
-  DdsTopic joint_states_topic, left_topic, right_topic, head_command_topic, head_state_topic, robot_state_topic;
+  DdsTopic joint_states_topic, left_topic, right_topic, head_command_topic, head_state_topic,
+      robot_state_topic;
   DdsReader<sensor_msgs_msg_dds__JointState_> joint_states;
   DdsWriter<baxter_core_msgs_msg_dds__JointCommand_> left, right;
   DdsWriter<baxter_core_msgs_msg_dds__HeadPanCommand_> head_command;
@@ -141,7 +142,8 @@ void DdsRobotBackend::command(const RobotCommandSample& command) noexcept {
 DdsRobotStats DdsRobotBackend::stats() const noexcept {
   DdsRobotStats s;
   s.joint_states = joint_states_.load(std::memory_order_relaxed);
-  for (std::size_t i = 0; i < s.verdicts.size(); ++i) s.verdicts[i] = verdicts_[i].load(std::memory_order_relaxed);
+  for (std::size_t i = 0; i < s.verdicts.size(); ++i)
+    s.verdicts[i] = verdicts_[i].load(std::memory_order_relaxed);
   s.commands_written = commands_written_.load(std::memory_order_relaxed);
   s.zero_for_stale = zero_for_stale_.load(std::memory_order_relaxed);
   s.zero_for_robot = zero_for_robot_.load(std::memory_order_relaxed);

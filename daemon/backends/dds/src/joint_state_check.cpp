@@ -41,7 +41,8 @@ const char* to_string(JointStateVerdict v) noexcept {
 JointStateCheck::JointStateCheck(const kinematics::RobotDescription& robot) {
   for (int s = 0; s < 2; ++s) {
     for (int j = 0; j < kinematics::kArmJoints; ++j)
-      vmax_[static_cast<std::size_t>(7 * s + j)] = robot.arms[static_cast<std::size_t>(s)].joints[static_cast<std::size_t>(j)].velocity;
+      vmax_[static_cast<std::size_t>(7 * s + j)] =
+          robot.arms[static_cast<std::size_t>(s)].joints[static_cast<std::size_t>(j)].velocity;
   }
   vmax_[14] = robot.head.pan.velocity;
 }
@@ -66,14 +67,14 @@ int JointStateCheck::slot_of(const char* name) noexcept {
   return -1;
 }
 
-JointStateVerdict JointStateCheck::check(const sensor_msgs_msg_dds__JointState_& msg, double stamp_t, double now_t,
-                                         RobotSample& out) noexcept {
+JointStateVerdict JointStateCheck::check(const sensor_msgs_msg_dds__JointState_& msg, double stamp_t,
+                                         double now_t, RobotSample& out) noexcept {
   std::array<double, kJoints> q{};
   std::array<double, kJoints> v{};
   std::uint32_t seen = 0;  // one bit per slot
   const std::uint32_t n_names = msg.name._length;
-  const bool lengths_ok = msg.position._length == n_names &&
-                          (msg.velocity._length == 0 || msg.velocity._length == n_names);
+  const bool lengths_ok =
+      msg.position._length == n_names && (msg.velocity._length == 0 || msg.velocity._length == n_names);
   for (std::uint32_t i = 0; i < n_names; ++i) {
     const int slot = slot_of(msg.name._buffer[i]);
     if (slot < 0) continue;
@@ -96,7 +97,8 @@ JointStateVerdict JointStateCheck::check(const sensor_msgs_msg_dds__JointState_&
         verdict = JointStateVerdict::kNotFinite;
     }
   }
-  if (verdict == JointStateVerdict::kAccepted && stamp_t > now_t + kMaxFutureS) verdict = JointStateVerdict::kFuture;
+  if (verdict == JointStateVerdict::kAccepted && stamp_t > now_t + kMaxFutureS)
+    verdict = JointStateVerdict::kFuture;
   if (verdict == JointStateVerdict::kAccepted && have_last_) {
     const double dt = stamp_t - last_t_;
     for (std::size_t k = 0; k < q.size(); ++k) {

@@ -116,7 +116,7 @@ struct BackendConfig {
   std::string kind = "sim";                 ///< "sim" (default) or "dds"
   std::string scene = "scenes/paper.yaml";  ///< sim: resolved path of the scene file
   long seed = 1;
-  double time_scale = 1.0;  ///< sim: simulated seconds per wall second
+  double time_scale = 1.0;   ///< sim: simulated seconds per wall second
   RobotTopicsConfig topics;  ///< dds: the robot's topics
 };
 

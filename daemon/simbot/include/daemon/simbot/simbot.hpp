@@ -47,12 +47,12 @@ struct SimBotOptions {
 
 /// One limb's commands as the robot received them.
 struct LimbRecord {
-  std::uint64_t commands = 0;          ///< VELOCITY-mode commands taken
-  std::uint64_t other_modes = 0;       ///< commands in another mode (ignored)
-  std::uint64_t unknown_names = 0;     ///< commands naming a joint this limb does not have (ignored)
+  std::uint64_t commands = 0;            ///< VELOCITY-mode commands taken
+  std::uint64_t other_modes = 0;         ///< commands in another mode (ignored)
+  std::uint64_t unknown_names = 0;       ///< commands naming a joint this limb does not have (ignored)
   std::uint64_t nonzero_while_held = 0;  ///< non-zero commands during an e-stop or after a fault injection
   kinematics::JointVector last = kinematics::JointVector::Zero();  ///< the last command [rad/s]
-  double last_t = -1.0;                                             ///< when it came [s simbot time]
+  double last_t = -1.0;                                            ///< when it came [s simbot time]
 };
 
 /// What the world says, for the verdict printed at exit.
@@ -77,8 +77,8 @@ class SimBot {
  public:
   /// The world from config (robot model, cameras), scene and seed; DDS from config.dds and
   /// config.backend.topics. Throws what SimBackend and DdsParticipant throw.
-  SimBot(const Config& config, const kinematics::RobotDescription& robot, const sim::Scene& scene, std::uint64_t seed,
-         SimBotOptions options);
+  SimBot(const Config& config, const kinematics::RobotDescription& robot, const sim::Scene& scene,
+         std::uint64_t seed, SimBotOptions options);
   ~SimBot();
 
   void start();

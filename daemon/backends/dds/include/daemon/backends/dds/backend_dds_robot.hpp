@@ -33,7 +33,8 @@ namespace valved {
 /// What the backend's thread counted (any thread may read it).
 struct DdsRobotStats {
   std::uint64_t joint_states = 0;  ///< samples taken from rt/robot/joint_states
-  std::array<std::uint64_t, static_cast<int>(JointStateVerdict::kCount)> verdicts{};  ///< by JointStateVerdict
+  std::array<std::uint64_t, static_cast<int>(JointStateVerdict::kCount)>
+      verdicts{};                      ///< by JointStateVerdict
   std::uint64_t commands_written = 0;  ///< limb command pairs written
   std::uint64_t zero_for_stale = 0;    ///< of those, zeros because the reading was stale or rejected
   std::uint64_t zero_for_robot = 0;    ///< of those, zeros because the robot was not ready

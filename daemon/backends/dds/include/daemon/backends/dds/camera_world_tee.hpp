@@ -34,7 +34,9 @@ class CameraWorldTee final : public RobotBackend {
     camera_world_.command(command);
   }
   /// Lights the camera world's valve (what the daemon's cameras see); the robot's world is its own.
-  bool set_valve_lit(int flat_valve, bool lit) noexcept override { return camera_world_.set_valve_lit(flat_valve, lit); }
+  bool set_valve_lit(int flat_valve, bool lit) noexcept override {
+    return camera_world_.set_valve_lit(flat_valve, lit);
+  }
 
   RobotBackend& robot() noexcept { return *robot_; }
 

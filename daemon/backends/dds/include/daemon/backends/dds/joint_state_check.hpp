@@ -17,12 +17,12 @@ namespace valved {
 /// Why a joint state was not used; counted per reason.
 enum class JointStateVerdict : std::uint8_t {
   kAccepted,
-  kForeign,      ///< names none of our joints (a gripper-only message): ignored, not an error
-  kOutOfOrder,   ///< stamped at or before the last accepted one: ignored
-  kMissing,      ///< some of our joints, not all; or names and positions of different lengths
-  kNotFinite,    ///< a NaN or infinite position or stamp
-  kFuture,       ///< stamped more than kMaxFutureS ahead of now (clocks not in sync)
-  kJump,         ///< a joint moved faster than its velocity limit allows since the last reading
+  kForeign,     ///< names none of our joints (a gripper-only message): ignored, not an error
+  kOutOfOrder,  ///< stamped at or before the last accepted one: ignored
+  kMissing,     ///< some of our joints, not all; or names and positions of different lengths
+  kNotFinite,   ///< a NaN or infinite position or stamp
+  kFuture,      ///< stamped more than kMaxFutureS ahead of now (clocks not in sync)
+  kJump,        ///< a joint moved faster than its velocity limit allows since the last reading
   kCount,
 };
 

@@ -6,7 +6,7 @@ ifeq ($(CI),true)
   CMAKE_ARGS += -DVALVED_WERROR=ON
 endif
 
-.PHONY: all deps configure build test demo bench bench-quick format clean
+.PHONY: all deps configure build test demo demo-dds bench bench-quick format clean
 
 all: build
 
@@ -24,6 +24,9 @@ test: build
 
 demo: build
 	@scripts/demo $(BUILD)
+
+demo-dds: build
+	@scripts/demo-dds $(BUILD)
 
 bench: build
 	@scripts/run-benches $(BUILD) full

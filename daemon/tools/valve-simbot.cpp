@@ -42,6 +42,7 @@ void usage(std::FILE* to) {
       "  --report FILE   also write the world's verdict (JSON, with motion_t: when each command\n"
       "                  that moves something came) there at exit\n"
       "  --operator      send the scene schedule's lit valves to the daemon as targets over DDS\n"
+               "  --exit-when-done  exit once every scheduled valve is judged and both arms rest (2 s)\n"
       "  --estop-at S    the e-stop at S s; --estop-for D: released and re-enabled D s later\n"
       "  --nan-at S      one joint state with a NaN at S s; --jump-at S: one with left_s0 0.5 rad off\n"
       "  --silent-at S --silent-for D   no joint states from S s for D s\n"
@@ -100,6 +101,7 @@ int main(int argc, char** argv) {
   long seed = -1;
   double max_time_s = 0.0;
   bool operator_on = false;
+  bool exit_when_done = false;
   valved::SimBotOptions o;
   for (int i = 1; i < argc; ++i) {
     const std::string f = argv[i];
@@ -121,6 +123,8 @@ int main(int argc, char** argv) {
       seed = static_cast<long>(v);
     } else if (f == "--operator") {
       operator_on = true;
+    } else if (f == "--exit-when-done") {
+      exit_when_done = true;
     } else if ((f == "--max-time" && number(0.0, max_time_s)) ||
                (f == "--estop-at" && number(0.0, o.estop_at_s)) ||
                (f == "--estop-for" && number(0.0, o.estop_for_s)) ||
@@ -168,6 +172,7 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
 
     const auto started = std::chrono::steady_clock::now();
+    double next_check_s = 0.0, done_since_s = -1.0;
     int signal_number = 0;
     while (true) {
       const timespec wait{0, 20'000'000};
@@ -176,9 +181,15 @@ int main(int argc, char** argv) {
         signal_number = s;
         break;
       }
-      if (max_time_s > 0.0 &&
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() >= max_time_s)
-        break;
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      if (max_time_s > 0.0 && elapsed >= max_time_s) break;
+      if (exit_when_done && elapsed >= next_check_s) {
+        next_check_s = elapsed + 0.25;
+        const valved::ScheduleProgress p = bot.world().schedule_progress();
+        const bool over = p.total > 0 && p.done + p.timed_out == p.total && p.arms_at_rest;
+        done_since_s = over ? (done_since_s < 0.0 ? elapsed : done_since_s) : -1.0;
+        if (over && elapsed - done_since_s >= 2.0) break;
+      }
     }
     // The last commands the daemon sent are in before the verdict.
     std::this_thread::sleep_for(std::chrono::milliseconds(100));

@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 // The exposure score systemd-analyze gives the unit is 1.8 (0 = locked down, 10 = unprotected);
 // a real-time daemon on the network cannot reach 0 (it needs CAP_SYS_NICE, SCHED_FIFO, AF_INET).
 constexpr double kMaxExposure = 2.5;
-constexpr const char* kInstalledExec = "/usr/bin/valved --config /etc/valved/valved.yaml";
+constexpr const char* kInstalledExec = "/usr/bin/valved --config ${VALVED_CONFIG}";
 
 std::string read_file(const fs::path& p) {
   std::ifstream in(p);
@@ -152,6 +152,22 @@ TEST_F(SystemdUnit, DeclaresANotifyServiceWithWatchdogRestartAndOnlyTheRealTimeC
   EXPECT_EQ(values(unit_, "ProtectSystem"), std::vector<std::string>{"strict"});
   EXPECT_EQ(words(values(unit_, "RestrictAddressFamilies").at(0)),
             (std::set<std::string>{"AF_UNIX", "AF_INET", "AF_INET6", "AF_NETLINK"}));
+}
+
+TEST_F(SystemdUnit, TakesTheConfigPathFromAnEnvironmentFileWhoseExampleNamesAValidConfig) {
+  EXPECT_EQ(values(unit_, "EnvironmentFile"), std::vector<std::string>{"-/etc/default/valved"});
+  EXPECT_EQ(values(unit_, "Environment"), std::vector<std::string>{"VALVED_CONFIG=/etc/valved/valved.yaml"});
+  // The example systemd/valved.env names the robot's config, installed from etc/; it checks.
+  const std::string env = read_file(fs::path(VALVED_SOURCE_DIR) / "systemd" / "valved.env");
+  const std::string key = "\nVALVED_CONFIG=/etc/valved/";
+  const std::size_t at = env.find(key);
+  ASSERT_NE(at, std::string::npos) << env;
+  const std::string name = env.substr(at + key.size(), env.find('\n', at + 1) - at - key.size());
+  EXPECT_EQ(name, "valved-baxter.yaml");
+  const CommandResult r =
+      run(std::string(VALVED_EXE) + " --check-config '" + VALVED_SOURCE_DIR + "/etc/" + name + "' 2>&1");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("kind: dds"), std::string::npos) << r.output;
 }
 
 TEST_F(SystemdUnit, PassesSystemdAnalyzeVerify) {

@@ -1,4 +1,5 @@
 // valved: the valve-manipulation controller daemon.
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -161,7 +162,8 @@ int main(int argc, char** argv) {
           "valved: cameras rendered by an in-process simulator world driven by the same commands "
           "as the robot (a stand-in until cameras over DDS)\n");
       backends.robot = std::make_unique<valved::CameraWorldTee>(
-          std::make_unique<valved::DdsRobotBackend>(config, robot, clock), *sim);
+          std::make_unique<valved::DdsRobotBackend>(config, robot, clock), *sim,
+          std::max(1, config.rt.priority - 20));
     } else {
       backends.robot = std::make_unique<valved::DdsRobotBackend>(config, robot, clock);
     }

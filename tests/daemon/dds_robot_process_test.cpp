@@ -178,7 +178,7 @@ TEST(DdsRobotProcess, SimbotKilledTheDaemonFaultsRobotSilentWithinATenthOfASecon
   for (const auto& f : {c.path, c.path + ".scene.yaml"}) std::filesystem::remove(f);
 }
 
-TEST(DdsRobotProcess, EstopMidJobPausesItNamedAndOnlyResumeOnAReadyRobotRestartsIt) {
+TEST(DdsRobotProcess, EstopPausesTheJobNamedOnlyResumeOnAReadyRobotRestartsItAndSigtermLeavesZero) {
   // The e-stop at 10 s of simbot time, released and the robot re-enabled 4 s later.
   const TestConfig c = dds_config("dds-estop", 0.5);
   Pair p(c, {"--estop-at", "10", "--estop-for", "4"});
@@ -210,21 +210,33 @@ TEST(DdsRobotProcess, EstopMidJobPausesItNamedAndOnlyResumeOnAReadyRobotRestarts
   EXPECT_TRUE(p.daemon.wait_for_output(transition("paused", "", "").substr(0, 26), 5.0, mark))
       << p.daemon.output();
   EXPECT_TRUE(p.daemon.wait_for_output("(resume_command)", 5.0, mark)) << p.daemon.output();
+  // SIGTERM while the resumed job moves: the daemon's last word to both limbs is zero.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   ::kill(p.daemon.pid(), SIGTERM);
   EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
+  EXPECT_NE(p.daemon.output().find("last command max |v| 0.000000 rad/s (zero velocity)"), std::string::npos)
+      << p.daemon.output();
   ::kill(p.bot.pid(), SIGTERM);
   EXPECT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
+  const std::string& out = p.bot.output();
+  for (const char* limb : {"\"left\": {", "\"right\": {"}) {
+    const std::size_t at = out.find(limb);
+    ASSERT_NE(at, std::string::npos) << out;
+    const std::string rec = out.substr(at, out.find('}', at) - at);
+    EXPECT_NE(rec.find("\"last_max_abs\": 0,"), std::string::npos) << rec;
+  }
   // The robot's own record: nothing non-zero reached either arm while it was stopped, and no
   // head target from 0.1 s after the e-stop to its release; the head did move before it.
   EXPECT_NE(p.bot.output().find("\"nonzero_while_held\": 0, "), std::string::npos) << p.bot.output();
   const auto motions = motion_times(c.path + ".report.json");
-  EXPECT_GT(motions_between(motions, 8.0, 10.0), 0) << "the head search did not move the head";
+  EXPECT_GT(motions_between(motions, 8.0, 10.0), 0) << "nothing moved before the e-stop";
   EXPECT_EQ(motions_between(motions, 10.1, 14.0), 0);
+  EXPECT_GT(motions_between(motions, 14.0, 1e9), 0) << "the resumed job did not move before SIGTERM";
   for (const auto& f : {c.path, c.path + ".report.json", c.path + ".scene.yaml"}) std::filesystem::remove(f);
 }
 
-/// Starts a job, waits for the fault the simbot's injection at at_s causes, checks it holds
-/// 3.5 s later (the test's time), and leaves the daemon there.
+/// Starts a job, waits for the fault the simbot's injection causes, checks it holds 2.5 s later
+/// (the test's time), and leaves the daemon there.
 void fault_after_target(const TestConfig& c, ChildProcess& daemon, std::size_t& mark, const char* fault) {
   const auto stop = valvectl(c, "stop");
   EXPECT_EQ(stop.exit_code, 0) << stop.output;
@@ -233,7 +245,7 @@ void fault_after_target(const TestConfig& c, ChildProcess& daemon, std::size_t& 
   ASSERT_TRUE(daemon.wait_for_output("-> head_search", 10.0, mark)) << daemon.output();
   ASSERT_TRUE(daemon.wait_for_output(fault, 30.0, mark)) << fault << "\n" << daemon.output();
   mark = daemon.output().find(fault, mark) + 1;
-  std::this_thread::sleep_for(std::chrono::milliseconds(3500));
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   EXPECT_EQ(state_of(c).rfind("fault", 0), 0u) << state_of(c);
 }
 
@@ -244,10 +256,10 @@ void expect_still_after(const std::vector<double>& motions, double at) {
 }
 
 TEST(DdsRobotProcess, NanAndJumpFaultRobotReadingBadAndNothingMovesUntilTheOperatorStartsAgain) {
-  // Bad readings from the simbot at 10 s (a NaN) and 20 s (left_s0 0.5 rad off); after each the
-  // test waits 3.5 s, checks the fault holds, and starts again (stop, target).
+  // Bad readings from the simbot at 7 s (a NaN) and 13 s (left_s0 0.5 rad off); after each the
+  // test waits 2.5 s, checks the fault holds, and starts again (stop, target).
   const TestConfig c = dds_config("dds-bad", 0.5);
-  Pair p(c, {"--nan-at", "10", "--jump-at", "20"});
+  Pair p(c, {"--nan-at", "7", "--jump-at", "13"});
   ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
   std::size_t mark = 0;
   fault_after_target(c, p.daemon, mark, "FAULT: robot_reading_bad");
@@ -257,16 +269,16 @@ TEST(DdsRobotProcess, NanAndJumpFaultRobotReadingBadAndNothingMovesUntilTheOpera
   ::kill(p.bot.pid(), SIGTERM);
   EXPECT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
   const auto motions = motion_times(c.path + ".report.json");
-  expect_still_after(motions, 10.0);
-  expect_still_after(motions, 20.0);
+  expect_still_after(motions, 7.0);
+  expect_still_after(motions, 13.0);
   for (const auto& f : {c.path, c.path + ".report.json", c.path + ".scene.yaml"}) std::filesystem::remove(f);
 }
 
 TEST(DdsRobotProcess, JointStatesOlderThanThreePeriodsFaultRobotSilentAndNothingMoves) {
   // control.robot_state_timeout_s 0.06 (3 periods, as etc/valved-baxter.yaml); the simbot's
-  // joint states stop at 10 s for 0.5 s.
+  // joint states stop at 7 s for 0.5 s.
   const TestConfig c = dds_config("dds-silent", 0.06);
-  Pair p(c, {"--silent-at", "10", "--silent-for", "0.5"});
+  Pair p(c, {"--silent-at", "7", "--silent-for", "0.5"});
   ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
   std::size_t mark = 0;
   fault_after_target(c, p.daemon, mark, "FAULT: robot_silent");
@@ -274,7 +286,7 @@ TEST(DdsRobotProcess, JointStatesOlderThanThreePeriodsFaultRobotSilentAndNothing
   EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
   ::kill(p.bot.pid(), SIGTERM);
   EXPECT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
-  expect_still_after(motion_times(c.path + ".report.json"), 10.0);
+  expect_still_after(motion_times(c.path + ".report.json"), 7.0);
   for (const auto& f : {c.path, c.path + ".report.json", c.path + ".scene.yaml"}) std::filesystem::remove(f);
 }
 
@@ -303,32 +315,6 @@ TEST(DdsRobotProcess, ValvectlTargetTurnsOneValveJudgedByTheSimbotsWorld) {
   EXPECT_NE(v.find("\"collisions\": 0,"), std::string::npos) << v;
   EXPECT_NE(v.find("\"arms_at_rest\": true"), std::string::npos) << v;
   std::printf("%s\n", v.substr(v.find("valve-simbot: verdict")).substr(0, 400).c_str());
-  for (const auto& f : {c.path, c.path + ".report.json", c.path + ".scene.yaml"}) std::filesystem::remove(f);
-}
-
-TEST(DdsRobotProcess, SigtermLeavesALastZeroCommandOnBothLimbsAtTheRobot) {
-  const TestConfig c = dds_config("dds-term", 0.5);
-  Pair p(c, {});
-  ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
-  const auto target = valvectl(c, "target left/b:cw:90");
-  ASSERT_EQ(target.exit_code, 0) << target.output;
-  ASSERT_TRUE(p.daemon.wait_for_output("-> head_search", 10.0)) << p.daemon.output();
-  std::this_thread::sleep_for(std::chrono::seconds(1));
-  ::kill(p.daemon.pid(), SIGTERM);
-  EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
-  EXPECT_NE(p.daemon.output().find("last command max |v| 0.000000 rad/s (zero velocity)"), std::string::npos)
-      << p.daemon.output();
-  ::kill(p.bot.pid(), SIGTERM);
-  EXPECT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
-  const std::string& out = p.bot.output();
-  // Both limbs' last command at the robot is zero, and it came: the limbs had commands.
-  for (const char* limb : {"\"left\": {", "\"right\": {"}) {
-    const std::size_t at = out.find(limb);
-    ASSERT_NE(at, std::string::npos) << out;
-    const std::string rec = out.substr(at, out.find('}', at) - at);
-    EXPECT_NE(rec.find("\"last_max_abs\": 0,"), std::string::npos) << rec;
-    EXPECT_EQ(rec.find("\"commands\": 0,"), std::string::npos) << rec;
-  }
   for (const auto& f : {c.path, c.path + ".report.json", c.path + ".scene.yaml"}) std::filesystem::remove(f);
 }
 

@@ -118,9 +118,28 @@ SimBot::~SimBot() {
 
 void SimBot::start() {
   if (thread_.joinable()) return;
-  sim_->start();
   stop_.store(false);
-  thread_ = std::thread([this] { run(); });
+  std::atomic<bool> world_started{false};
+  thread_ = std::thread([this, &world_started] {
+    set_priority();
+    // Started from here, the world's own thread inherits this one's scheduling: a starved world
+    // would hold the newest command over commands it never applied.
+    sim_->start();
+    world_started.store(true);
+    run();
+  });
+  while (!world_started.load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+}
+
+void SimBot::set_priority() noexcept {
+  if (options_.rt_priority <= 0) return;
+  rt::RtPolicy policy;
+  policy.priority = options_.rt_priority;
+  policy.lock_memory = false;
+  try {
+    (void)rt::RtSetup(policy).apply_to_current_thread();  // "try": refused is fine
+  } catch (...) {
+  }
 }
 
 void SimBot::stop() {
@@ -258,15 +277,6 @@ void SimBot::publish(double now) noexcept {
 }
 
 void SimBot::run() noexcept {
-  if (options_.rt_priority > 0) {
-    rt::RtPolicy policy;
-    policy.priority = options_.rt_priority;
-    policy.lock_memory = false;
-    try {
-      (void)rt::RtSetup(policy).apply_to_current_thread();  // "try": refused is fine
-    } catch (...) {
-    }
-  }
   const double period = 1.0 / options_.publish_rate_hz;
   double next_publish = clock_.now();
   while (!stop_.load(std::memory_order_acquire)) {

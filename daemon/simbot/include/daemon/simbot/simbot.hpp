@@ -40,8 +40,8 @@ struct SimBotOptions {
   double jump_at_s = -1.0;         ///< one joint state with left_s0 0.5 rad off at this time
   double silent_at_s = -1.0;       ///< joint states stop at this time ...
   double silent_for_s = 0.0;       ///< ... for this long
-  /// SCHED_FIFO priority of the robot's thread, tried (Baxter's own controller is real-time);
-  /// 0: normal scheduling.
+  /// SCHED_FIFO priority of the robot's thread and the world's, tried (Baxter's own controller
+  /// is real-time); 0: normal scheduling.
   int rt_priority = 60;
 };
 
@@ -92,6 +92,7 @@ class SimBot {
  private:
   struct Dds;
   void run() noexcept;
+  void set_priority() noexcept;
   void publish(double now) noexcept;
   void take_commands(double now) noexcept;
   void apply(double now) noexcept;

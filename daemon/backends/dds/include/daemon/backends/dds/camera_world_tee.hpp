@@ -8,20 +8,35 @@
 /// RT-safe as the two backends are (two wait-free writes per command).
 
 #include <memory>
+#include <thread>
 
 #include "daemon/backends/backend_robot.hpp"
 #include "daemon/backends/sim/backend_sim.hpp"
+#include "rt/rt_setup.hpp"
 
 namespace valved {
 
 class CameraWorldTee final : public RobotBackend {
  public:
   /// camera_world must outlive the tee (its cameras are the daemon's).
-  CameraWorldTee(std::unique_ptr<RobotBackend> robot, SimBackend& camera_world)
-      : robot_(std::move(robot)), camera_world_(camera_world) {}
+  CameraWorldTee(std::unique_ptr<RobotBackend> robot, SimBackend& camera_world, int rt_priority = 0)
+      : robot_(std::move(robot)), camera_world_(camera_world), rt_priority_(rt_priority) {}
 
+  /// rt_priority > 0: the camera world's thread is started SCHED_FIFO at it (tried), so a busy
+  /// machine does not make it skip commands the robot's world applied.
   void start() override {
-    camera_world_.start();
+    std::thread([this] {
+      if (rt_priority_ > 0) {
+        rt::RtPolicy policy;
+        policy.priority = rt_priority_;
+        policy.lock_memory = false;
+        try {
+          (void)rt::RtSetup(policy).apply_to_current_thread();
+        } catch (...) {
+        }
+      }
+      camera_world_.start();  // its thread inherits this one's scheduling
+    }).join();
     robot_->start();
   }
   void stop() override {
@@ -43,6 +58,7 @@ class CameraWorldTee final : public RobotBackend {
  private:
   std::unique_ptr<RobotBackend> robot_;
   SimBackend& camera_world_;
+  int rt_priority_;
 };
 
 }  // namespace valved

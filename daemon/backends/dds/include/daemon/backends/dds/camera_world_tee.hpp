@@ -3,8 +3,9 @@
 /// DDS backend: joint states from it, commands to it), and a second simulator world in this
 /// process, `camera_world`, takes the very same commands open-loop so that its rendered cameras
 /// (cameras.*.device: sim) look where the robot process's world looks. The two worlds share the
-/// scene, seed and dynamics but not their clocks' origin, so they agree to within the commands'
-/// delivery jitter, not exactly. read() never comes from the camera world: only images do.
+/// scene, seed and dynamics; the camera world is also pulled toward the robot's joint readings, so
+/// they agree to within the readings' noise and age, not exactly. read() never comes from the
+/// camera world: only images do.
 /// RT-safe as the two backends are (two wait-free writes per command).
 
 #include <memory>
@@ -44,9 +45,23 @@ class CameraWorldTee final : public RobotBackend {
     camera_world_.stop();
   }
   bool read(RobotSample& out) noexcept override { return robot_->read(out); }
+  /// The command to the robot; to the camera world the same, plus a gentle pull (kFollowGain)
+  /// toward the robot's reading (extrapolated to the camera world's stamp), so that stalls of
+  /// either process do not let the two worlds drift apart. The pull never resets the world's
+  /// contacts the way setting its joints would.
   void command(const RobotCommandSample& command) noexcept override {
     robot_->command(command);
-    camera_world_.command(command);
+    RobotCommandSample c = command;
+    if (robot_->read(robot_reading_) && robot_reading_.valid && !robot_reading_.rejected &&
+        camera_world_.read(world_reading_) && world_reading_.valid) {
+      const double lead = world_reading_.stamp_t - robot_reading_.stamp_t;
+      for (std::size_t s = 0; s < 2; ++s) {
+        const kinematics::JointVector q = robot_reading_.q[s] + robot_reading_.qdot[s] * lead;
+        c.qdot[s] += kFollowGain * (q - world_reading_.q[s]);
+      }
+      c.head_velocity += kFollowGain * (robot_reading_.head_pan - world_reading_.head_pan);
+    }
+    camera_world_.command(c);
   }
   /// Lights the camera world's valve (what the daemon's cameras see); the robot's world is its own.
   bool set_valve_lit(int flat_valve, bool lit) noexcept override {
@@ -56,8 +71,11 @@ class CameraWorldTee final : public RobotBackend {
   RobotBackend& robot() noexcept { return *robot_; }
 
  private:
+  static constexpr double kFollowGain = 2.0;  ///< [1/s]: half a second to close a gap
+
   std::unique_ptr<RobotBackend> robot_;
   SimBackend& camera_world_;
+  RobotSample robot_reading_, world_reading_;  // the control thread's, as command() runs there
   int rt_priority_;
 };
 

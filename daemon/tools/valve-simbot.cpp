@@ -42,10 +42,11 @@ void usage(std::FILE* to) {
       "  --report FILE   also write the world's verdict (JSON, with motion_t: when each command\n"
       "                  that moves something came) there at exit\n"
       "  --operator      send the scene schedule's lit valves to the daemon as targets over DDS\n"
-               "  --exit-when-done  exit once every scheduled valve is judged and both arms rest (2 s)\n"
+      "  --exit-when-done  exit once every scheduled valve is judged and both arms rest (2 s)\n"
       "  --estop-at S    the e-stop at S s; --estop-for D: released and re-enabled D s later\n"
       "  --nan-at S      one joint state with a NaN at S s; --jump-at S: one with left_s0 0.5 rad off\n"
       "  --silent-at S --silent-for D   no joint states from S s for D s\n"
+      "SIGUSR1 presses the e-stop, the next one releases it (and enables the robot).\n"
       "Times are seconds since start. At exit it prints 'valve-simbot: verdict {JSON}'.\n");
 }
 
@@ -146,6 +147,7 @@ int main(int argc, char** argv) {
   sigemptyset(&signals);
   sigaddset(&signals, SIGTERM);
   sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGUSR1);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   try {
@@ -177,11 +179,16 @@ int main(int argc, char** argv) {
     while (true) {
       const timespec wait{0, 20'000'000};
       const int s = sigtimedwait(&signals, nullptr, &wait);
-      if (s > 0) {
+      if (s == SIGUSR1) {
+        bot.set_estop(!bot.estop_pressed());
+        std::printf("valve-simbot: e-stop %s\n", bot.estop_pressed() ? "pressed" : "released, robot enabled");
+        std::fflush(stdout);
+      } else if (s > 0) {
         signal_number = s;
         break;
       }
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       if (max_time_s > 0.0 && elapsed >= max_time_s) break;
       if (exit_when_done && elapsed >= next_check_s) {
         next_check_s = elapsed + 0.25;

@@ -292,7 +292,9 @@ TEST(DdsRobotProcess, JointStatesOlderThanThreePeriodsFaultRobotSilentAndNothing
 
 TEST(DdsRobotProcess, ValvectlTargetTurnsOneValveJudgedByTheSimbotsWorld) {
   // The whole procedure over DDS: left/b, 90 deg clockwise, asked with valvectl; the verdict is
-  // the simbot world's wheel angle, its collision count and both arms at rest.
+  // the simbot world's wheel angle, its collision count and both arms at rest. (An e-stop in the
+  // middle of the turn is not in this test: resuming a turn re-issues the whole turn from where
+  // the wheel is, the control core's behaviour with any backend, and overshoots.)
   const TestConfig c = dds_config("dds-e2e", 0.5);
   Pair p(c, {});
   ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
@@ -311,7 +313,7 @@ TEST(DdsRobotProcess, ValvectlTargetTurnsOneValveJudgedByTheSimbotsWorld) {
   const double angle_deg = std::stod(v.substr(at + 10));
   // Clockwise seen from the robot is a negative wheel angle (+ = ccw from the front); the scene
   // judges within 10 deg.
-  EXPECT_NEAR(std::abs(angle_deg), 90.0, 10.0) << v;
+  EXPECT_NEAR(std::abs(angle_deg), 90.0, 10.0) << v << "\n" << p.daemon.output();
   EXPECT_NE(v.find("\"collisions\": 0,"), std::string::npos) << v;
   EXPECT_NE(v.find("\"arms_at_rest\": true"), std::string::npos) << v;
   std::printf("%s\n", v.substr(v.find("valve-simbot: verdict")).substr(0, 400).c_str());

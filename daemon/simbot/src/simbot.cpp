@@ -149,8 +149,14 @@ void SimBot::stop() {
 }
 
 bool SimBot::estopped(double now) const noexcept {
+  if (manual_estop_.load(std::memory_order_relaxed)) return true;
   if (options_.estop_at_s < 0.0 || now < options_.estop_at_s) return false;
   return options_.estop_for_s < 0.0 || now < options_.estop_at_s + options_.estop_for_s;
+}
+
+void SimBot::set_estop(bool pressed) noexcept {
+  if (pressed) ever_estopped_.store(true);
+  manual_estop_.store(pressed);
 }
 
 void SimBot::take_commands(double now) noexcept {
@@ -264,7 +270,8 @@ void SimBot::publish(double now) noexcept {
   st.enabled = !held;
   st.stopped = held;
   st.error = false;
-  const bool released = options_.estop_at_s >= 0.0 && now >= options_.estop_at_s && !held;
+  const bool released = !held && (ever_estopped_.load(std::memory_order_relaxed) ||
+                                  (options_.estop_at_s >= 0.0 && now >= options_.estop_at_s));
   st.estop_button = held ? 1 : released ? 3 : 0;  // PRESSED 1, RELEASED 3, UNPRESSED 0
   st.estop_source = held ? 1 : 0;                 // USER 1
   (void)d.state.write(st);

@@ -86,6 +86,9 @@ class SimBot {
 
   /// The world (its cameras, for publishing images; the schedule's operator commands).
   SimBackend& world() noexcept { return *sim_; }
+  /// Presses (true) or releases and re-enables (false) the e-stop now, besides estop_at_s. Any thread.
+  void set_estop(bool pressed) noexcept;
+  bool estop_pressed() const noexcept { return manual_estop_.load(); }
   const DaemonClock& clock() const noexcept { return clock_; }
   SimBotReport report() const;
 
@@ -116,6 +119,8 @@ class SimBot {
   bool nan_sent_ = false, jump_sent_ = false;
   RobotSample last_sample_;
 
+  std::atomic<bool> manual_estop_{false};
+  std::atomic<bool> ever_estopped_{false};  // the button reads RELEASED once it was pressed
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };

@@ -71,7 +71,7 @@ class CameraWorldTee final : public RobotBackend {
   RobotBackend& robot() noexcept { return *robot_; }
 
  private:
-  static constexpr double kFollowGain = 2.0;  ///< [1/s]: half a second to close a gap
+  static constexpr double kFollowGain = 8.0;  ///< [1/s]: an eighth of a second to close a gap
 
   std::unique_ptr<RobotBackend> robot_;
   SimBackend& camera_world_;

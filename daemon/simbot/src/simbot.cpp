@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <sstream>
@@ -14,6 +15,7 @@
 #include "ros2.h"
 #include "rt/rt_setup.hpp"
 #include "sim/scene.hpp"
+#include "sim/valve_physics.hpp"
 
 namespace valved {
 
@@ -322,6 +324,16 @@ SimBotReport SimBot::report() const {
                                         w.valve(flat).angle * 180.0 / M_PI);
       }
     }
+    for (const sim::Collision& c : w.collisions()) {
+      char line[160];
+      std::string valve = "-";
+      if (c.valve >= 0 && c.valve < static_cast<int>(r.valve_angles_deg.size()))
+        valve = r.valve_angles_deg[static_cast<std::size_t>(c.valve)].first;
+      std::snprintf(line, sizeof line, "%.2f s %s %s %s %s", c.time_s,
+                    c.side == kinematics::Side::kLeft ? "left" : "right", sim::to_string(c.part),
+                    sim::to_string(c.obstacle), valve.c_str());
+      r.contacts.emplace_back(line);
+    }
     return 0;
   });
   return r;
@@ -347,7 +359,9 @@ std::string to_json(const SimBotReport& r, bool with_motion) {
   s << "}, \"valves_deg\": {";
   for (std::size_t i = 0; i < r.valve_angles_deg.size(); ++i)
     s << (i ? ", " : "") << "\"" << r.valve_angles_deg[i].first << "\": " << r.valve_angles_deg[i].second;
-  s << "}, \"motions\": " << r.motion_t.size();
+  s << "}, \"contacts\": [";
+  for (std::size_t i = 0; i < r.contacts.size(); ++i) s << (i ? ", " : "") << "\"" << r.contacts[i] << "\"";
+  s << "], \"motions\": " << r.motion_t.size();
   if (with_motion) {
     s << ", \"motion_t\": [";
     s.precision(6);

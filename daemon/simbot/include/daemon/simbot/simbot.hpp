@@ -64,6 +64,8 @@ struct SimBotReport {
   bool estopped = false;
   std::vector<std::pair<std::string, double>> valve_angles_deg;  ///< scene name -> wheel angle
   int collisions = 0;
+  /// Each contact's onset: "12.34 s left left_finger rim left/b" (the world's collision records).
+  std::vector<std::string> contacts;
   bool arms_at_rest = false;
   ScheduleProgress schedule;
   /// When a command that moves something came (a non-zero limb command, any head target) [s];

@@ -7,9 +7,11 @@
 #   backends/  valved::backend: what a backend is (robot, camera, the daemon's clock);
 #              backends/sim/ valved::backend_sim (the one way the daemon reaches valved::sim),
 #              backends/camera/ valved::backend_camera (OpenCV capture), valved::dds_camera
-#              (cameras over DDS, and the ImageServer a robot process serves them with)
+#              (cameras over DDS, and the ImageServer a robot process serves them with),
+#              backends/dds/ valved::backend_dds_robot (Baxter over DDS)
 #   drivers/   valved::drivers: the shared driver shell, camera pipelines, the RT daemon;
 #              drivers/lockstep/ valved::lockstep: the lock-step runner behind valve-eval
+#   simbot/    valved::simbot: the simulator as a robot process on DDS (valve-simbot)
 #   tools/     the command-line tools (and valved::eval_plots)
 # and the executable valved (main.cpp).
 add_subdirectory(config)
@@ -17,10 +19,11 @@ add_subdirectory(dds)
 add_subdirectory(drivers)
 add_subdirectory(backends)
 add_subdirectory(drivers/lockstep)
+add_subdirectory(simbot)
 
 add_executable(valved main.cpp)
 # The simulator (and its scene loader) only through the sim backend.
 target_link_libraries(valved PRIVATE valved::config valved::drivers valved::backend_sim valved::backend_camera
-                                     valved::dds_camera)
+                                     valved::dds_camera valved::backend_dds_robot valved::camera_world_tee)
 
 add_subdirectory(tools)

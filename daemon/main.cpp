@@ -1,4 +1,5 @@
 // valved: the valve-manipulation controller daemon.
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +15,8 @@
 
 #include "daemon/backends/camera/backend_opencv_camera.hpp"
 #include "daemon/backends/camera/dds_camera.hpp"
+#include "daemon/backends/dds/backend_dds_robot.hpp"
+#include "daemon/backends/dds/camera_world_tee.hpp"
 #include "daemon/backends/sim/backend_sim.hpp"
 #include "daemon/backends/sim/sim_mapping.hpp"
 #include "daemon/config/config.hpp"
@@ -121,22 +124,32 @@ int main(int argc, char** argv) {
     }
     if (a.time_scale > 0.0) config.backend.time_scale = a.time_scale;
     if (a.seed >= 0) config.backend.seed = a.seed;
-    if (config.backend.kind != "sim") {
-      std::fprintf(stderr, "valved: backend '%s' has no robot driver yet; only 'sim' runs\n",
-                   config.backend.kind.c_str());
+    const bool on_robot = config.backend.kind == "dds";
+    if (on_robot && (a.demo || a.time_scale > 0.0)) {
+      std::fprintf(stderr,
+                   "valved: --demo and --time-scale need backend.kind sim (a robot runs in real time)\n");
       return kExitUsage;
     }
     const kinematics::RobotDescription robot = valved::load_robot(config);
+    // With the robot over DDS the scene file is the plant's valve layout (the names operators use).
     const sim::Scene scene = valved::load_scene(a.scene.empty() ? config.backend.scene : a.scene, robot);
-    const valved::DaemonClock clock(config.backend.time_scale);
+    const valved::DaemonClock clock(on_robot ? 1.0 : config.backend.time_scale);
 
-    auto sim = std::make_unique<valved::SimBackend>(config, robot, scene,
-                                                    static_cast<std::uint64_t>(config.backend.seed), clock);
-    valved::SimBackend* sim_ptr = sim.get();
-    valved::DaemonBackends backends;
     const std::array<const valved::CameraConfig*, 3> cams{&config.cameras.head, &config.cameras.left_hand,
                                                           &config.cameras.right_hand};
     std::optional<valved::DdsCameras> dds_cameras;  // device dds: one participant and camera request
+    bool sim_cameras = false;
+    for (const valved::CameraConfig* cc : cams)
+      sim_cameras = sim_cameras || (cc->enabled && cc->device == "sim");
+    // The robot's world with the simulator; with the DDS robot, a world that only renders the
+    // cameras (CameraWorldTee), until cameras come over DDS.
+    std::unique_ptr<valved::SimBackend> sim;
+    if (!on_robot || sim_cameras) {
+      sim = std::make_unique<valved::SimBackend>(config, robot, scene,
+                                                 static_cast<std::uint64_t>(config.backend.seed), clock);
+    }
+    valved::SimBackend* sim_ptr = on_robot ? nullptr : sim.get();
+    valved::DaemonBackends backends;
     for (int c = 0; c < 3; ++c) {
       const valved::CameraConfig& cc = *cams[static_cast<std::size_t>(c)];
       if (!cc.enabled) continue;
@@ -151,7 +164,18 @@ int main(int argc, char** argv) {
         cam = std::make_unique<valved::OpenCvCamera>(cc, clock);
       }
     }
-    backends.robot = std::move(sim);
+    if (!on_robot) {
+      backends.robot = std::move(sim);
+    } else if (sim) {
+      std::printf(
+          "valved: cameras rendered by an in-process simulator world driven by the same commands "
+          "as the robot (a stand-in until cameras over DDS)\n");
+      backends.robot = std::make_unique<valved::CameraWorldTee>(
+          std::make_unique<valved::DdsRobotBackend>(config, robot, clock), *sim,
+          std::max(1, config.rt.priority - 20));
+    } else {
+      backends.robot = std::make_unique<valved::DdsRobotBackend>(config, robot, clock);
+    }
 
     valved::DaemonOptions options;
     options.dds = a.dds;
@@ -159,7 +183,7 @@ int main(int argc, char** argv) {
     options.frames_dir = a.frames;
     options.demo = a.demo;
     options.max_wall_s = a.max_time_s;
-    options.schedule_progress = [sim_ptr] { return sim_ptr->schedule_progress(); };
+    if (sim_ptr != nullptr) options.schedule_progress = [sim_ptr] { return sim_ptr->schedule_progress(); };
 
     valved::Daemon daemon(config, robot, valved::valve_names(scene), std::move(backends), clock,
                           std::move(options));

@@ -21,3 +21,8 @@ valved_add_test(NAME dds_camera_unit_test SOURCES image_message_test.cpp camera_
 valved_add_test(NAME daemon_dds_camera_test SOURCES daemon_dds_camera_test.cpp
                 LIBS valved::drivers valved::dds_camera valved::backend_sim valved::scene_loader opencv_imgproc TIMEOUT 120
                 LABELS daemon)
+# The robot over DDS (issue 22): the backend against a stand-in Baxter on loopback.
+valved_add_test(NAME dds_robot_backend_test SOURCES dds_robot_backend_test.cpp LIBS valved::backend_dds_robot valved_test_alloc TIMEOUT 120 LABELS daemon dds)
+# ... and through two processes: valve-simbot and valved (backend.kind: dds) on loopback.
+valved_add_test(NAME dds_robot_process_test SOURCES dds_robot_process_test.cpp LIBS valved::dds valved::config TIMEOUT 300 LABELS daemon dds)
+add_dependencies(dds_robot_process_test valved valvectl valve-simbot)

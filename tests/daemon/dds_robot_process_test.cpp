@@ -1,0 +1,323 @@
+// The robot over DDS through two real processes (issue 22): valve-simbot plays Baxter on its
+// topics, valved runs with backend.kind: dds, both on the loopback Cyclone configuration; the
+// operator is valvectl (and a DdsClient here, for event time stamps). Cameras over DDS are not in
+// this branch: the daemon renders them from an in-process copy of the world that takes the same
+// commands (valved::CameraWorldTee); cameras.*.device: dds replaces it once they are.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include "child_process.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/dds/dds_client.hpp"
+#include "run_command.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using testing_support::ChildProcess;
+
+const std::string kValved = std::string(VALVED_BINARY_DIR) + "/bin/valved";
+const std::string kSimbot = std::string(VALVED_BINARY_DIR) + "/bin/valve-simbot";
+
+/// etc/valved.yaml for the DDS backend: absolute paths, its own robot id and topic prefix (so
+/// tests running at once do not hear each other), the given joint-state timeout, and a scene
+/// where only left/b lights (at once). The cameras are the simulator's, rendered in the daemon
+/// from a second world driven by the same commands (CameraWorldTee), until cameras come over DDS.
+struct TestConfig {
+  std::string path, robot;
+};
+TestConfig dds_config(const std::string& name, double robot_state_timeout_s) {
+  std::ifstream in(VALVED_SOURCE_DIR "/etc/valved.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string t = ss.str();
+  const std::string robot = name + "-" + std::to_string(::getpid());
+  auto set_in = [&t](const std::string& section, const std::string& keys) {
+    const std::size_t at = t.find("\n" + section + ":");
+    if (at == std::string::npos) {
+      t += section + ":\n" + keys;
+    } else {
+      t.insert(t.find('\n', at + 1) + 1, keys);
+    }
+  };
+  const std::string model = "model: robot/baxter.yaml";
+  t.replace(t.find(model), model.size(), "model: " VALVED_SOURCE_DIR "/etc/robot/baxter.yaml");
+  std::string topics = "  topics:\n";
+  for (const auto& [key, tail] : {std::pair<const char*, const char*>{"joint_states", "joint_states"},
+                                  {"left_command", "limb/left/joint_command"},
+                                  {"right_command", "limb/right/joint_command"},
+                                  {"head_command", "head/command_head_pan"},
+                                  {"head_state", "head/head_state"},
+                                  {"robot_state", "state"}}) {
+    std::string id = robot;
+    for (char& ch : id) ch = ch == '-' ? '_' : ch;
+    topics += std::string("    ") + key + ": rt/" + id + "/robot/" + tail + "\n";
+  }
+  set_in("backend", "  kind: dds\n  scene: " VALVED_SOURCE_DIR "/etc/scenes/paper.yaml\n" + topics);
+  set_in("dds", "  config: " VALVED_SOURCE_DIR "/etc/cyclonedds-loopback.xml\n  robot_id: " + robot + "\n");
+  set_in("control", "  robot_state_timeout_s: " + std::to_string(robot_state_timeout_s) + "\n");
+  const std::string path = (std::filesystem::temp_directory_path() / (robot + ".yaml")).string();
+  // The paper scene with one valve lit from the start (left/b), the others not for 1000 s.
+  std::ifstream scene_in(VALVED_SOURCE_DIR "/etc/scenes/paper.yaml");
+  std::stringstream scene_ss;
+  scene_ss << scene_in.rdbuf();
+  std::string scene = scene_ss.str();
+  for (const char* at : {"at_s: 0, valve: right/c", "at_s: 60,", "at_s: 120,"}) {
+    const std::size_t pos = scene.find(at);
+    if (pos != std::string::npos) scene.replace(pos, std::string(at).find(','), "at_s: 1000");
+  }
+  std::ofstream(path + ".scene.yaml") << scene;
+  const std::string paper = VALVED_SOURCE_DIR "/etc/scenes/paper.yaml";
+  t.replace(t.find(paper), paper.size(), path + ".scene.yaml");
+  std::ofstream(path) << t;
+  return {path, robot};
+}
+
+testing_support::ProcessResult valvectl(const TestConfig& c, const std::string& args) {
+  return testing_support::run_command(std::string(VALVED_BINARY_DIR) + "/bin/valvectl --config " + c.path +
+                                      " --robot " + c.robot + " --timeout 10 " + args);
+}
+
+std::string state_of(const TestConfig& c) {
+  const auto r =
+      valvectl(c,
+               "status --json | python3 -c 'import json,sys; d=json.load(sys.stdin); print(d[\"state\"], "
+               "\",\".join(d[\"faults\"]))'");
+  return r.output;
+}
+
+/// The simbot's --report: when each command that moved something came (simbot time).
+std::vector<double> motion_times(const std::string& report_path) {
+  std::ifstream in(report_path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string t = ss.str();
+  std::vector<double> out;
+  const std::size_t at = t.find("\"motion_t\": [");
+  if (at == std::string::npos) return out;
+  std::istringstream list(t.substr(at + 13, t.find(']', at) - at - 13));
+  std::string item;
+  while (std::getline(list, item, ',')) out.push_back(std::stod(item));
+  return out;
+}
+/// A transition as valved prints it ("%-22s -> %-22s (%s)").
+std::string transition(const std::string& from, const std::string& to, const std::string& reason) {
+  auto pad = [](std::string x) { return x + std::string(x.size() < 22 ? 22 - x.size() : 0, ' '); };
+  return pad(from) + " -> " + pad(to) + " (" + reason + ")";
+}
+
+int motions_between(const std::vector<double>& t, double from, double to) {
+  int n = 0;
+  for (double x : t) n += x >= from && x <= to ? 1 : 0;
+  return n;
+}
+
+/// simbot then valved, both running and the daemon idle on a ready robot.
+struct Pair {
+  Pair(const TestConfig& c, std::vector<std::string> simbot_args)
+      : bot([&] {
+          std::vector<std::string> a{kSimbot, "--config", c.path, "--report", c.path + ".report.json"};
+          a.insert(a.end(), simbot_args.begin(), simbot_args.end());
+          return a;
+        }()),
+        daemon({kValved, "--config", c.path}) {}
+  ChildProcess bot;
+  ChildProcess daemon;
+};
+
+TEST(DdsRobotProcess, SimbotKilledTheDaemonFaultsRobotSilentWithinATenthOfASecond) {
+  const TestConfig c = dds_config("dds-kill", 0.06);
+  ChildProcess bot({kSimbot, "--config", c.path});
+  ASSERT_TRUE(bot.wait_for_output("valve-simbot: running", 30.0)) << bot.output();
+  ChildProcess daemon({kValved, "--config", c.path});
+  ASSERT_TRUE(daemon.wait_for_output("valved: running (dds backend", 30.0)) << daemon.output();
+  valved::Config config = valved::load_config(c.path);
+  valved::DdsClient client(config.dds);
+  const auto until = Clock::now() + std::chrono::seconds(20);
+  bool ready = false;
+  while (!ready && Clock::now() < until) {
+    const auto st = client.status(c.robot, 1.0);
+    // Idle, or a fault the noisy machine latched before (a stall over 3 periods): either way
+    // the reading is fresh now, and the fault asked for is the next one.
+    ready = st && st->snapshot.fault_count == 0;
+  }
+  ASSERT_TRUE(ready) << daemon.output();
+  while (client.next_event(c.robot, 0.2)) {
+  }
+  const std::int64_t killed_ns = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+  }();
+  bot.kill_now();
+  std::int64_t fault_ns = 0;
+  const auto end = Clock::now() + std::chrono::seconds(5);
+  while (fault_ns == 0 && Clock::now() < end) {
+    const auto e = client.next_event(c.robot, 0.5);
+    if (e && e->event.kind == valved::EventKind::kFault &&
+        std::string(e->event.reason.view()).find("robot_silent") != std::string::npos)
+      fault_ns = e->event.stamp_ns;
+  }
+  ASSERT_NE(fault_ns, 0) << "no robot_silent event\n" << daemon.output();
+  const double after_s = 1e-9 * static_cast<double>(fault_ns - killed_ns);
+  EXPECT_GE(after_s, 0.0);
+  EXPECT_LT(after_s, 0.1) << daemon.output();
+  std::printf("robot_silent %.1f ms after the simbot was killed\n", after_s * 1e3);
+  ::kill(daemon.pid(), SIGTERM);
+  EXPECT_EQ(daemon.wait_exit(10.0), 0) << daemon.output();
+  for (const auto& f : {c.path, c.path + ".scene.yaml"}) std::filesystem::remove(f);
+}
+
+TEST(DdsRobotProcess, EstopPausesTheJobNamedOnlyResumeOnAReadyRobotRestartsItAndSigtermLeavesZero) {
+  // The e-stop at 10 s of simbot time, released and the robot re-enabled 4 s later.
+  const TestConfig c = dds_config("dds-estop", 0.5);
+  Pair p(c, {"--estop-at", "10", "--estop-for", "4"});
+  ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
+  const auto target = valvectl(c, "target left/b:cw:90");
+  ASSERT_EQ(target.exit_code, 0) << target.output;
+  ASSERT_TRUE(p.daemon.wait_for_output("-> head_search", 10.0)) << p.daemon.output();
+  ASSERT_TRUE(p.daemon.wait_for_output("FAULT: robot_estop", 20.0)) << p.daemon.output();
+  // Wherever the job was (head or arm search by then), the daemon paused it for the robot.
+  ASSERT_TRUE(p.daemon.wait_for_output(" -> " + transition("paused", "", "pause_command").substr(0, 22), 2.0))
+      << p.daemon.output();
+  EXPECT_TRUE(p.daemon.wait_for_output("(pause_command)", 2.0)) << p.daemon.output();
+  const auto refused = valvectl(c, "resume");
+  EXPECT_EQ(refused.exit_code, 3) << refused.output;
+  EXPECT_NE(refused.output.find("robot_estop"), std::string::npos) << refused.output;
+  // Released and enabled: the fault goes, the job stays paused until the operator says.
+  const auto until = Clock::now() + std::chrono::seconds(15);
+  std::string s = state_of(c);
+  while (s.find("robot_estop") != std::string::npos && Clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    s = state_of(c);
+  }
+  ASSERT_EQ(s.find("robot_estop"), std::string::npos) << s;
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  EXPECT_EQ(state_of(c).rfind("paused", 0), 0u) << state_of(c);
+  const std::size_t mark = p.daemon.output().size();
+  const auto resumed = valvectl(c, "resume");
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_TRUE(p.daemon.wait_for_output(transition("paused", "", "").substr(0, 26), 5.0, mark))
+      << p.daemon.output();
+  EXPECT_TRUE(p.daemon.wait_for_output("(resume_command)", 5.0, mark)) << p.daemon.output();
+  // SIGTERM while the resumed job moves: the daemon's last word to both limbs is zero.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ::kill(p.daemon.pid(), SIGTERM);
+  EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
+  EXPECT_NE(p.daemon.output().find("last command max |v| 0.000000 rad/s (zero velocity)"), std::string::npos)
+      << p.daemon.output();
+  ::kill(p.bot.pid(), SIGTERM);
+  EXPECT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
+  const std::string& out = p.bot.output();
+  for (const char* limb : {"\"left\": {", "\"right\": {"}) {
+    const std::size_t at = out.find(limb);
+    ASSERT_NE(at, std::string::npos) << out;
+    const std::string rec = out.substr(at, out.find('}', at) - at);
+    EXPECT_NE(rec.find("\"last_max_abs\": 0,"), std::string::npos) << rec;
+  }
+  // The robot's own record: nothing non-zero reached either arm while it was stopped, and no
+  // head target from 0.1 s after the e-stop to its release; the head did move before it.
+  EXPECT_NE(p.bot.output().find("\"nonzero_while_held\": 0, "), std::string::npos) << p.bot.output();
+  const auto motions = motion_times(c.path + ".report.json");
+  EXPECT_GT(motions_between(motions, 8.0, 10.0), 0) << "nothing moved before the e-stop";
+  EXPECT_EQ(motions_between(motions, 10.1, 14.0), 0);
+  EXPECT_GT(motions_between(motions, 14.0, 1e9), 0) << "the resumed job did not move before SIGTERM";
+  for (const auto& f : {c.path, c.path + ".report.json", c.path + ".scene.yaml"}) std::filesystem::remove(f);
+}
+
+/// Starts a job, waits for the fault the simbot's injection causes, checks it holds 2.5 s later
+/// (the test's time), and leaves the daemon there.
+void fault_after_target(const TestConfig& c, ChildProcess& daemon, std::size_t& mark, const char* fault) {
+  const auto stop = valvectl(c, "stop");
+  EXPECT_EQ(stop.exit_code, 0) << stop.output;
+  const auto target = valvectl(c, "target left/b:cw:90");
+  ASSERT_EQ(target.exit_code, 0) << target.output;
+  ASSERT_TRUE(daemon.wait_for_output("-> head_search", 10.0, mark)) << daemon.output();
+  ASSERT_TRUE(daemon.wait_for_output(fault, 30.0, mark)) << fault << "\n" << daemon.output();
+  mark = daemon.output().find(fault, mark) + 1;
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  EXPECT_EQ(state_of(c).rfind("fault", 0), 0u) << state_of(c);
+}
+
+void expect_still_after(const std::vector<double>& motions, double at) {
+  EXPECT_GT(motions_between(motions, at - 2.0, at), 0) << "nothing was moving before " << at << " s";
+  EXPECT_EQ(motions_between(motions, at + 0.1, at + 3.0), 0)
+      << "a command moved the robot after " << at << " s";
+}
+
+TEST(DdsRobotProcess, NanAndJumpFaultRobotReadingBadAndNothingMovesUntilTheOperatorStartsAgain) {
+  // Bad readings from the simbot at 7 s (a NaN) and 13 s (left_s0 0.5 rad off); after each the
+  // test waits 2.5 s, checks the fault holds, and starts again (stop, target).
+  const TestConfig c = dds_config("dds-bad", 0.5);
+  Pair p(c, {"--nan-at", "7", "--jump-at", "13"});
+  ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
+  std::size_t mark = 0;
+  fault_after_target(c, p.daemon, mark, "FAULT: robot_reading_bad");
+  fault_after_target(c, p.daemon, mark, "FAULT: robot_reading_bad");
+  ::kill(p.daemon.pid(), SIGTERM);
+  EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
+  ::kill(p.bot.pid(), SIGTERM);
+  EXPECT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
+  const auto motions = motion_times(c.path + ".report.json");
+  expect_still_after(motions, 7.0);
+  expect_still_after(motions, 13.0);
+  for (const auto& f : {c.path, c.path + ".report.json", c.path + ".scene.yaml"}) std::filesystem::remove(f);
+}
+
+TEST(DdsRobotProcess, JointStatesOlderThanThreePeriodsFaultRobotSilentAndNothingMoves) {
+  // control.robot_state_timeout_s 0.06 (3 periods, as etc/valved-baxter.yaml); the simbot's
+  // joint states stop at 7 s for 0.5 s.
+  const TestConfig c = dds_config("dds-silent", 0.06);
+  Pair p(c, {"--silent-at", "7", "--silent-for", "0.5"});
+  ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
+  std::size_t mark = 0;
+  fault_after_target(c, p.daemon, mark, "FAULT: robot_silent");
+  ::kill(p.daemon.pid(), SIGTERM);
+  EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
+  ::kill(p.bot.pid(), SIGTERM);
+  EXPECT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
+  expect_still_after(motion_times(c.path + ".report.json"), 7.0);
+  for (const auto& f : {c.path, c.path + ".report.json", c.path + ".scene.yaml"}) std::filesystem::remove(f);
+}
+
+TEST(DdsRobotProcess, ValvectlTargetTurnsOneValveJudgedByTheSimbotsWorld) {
+  // The whole procedure over DDS: left/b, 90 deg clockwise, asked with valvectl; the verdict is
+  // the simbot world's wheel angle, its collision count and both arms at rest. (An e-stop in the
+  // middle of the turn is not in this test: resuming a turn re-issues the whole turn from where
+  // the wheel is, the control core's behaviour with any backend, and overshoots.)
+  const TestConfig c = dds_config("dds-e2e", 0.5);
+  Pair p(c, {});
+  ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
+  const auto target = valvectl(c, "target left/b:cw:90");
+  ASSERT_EQ(target.exit_code, 0) << target.output;
+  ASSERT_TRUE(p.daemon.wait_for_output("s] valve left/b ", 180.0)) << p.daemon.output();
+  EXPECT_TRUE(p.daemon.wait_for_output("valve left/b success (job_done)", 1.0)) << p.daemon.output();
+  EXPECT_TRUE(p.daemon.wait_for_output("-> idle", 20.0)) << p.daemon.output();
+  ::kill(p.daemon.pid(), SIGTERM);
+  EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
+  ::kill(p.bot.pid(), SIGTERM);
+  ASSERT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
+  const std::string& v = p.bot.output();
+  const std::size_t at = v.find("\"left/b\": ");
+  ASSERT_NE(at, std::string::npos) << v;
+  const double angle_deg = std::stod(v.substr(at + 10));
+  // Clockwise seen from the robot is a negative wheel angle (+ = ccw from the front); the scene
+  // judges within 10 deg.
+  EXPECT_NEAR(std::abs(angle_deg), 90.0, 10.0) << v << "\n" << p.daemon.output();
+  EXPECT_NE(v.find("\"collisions\": 0,"), std::string::npos) << v;
+  EXPECT_NE(v.find("\"arms_at_rest\": true"), std::string::npos) << v;
+  std::printf("%s\n", v.substr(v.find("valve-simbot: verdict")).substr(0, 400).c_str());
+  for (const auto& f : {c.path, c.path + ".report.json", c.path + ".scene.yaml"}) std::filesystem::remove(f);
+}
+
+}  // namespace

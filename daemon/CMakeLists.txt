@@ -24,6 +24,6 @@ add_subdirectory(simbot)
 add_executable(valved main.cpp)
 # The simulator (and its scene loader) only through the sim backend.
 target_link_libraries(valved PRIVATE valved::config valved::drivers valved::backend_sim valved::backend_camera
-                                     valved::dds_camera valved::backend_dds_robot valved::camera_world_tee)
+                                     valved::dds_camera valved::backend_dds_robot)
 
 add_subdirectory(tools)

@@ -16,7 +16,6 @@
 #include "daemon/backends/camera/backend_opencv_camera.hpp"
 #include "daemon/backends/camera/dds_camera.hpp"
 #include "daemon/backends/dds/backend_dds_robot.hpp"
-#include "daemon/backends/dds/camera_world_tee.hpp"
 #include "daemon/backends/sim/backend_sim.hpp"
 #include "daemon/backends/sim/sim_mapping.hpp"
 #include "daemon/config/config.hpp"
@@ -138,17 +137,22 @@ int main(int argc, char** argv) {
     const std::array<const valved::CameraConfig*, 3> cams{&config.cameras.head, &config.cameras.left_hand,
                                                           &config.cameras.right_hand};
     std::optional<valved::DdsCameras> dds_cameras;  // device dds: one participant and camera request
-    bool sim_cameras = false;
-    for (const valved::CameraConfig* cc : cams)
-      sim_cameras = sim_cameras || (cc->enabled && cc->device == "sim");
-    // The robot's world with the simulator; with the DDS robot, a world that only renders the
-    // cameras (CameraWorldTee), until cameras come over DDS.
+    // A simulated camera renders the simulator's world: on a robot there is none to render.
+    static const char* const kCameraKeys[3] = {"head", "left_hand", "right_hand"};
+    for (int c = 0; c < 3; ++c) {
+      const valved::CameraConfig& cc = *cams[static_cast<std::size_t>(c)];
+      if (on_robot && cc.enabled && cc.device == "sim") {
+        throw valved::ConfigError(
+            a.config, 0, std::string("cameras.") + kCameraKeys[c] + ".device",
+            "sim needs backend.kind: sim (a robot's cameras are dds or a capture device)");
+      }
+    }
     std::unique_ptr<valved::SimBackend> sim;
-    if (!on_robot || sim_cameras) {
+    if (!on_robot) {
       sim = std::make_unique<valved::SimBackend>(config, robot, scene,
                                                  static_cast<std::uint64_t>(config.backend.seed), clock);
     }
-    valved::SimBackend* sim_ptr = on_robot ? nullptr : sim.get();
+    valved::SimBackend* sim_ptr = sim.get();
     valved::DaemonBackends backends;
     for (int c = 0; c < 3; ++c) {
       const valved::CameraConfig& cc = *cams[static_cast<std::size_t>(c)];
@@ -166,13 +170,6 @@ int main(int argc, char** argv) {
     }
     if (!on_robot) {
       backends.robot = std::move(sim);
-    } else if (sim) {
-      std::printf(
-          "valved: cameras rendered by an in-process simulator world driven by the same commands "
-          "as the robot (a stand-in until cameras over DDS)\n");
-      backends.robot = std::make_unique<valved::CameraWorldTee>(
-          std::make_unique<valved::DdsRobotBackend>(config, robot, clock), *sim,
-          std::max(1, config.rt.priority - 20));
     } else {
       backends.robot = std::make_unique<valved::DdsRobotBackend>(config, robot, clock);
     }

@@ -17,13 +17,12 @@ backend:
   # when the bridge remaps them.
 
 # cameras: Baxter's head and hand cameras over DDS (sensor_msgs/Image on
-# rt/cameras/{head,left_hand,right_hand}_camera/image). These keys come with the DDS camera
-# backend; until it is part of the build, leave this block commented out and the cameras run as
-# etc/valved.yaml says.
-# cameras:
-#   head: {device: dds, topic: rt/cameras/head_camera/image}
-#   left_hand: {device: dds, topic: rt/cameras/left_hand_camera/image}
-#   right_hand: {device: dds, topic: rt/cameras/right_hand_camera/image}
+# rt/cameras/{head,left_hand,right_hand}_camera/image, bgr8, rgb8 or mono8). The daemon asks for
+# the two a step needs on cameras.request_topic; see README "Cameras over DDS".
+cameras:
+  head: {device: dds, topic: rt/cameras/head_camera/image}
+  left_hand: {device: dds, topic: rt/cameras/left_hand_camera/image}
+  right_hand: {device: dds, topic: rt/cameras/right_hand_camera/image}
 
 dds:
   domain_id: 0                 # the bridge's ROS_DOMAIN_ID

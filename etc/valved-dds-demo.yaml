@@ -11,8 +11,12 @@ robot:
 
 backend:
   kind: dds               # the robot is valve-simbot, over DDS on loopback
-  scene: scenes/paper.yaml  # the simbot's world and, for the daemon, the valve layout (and, until
-                            # cameras come over DDS, the in-process world its cameras render)
+  scene: scenes/paper.yaml  # the simbot's world and, for the daemon, the valve layout
+
+cameras:                  # Baxter's cameras as valve-simbot serves them: sensor_msgs Image_ over DDS
+  head: {device: dds}
+  left_hand: {device: dds}
+  right_hand: {device: dds}
 
 dds:
   robot_id: demo-dds      # not the default, so a demo beside another daemon does not mix with it

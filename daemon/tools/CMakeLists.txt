@@ -14,4 +14,5 @@ target_link_libraries(valve-vision PRIVATE valved::config valved::drivers opencv
 add_executable(valvectl valvectl.cpp)
 target_link_libraries(valvectl PRIVATE valved::config valved::dds)
 add_executable(valve-simbot valve-simbot.cpp)
-target_link_libraries(valve-simbot PRIVATE valved::config valved::scene_loader valved::simbot valved::dds)
+target_link_libraries(valve-simbot PRIVATE valved::config valved::scene_loader valved::simbot valved::dds
+                                           valved::dds_camera)

@@ -13,9 +13,11 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <signal.h>
 
+#include "daemon/backends/camera/image_server.hpp"
 #include "daemon/backends/sim/sim_mapping.hpp"
 #include "daemon/config/config.hpp"
 #include "daemon/config/config_error.hpp"
@@ -42,6 +44,8 @@ void usage(std::FILE* to) {
       "  --report FILE   also write the world's verdict (JSON, with motion_t: when each command\n"
       "                  that moves something came) there at exit\n"
       "  --operator      send the scene schedule's lit valves to the daemon as targets over DDS\n"
+      "  --no-cameras    serve no camera images (by default each enabled camera's Image_ topic,\n"
+      "                  streamed while the daemon requests it, two at most)\n"
       "  --exit-when-done  exit once every scheduled valve is judged and both arms rest (2 s)\n"
       "  --estop-at S    the e-stop at S s; --estop-for D: released and re-enabled D s later\n"
       "  --nan-at S      one joint state with a NaN at S s; --jump-at S: one with left_s0 0.5 rad off\n"
@@ -102,6 +106,7 @@ int main(int argc, char** argv) {
   long seed = -1;
   double max_time_s = 0.0;
   bool operator_on = false;
+  bool cameras_on = true;
   bool exit_when_done = false;
   valved::SimBotOptions o;
   for (int i = 1; i < argc; ++i) {
@@ -122,6 +127,8 @@ int main(int argc, char** argv) {
       report_path = argv[++i];
     } else if (f == "--seed" && number(0.0, v)) {
       seed = static_cast<long>(v);
+    } else if (f == "--no-cameras") {
+      cameras_on = false;
     } else if (f == "--operator") {
       operator_on = true;
     } else if (f == "--exit-when-done") {
@@ -158,11 +165,25 @@ int main(int argc, char** argv) {
     valved::SimBot bot(config, robot, scene,
                        static_cast<std::uint64_t>(seed >= 0 ? seed : config.backend.seed), o);
 
-    // ---- Cameras over DDS: the camera helper's image publisher (daemon/backends/camera/) goes
-    // here, one per enabled camera, fed by bot.world().camera(fsm::CameraId::...) and
-    // publishing sensor_msgs Image_ on rt/cameras/*/image. Not written in this tool. ----
-
     bot.start();
+    // The cameras as Baxter's driver serves them: sensor_msgs Image_ on each enabled camera's topic,
+    // rendered from this world, streamed only while the daemon asks (two at most).
+    std::unique_ptr<valved::DdsParticipant> image_participant;
+    std::vector<std::unique_ptr<valved::ImageServer>> image_servers;
+    if (cameras_on) {
+      image_participant = std::make_unique<valved::DdsParticipant>(config.dds);
+      const std::array<const valved::CameraConfig*, 3> cams{&config.cameras.head, &config.cameras.left_hand,
+                                                            &config.cameras.right_hand};
+      for (int c = 0; c < 3; ++c) {
+        const valved::CameraConfig& cc = *cams[static_cast<std::size_t>(c)];
+        if (!cc.enabled) continue;
+        const auto id = static_cast<fsm::CameraId>(c);
+        image_servers.push_back(std::make_unique<valved::ImageServer>(*image_participant, id, cc.topic,
+                                                                      bot.world().camera(id), bot.clock(),
+                                                                      config.cameras.request_topic));
+        image_servers.back()->start();
+      }
+    }
     std::atomic<bool> stop_operator{false};
     std::thread op;
     if (operator_on) {
@@ -202,6 +223,7 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     stop_operator.store(true);
     if (op.joinable()) op.join();
+    for (auto& server : image_servers) server->stop();  // their cameras render from the world
     const valved::SimBotReport r = bot.report();
     bot.stop();
     const std::string json = valved::to_json(r);

@@ -1,8 +1,7 @@
 // The robot over DDS through two real processes (issue 22): valve-simbot plays Baxter on its
 // topics, valved runs with backend.kind: dds, both on the loopback Cyclone configuration; the
-// operator is valvectl (and a DdsClient here, for event time stamps). Cameras over DDS are not in
-// this branch: the daemon renders them from an in-process copy of the world that takes the same
-// commands (valved::CameraWorldTee); cameras.*.device: dds replaces it once they are.
+// operator is valvectl (and a DdsClient here, for event time stamps). The cameras come over DDS
+// too: the simbot serves its world's images, the daemon asks for the two a step needs.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -31,8 +30,7 @@ const std::string kSimbot = std::string(VALVED_BINARY_DIR) + "/bin/valve-simbot"
 
 /// etc/valved.yaml for the DDS backend: absolute paths, its own robot id and topic prefix (so
 /// tests running at once do not hear each other), the given joint-state timeout, and a scene
-/// where only left/b lights (at once). The cameras are the simulator's, rendered in the daemon
-/// from a second world driven by the same commands (CameraWorldTee), until cameras come over DDS.
+/// where only left/b lights (at once). The cameras come over DDS from valve-simbot's world.
 struct TestConfig {
   std::string path, robot;
 };
@@ -66,6 +64,14 @@ TestConfig dds_config(const std::string& name, double robot_state_timeout_s) {
   set_in("backend", "  kind: dds\n  scene: " VALVED_SOURCE_DIR "/etc/scenes/paper.yaml\n" + topics);
   set_in("dds", "  config: " VALVED_SOURCE_DIR "/etc/cyclonedds-loopback.xml\n  robot_id: " + robot + "\n");
   set_in("control", "  robot_state_timeout_s: " + std::to_string(robot_state_timeout_s) + "\n");
+  // The cameras over DDS as valve-simbot serves them, on this test's own topics.
+  std::string id = robot;
+  for (char& ch : id) ch = ch == '-' ? '_' : ch;
+  set_in("cameras", "  head: {device: dds, topic: rt/" + id +
+                        "/cameras/head_camera/image}\n  left_hand: {device: dds, topic: rt/" + id +
+                        "/cameras/left_hand_camera/image}\n  right_hand: {device: dds, topic: rt/" + id +
+                        "/cameras/right_hand_camera/image}\n  request_topic: rt/" + id +
+                        "/valved/camera_request\n");
   const std::string path = (std::filesystem::temp_directory_path() / (robot + ".yaml")).string();
   // The paper scene with one valve lit from the start (left/b), the others not for 1000 s.
   std::ifstream scene_in(VALVED_SOURCE_DIR "/etc/scenes/paper.yaml");

@@ -6,8 +6,3 @@ add_library(valved::backend_dds_robot ALIAS valved_backend_dds_robot)
 target_include_directories(valved_backend_dds_robot PUBLIC include)
 target_link_libraries(valved_backend_dds_robot PUBLIC valved::backend valved::config valved::dds valved::idl
                                                       valved::rt)
-# The stand-in for cameras over DDS (camera_world_tee.hpp, header-only): a second simulator world
-# in the daemon, driven by the same commands, renders the cameras.
-add_library(valved_camera_world_tee INTERFACE)
-add_library(valved::camera_world_tee ALIAS valved_camera_world_tee)
-target_link_libraries(valved_camera_world_tee INTERFACE valved::backend_dds_robot valved::backend_sim)

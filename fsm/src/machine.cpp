@@ -1,10 +1,27 @@
 #include "fsm/machine.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "steps/step_context.hpp"
 
 namespace fsm {
+
+namespace {
+
+// Re-issues what a pause or a stale-data hold interrupted, as a new motion: lines re-plan from
+// where the arm is, a turn turns what is left of it (the whole of it again turns the wheel too far).
+void reissue_held(detail::StepState& s, const Inputs& in) noexcept {
+  s.arm = s.held_request;
+  s.arm.id = s.next_request_id++;
+  if (s.arm.mode != ArmMode::kTurn) return;
+  const double q7 = in.arms[detail::idx(s.side)].q[kinematics::kArmJoints - 1];
+  const double left = std::max(0.0, std::abs(s.arm.turn_rad) - std::abs(q7 - s.turn_from_q7));
+  s.arm.turn_rad = std::copysign(left, s.arm.turn_rad);
+  s.turn_from_q7 = q7;
+}
+
+}  // namespace
 
 using detail::idx;
 using detail::StepContext;
@@ -213,9 +230,7 @@ void Machine::handle_command(StepContext& c) noexcept {
         ack.accepted = true;
         if (resume_state_ == State::kArmSearch) detail::begin_arm_search(s_);
         go(resume_state_, Reason::kResumeCommand, in, out);
-        // Re-issue what was interrupted as a new motion: lines re-plan from where the arm is.
-        s_.arm = s_.held_request;
-        s_.arm.id = s_.next_request_id++;
+        reissue_held(s_, in);
         return;
       }
       if (state_ == State::kFault) {
@@ -299,8 +314,7 @@ void Machine::step_states(const Inputs& in, Outputs& out) noexcept {
   }
   if (s_.stale_hold) {
     s_.stale_hold = false;
-    s_.arm = s_.held_request;
-    s_.arm.id = s_.next_request_id++;
+    reissue_held(s_, in);
   }
 
   const bool timed = state_ != State::kIdle && state_ != State::kHeadSearch && state_ != State::kWait &&

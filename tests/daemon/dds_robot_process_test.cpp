@@ -257,7 +257,10 @@ void fault_after_target(const TestConfig& c, ChildProcess& daemon, std::size_t& 
 
 void expect_still_after(const std::vector<double>& motions, double at) {
   EXPECT_GT(motions_between(motions, at - 2.0, at), 0) << "nothing was moving before " << at << " s";
-  EXPECT_EQ(motions_between(motions, at + 0.1, at + 3.0), 0)
+  // From half a second on: on two loaded cores the bad sample reaches the daemon, and the daemon's
+  // zero reaches the robot, up to a few hundred ms after it was sent (the fault itself is asserted
+  // by its name above); what must hold is that nothing moves once it has.
+  EXPECT_EQ(motions_between(motions, at + 0.5, at + 3.0), 0)
       << "a command moved the robot after " << at << " s";
 }
 

@@ -276,3 +276,35 @@ TEST(Machine, LedsLostCloseUpOnTheLineDoNotAbort) {
   d.reach_after = 3;
   EXPECT_TRUE(d.until(State::kTurn));
 }
+
+TEST(Machine, APauseMidTurnResumesWithWhatIsLeftOfTheTurn) {
+  // Paused with the last joint 0.6 rad into the turn: the resumed turn is the rest of it, not the
+  // whole turn again from there (that turned a 90 deg job 110 deg). A stale-data hold (in a step
+  // that turns the wrist) is the same re-issue.
+  Driver d;
+  d.run_to(State::kTurn);
+  d.reach_after = 1000;  // the turn goes on until paused
+  ASSERT_EQ(d.out.arm.mode, ArmMode::kTurn);
+  const double whole = d.out.arm.turn_rad;
+  ASSERT_GT(std::abs(whole), 1.0);
+  const double sign = whole > 0.0 ? 1.0 : -1.0;
+  const double q7 = d.in.arms[0].q[6];
+  d.in.arms[0].q[6] = q7 - sign * 0.6;  // the joint's own sense of the turn does not matter
+  d.tick();
+  d.command(CommandKind::kPause);
+  d.tick();
+  ASSERT_EQ(d.m.state(), State::kPaused);
+  d.in.arms[0].q[6] = q7 - sign * 0.65;  // braking to rest
+  d.tick(5);
+  d.command(CommandKind::kResume);
+  d.tick();
+  ASSERT_EQ(d.m.state(), State::kTurn);
+  ASSERT_EQ(d.out.arm.mode, ArmMode::kTurn);
+  EXPECT_NEAR(d.out.arm.turn_rad, whole - sign * 0.65, 1e-9);
+  // Paused again at once, resumed: nothing more has turned, so the same remainder.
+  d.command(CommandKind::kPause);
+  d.tick();
+  d.command(CommandKind::kResume);
+  d.tick();
+  EXPECT_NEAR(d.out.arm.turn_rad, whole - sign * 0.65, 1e-9);
+}

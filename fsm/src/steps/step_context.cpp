@@ -11,6 +11,8 @@ void request(StepContext& c, ArmMode mode, ToolFrame frame, const Pose& target, 
   if (new_motion || arm.mode != mode || arm.frame != frame || arm.side != s.side) {
     arm.id = s.next_request_id++;
     s.reached_t = -1.0;
+    // A turn is the last joint's alone, one way: how far it went is how far that joint moved.
+    s.turn_from_q7 = c.in.arms[idx(s.side)].q[kinematics::kArmJoints - 1];
   }
   arm.side = s.side;
   arm.mode = mode;

@@ -160,7 +160,8 @@ struct StepState {
   bool stale_hold = false;
 
   ArmRequest arm;
-  ArmRequest held_request;  ///< the request a stale-data hold or pause interrupted
+  ArmRequest held_request;    ///< the request a stale-data hold or pause interrupted
+  double turn_from_q7 = 0.0;  ///< the last joint [rad] when the current request began (a turn: its start)
   std::uint32_t next_request_id = 1;
 
   double reached_t = -1.0;   ///< when the current motion was first reported reached

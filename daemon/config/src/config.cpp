@@ -132,8 +132,12 @@ void check_control(const ConfigReader& r, const ControlConfig& c, const fsm::Cor
   }
 }
 
-// A DDS topic name as Cyclone and ROS 2 take it: "rt/cameras/head_camera/image".
+// A DDS topic name as Cyclone and ROS 2 take it: "rt/cameras/head_camera/image" (ROS 2 maps its
+// /a/b to rt/a/b, so a leading '/' is a ROS name given where the DDS one belongs).
 void check_topic(const ConfigReader& r, std::string_view key, const std::string& topic) {
+  if (!topic.empty() && topic.front() == '/') {
+    r.fail(key, "a DDS topic name, not a ROS one: '" + topic + "' is 'rt" + topic + "' on DDS");
+  }
   const bool chars_ok = std::all_of(topic.begin(), topic.end(), [](char ch) {
     return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '/';
   });
@@ -273,7 +277,6 @@ void robot_topic_keys(V& v, RobotTopicsConfig& t) {
   v.text("robot_state", t.robot_state);
 }
 
-// A DDS topic name: what Cyclone accepts, and no ROS-style leading '/' (ROS 2 maps /a/b to rt/a/b).
 void check_robot_topics(const ConfigReader& r, const RobotTopicsConfig& t) {
   for (const auto& [key, name] : {std::pair<const char*, const std::string&>{"joint_states", t.joint_states},
                                   {"left_command", t.left_command},
@@ -281,14 +284,7 @@ void check_robot_topics(const ConfigReader& r, const RobotTopicsConfig& t) {
                                   {"head_command", t.head_command},
                                   {"head_state", t.head_state},
                                   {"robot_state", t.robot_state}}) {
-    if (name.empty()) r.fail(key, "must not be empty");
-    if (name.front() == '/')
-      r.fail(key, "a DDS topic name, not a ROS one: '" + name + "' is 'rt" + name + "' on DDS");
-    for (const char ch : name) {
-      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '/')) {
-        r.fail(key, "'" + name + "': only letters, digits, '_' and '/' in a topic name");
-      }
-    }
+    check_topic(r, key, name);
   }
 }
 

@@ -326,6 +326,12 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
       options.on_diagnostic(t, buf);
       const fsm::PosturePlan& p = out.status.plan;
       if (out.status.plan_request == mo.arm.id) {
+        const kinematics::Pose& g = mo.arm.target;
+        std::snprintf(buf, sizeof buf, "  ; to p [%.3f %.3f %.3f] z [%.3f %.3f %.3f] y [%.3f %.3f %.3f]",
+                      g.translation().x(), g.translation().y(), g.translation().z(), g.linear()(0, 2),
+                      g.linear()(1, 2), g.linear()(2, 2), g.linear()(0, 1), g.linear()(1, 1),
+                      g.linear()(2, 1));
+        options.on_diagnostic(t, buf);
         if (!p.found) {
           std::snprintf(
               buf, sizeof buf,

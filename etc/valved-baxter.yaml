@@ -1,6 +1,9 @@
 # valved on a real Baxter over DDS (docs/dds-robot.md, README "Running on a real robot").
 # Copy it beside the robot model and the Cyclone configuration (/etc/valved/ for the service) and
-# edit it for the site. Only what differs from etc/valved.yaml's defaults is set here, each with why.
+# edit it for the site, with etc/valved.yaml beside it: that file's values are the base, and only
+# what differs from them is set here, each with why.
+
+base: valved.yaml              # the tuned controller and procedure (without it: the built-in defaults)
 
 control:
   robot_state_timeout_s: 0.06  # 3 control periods: a joint state older than that is robot_silent

@@ -1,5 +1,6 @@
 valved_add_test(NAME config_test SOURCES config_test.cpp LIBS valved::config valved::scene_loader valved::sim)
 valved_add_test(NAME config_defaults_test SOURCES config_defaults_test.cpp LIBS valved::config)
+valved_add_test(NAME config_base_test SOURCES config_base_test.cpp LIBS valved::config)
 add_dependencies(config_test valved)
 # The daemon's threads against the simulator, and the binary as a child process (issue 7, 8).
 valved_add_test(NAME daemon_runtime_test SOURCES daemon_runtime_test.cpp LIBS valved::drivers valved::backend_sim valved::scene_loader valved_test_alloc TIMEOUT 600 LABELS daemon)

@@ -485,20 +485,47 @@ std::vector<std::pair<std::string, std::string>> flatten(const Config& config, i
   return std::move(f.values);
 }
 
-}  // namespace
+// Whether the file itself sets section.key (a path it names is relative to it, not to its base).
+bool own_key(const YamlNode& root, std::string_view section, std::string_view key) {
+  for (const auto& [k, v] : root.map) {
+    if (k != section) continue;
+    for (const auto& [kk, vv] : v.map) {
+      if (kk == key) return true;
+    }
+  }
+  return false;
+}
 
-Config load_config(const std::string& path) {
+Config load_file(const std::string& path, std::vector<std::string>& chain) {
   const YamlNode root = parse_yaml_file(path);
   ConfigReader r(root, path, "");
   Config c;
+  // `base: FILE`: that file's values first, this one's over them. A deployment's file then names
+  // only what differs from etc/valved.yaml, and the tuning stays in one place.
+  const bool has_base = r.has("base");
+  if (has_base) {
+    const std::string base = resolve(path, r.string("base"));
+    std::error_code ec;
+    const std::string id = fs::weakly_canonical(base, ec).string();
+    if (std::find(chain.begin(), chain.end(), id) != chain.end())
+      r.fail("base", "includes itself (" + base + ")");
+    chain.push_back(id);
+    std::error_code exists_ec;
+    if (!fs::is_regular_file(base, exists_ec)) r.fail("base", "no such file: " + base);
+    c = load_file(base, chain);
+  }
   c.file = path;
   Reader v(r);
   config_keys(v, c);
   r.finish();
 
-  c.robot.model = resolve(path, c.robot.model);
-  c.backend.scene = resolve(path, c.backend.scene);
-  c.dds.config = resolve(path, c.dds.config);
+  // A path the base set was resolved against the base; one this file sets, against this file.
+  auto resolve_own = [&](std::string_view section, std::string_view key, std::string& p) {
+    if (!has_base || own_key(root, section, key)) p = resolve(path, p);
+  };
+  resolve_own("robot", "model", c.robot.model);
+  resolve_own("backend", "scene", c.backend.scene);
+  resolve_own("dds", "config", c.dds.config);
   // Files a config names must exist, so a typo fails here and not at start-up of a thread.
   auto require_file = [&](const std::string& section, const std::string& key, const std::string& file) {
     std::error_code ec;
@@ -521,6 +548,14 @@ Config load_config(const std::string& path) {
   if (c.backend.kind == "sim") require_file("backend", "scene", c.backend.scene);
   require_file("dds", "config", c.dds.config);
   return c;
+}
+
+}  // namespace
+
+Config load_config(const std::string& path) {
+  std::error_code ec;
+  std::vector<std::string> chain{fs::weakly_canonical(path, ec).string()};
+  return load_file(path, chain);
 }
 
 std::vector<std::pair<std::string, std::string>> config_values(const Config& config) {

@@ -181,7 +181,9 @@ struct Config {
 };
 
 /// Loads and validates a config file; throws ConfigError naming file, line and key. A key the
-/// file leaves out keeps its field's initialiser: those are the defaults, the only ones.
+/// file leaves out keeps its field's initialiser: those are the defaults, the only ones. With
+/// `base: FILE` (relative to this file) the file starts from FILE's values instead and sets its
+/// own keys over them (a base may have a base; one that leads back is an error).
 Config load_config(const std::string& path);
 
 /// The effective configuration as YAML (every value, defaults included).

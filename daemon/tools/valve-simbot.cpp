@@ -36,7 +36,8 @@ void usage(std::FILE* to) {
   std::fprintf(
       to,
       "usage: valve-simbot [--config FILE] [--scene FILE] [--seed N] [--max-time S] [--report FILE]\n"
-      "                    [--operator] [--estop-at S [--estop-for D]] [--nan-at S] [--jump-at S]\n"
+      "                    [--operator] [--estop-at S | --estop-when-turning DEG] [--estop-for D]\n"
+      "                    [--nan-at S] [--jump-at S]\n"
       "                    [--silent-at S --silent-for D]\n"
       "  --config FILE   the daemon's config: robot model, cameras, dds, backend.topics\n"
       "  --scene FILE    the world (default backend.scene); --seed N its draw (default backend.seed)\n"
@@ -48,6 +49,8 @@ void usage(std::FILE* to) {
       "                  streamed while the daemon requests it, two at most)\n"
       "  --exit-when-done  exit once every scheduled valve is judged and both arms rest (2 s)\n"
       "  --estop-at S    the e-stop at S s; --estop-for D: released and re-enabled D s later\n"
+      "  --estop-when-turning DEG  the e-stop once a wheel of this world has turned DEG from its\n"
+      "                  start (mid-turn); --estop-for D as above\n"
       "  --nan-at S      one joint state with a NaN at S s; --jump-at S: one with left_s0 0.5 rad off\n"
       "  --silent-at S --silent-for D   no joint states from S s for D s\n"
       "SIGUSR1 presses the e-stop, the next one releases it (and enables the robot).\n"
@@ -136,6 +139,7 @@ int main(int argc, char** argv) {
     } else if ((f == "--max-time" && number(0.0, max_time_s)) ||
                (f == "--estop-at" && number(0.0, o.estop_at_s)) ||
                (f == "--estop-for" && number(0.0, o.estop_for_s)) ||
+               (f == "--estop-when-turning" && number(0.0, o.estop_when_turning_deg)) ||
                (f == "--nan-at" && number(0.0, o.nan_at_s)) ||
                (f == "--jump-at" && number(0.0, o.jump_at_s)) ||
                (f == "--silent-at" && number(0.0, o.silent_at_s)) ||

@@ -3,6 +3,7 @@
 // operator is valvectl (and a DdsClient here, for event time stamps). The cameras come over DDS
 // too: the simbot serves its world's images, the daemon asks for the two a step needs.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -184,19 +185,31 @@ TEST(DdsRobotProcess, SimbotKilledTheDaemonFaultsRobotSilentWithinATenthOfASecon
   for (const auto& f : {c.path, c.path + ".scene.yaml"}) std::filesystem::remove(f);
 }
 
-TEST(DdsRobotProcess, EstopPausesTheJobNamedOnlyResumeOnAReadyRobotRestartsItAndSigtermLeavesZero) {
-  // The e-stop at 10 s of simbot time, released and the robot re-enabled 4 s later.
+/// A number of the simbot's verdict ("\"estop_t\": 41.2" -> 41.2); NaN when the key is absent.
+double verdict_number(const std::string& verdict, const std::string& key) {
+  const std::size_t at = verdict.find("\"" + key + "\": ");
+  if (at == std::string::npos) return std::nan("");
+  return std::stod(verdict.substr(at + key.size() + 4));
+}
+
+TEST(DdsRobotProcess, EstopMidTurnPausesTheJobNamedAndResumeOnAReadyRobotEndsTheTurnOnceAtItsAngle) {
+  // The e-stop once the simbot's world has the wheel 30 deg into the 90 (mid-turn, judged there),
+  // released and the robot re-enabled 4 s later.
   const TestConfig c = dds_config("dds-estop", 0.5);
-  Pair p(c, {"--estop-at", "10", "--estop-for", "4"});
+  Pair p(c, {"--estop-when-turning", "30", "--estop-for", "4"});
   ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();
   const auto target = valvectl(c, "target left/b:cw:90");
   ASSERT_EQ(target.exit_code, 0) << target.output;
-  ASSERT_TRUE(p.daemon.wait_for_output("-> head_search", 10.0)) << p.daemon.output();
-  ASSERT_TRUE(p.daemon.wait_for_output("FAULT: robot_estop", 20.0)) << p.daemon.output();
-  // Wherever the job was (head or arm search by then), the daemon paused it for the robot.
-  ASSERT_TRUE(p.daemon.wait_for_output(" -> " + transition("paused", "", "pause_command").substr(0, 22), 2.0))
+  ASSERT_TRUE(p.daemon.wait_for_output(transition("approach", "turn", "inserted"), 180.0))
       << p.daemon.output();
-  EXPECT_TRUE(p.daemon.wait_for_output("(pause_command)", 2.0)) << p.daemon.output();
+  const std::size_t turning = p.daemon.output().find(transition("approach", "turn", "inserted"));
+  ASSERT_TRUE(p.daemon.wait_for_output("FAULT: robot_estop", 20.0, turning)) << p.daemon.output();
+  // Still in the turn when it came: the daemon paused the turn itself for the robot.
+  EXPECT_TRUE(p.daemon.wait_for_output(transition("turn", "paused", "pause_command"), 2.0, turning))
+      << p.daemon.output();
+  const std::string held = state_of(c);
+  EXPECT_EQ(held.rfind("paused", 0), 0u) << held;
+  EXPECT_NE(held.find("robot_estop"), std::string::npos) << held;
   const auto refused = valvectl(c, "resume");
   EXPECT_EQ(refused.exit_code, 3) << refused.output;
   EXPECT_NE(refused.output.find("robot_estop"), std::string::npos) << refused.output;
@@ -213,31 +226,51 @@ TEST(DdsRobotProcess, EstopPausesTheJobNamedOnlyResumeOnAReadyRobotRestartsItAnd
   const std::size_t mark = p.daemon.output().size();
   const auto resumed = valvectl(c, "resume");
   EXPECT_EQ(resumed.exit_code, 0) << resumed.output;
-  EXPECT_TRUE(p.daemon.wait_for_output(transition("paused", "", "").substr(0, 26), 5.0, mark))
+  EXPECT_TRUE(p.daemon.wait_for_output(transition("paused", "turn", "resume_command"), 5.0, mark))
       << p.daemon.output();
-  EXPECT_TRUE(p.daemon.wait_for_output("(resume_command)", 5.0, mark)) << p.daemon.output();
-  // SIGTERM while the resumed job moves: the daemon's last word to both limbs is zero.
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  // The rest of the turn, then out of the wheel.
+  ASSERT_TRUE(p.daemon.wait_for_output(transition("turn", "retract", "turned"), 60.0, mark))
+      << p.daemon.output();
+  ASSERT_TRUE(p.daemon.wait_for_output(transition("retract", "return", "retracted"), 60.0, mark))
+      << p.daemon.output();
+  // SIGTERM while the arm goes back: the daemon's last word to both limbs is zero.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   ::kill(p.daemon.pid(), SIGTERM);
   EXPECT_EQ(p.daemon.wait_exit(10.0), 0) << p.daemon.output();
   EXPECT_NE(p.daemon.output().find("last command max |v| 0.000000 rad/s (zero velocity)"), std::string::npos)
       << p.daemon.output();
   ::kill(p.bot.pid(), SIGTERM);
-  EXPECT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
+  ASSERT_EQ(p.bot.wait_exit(10.0), 0) << p.bot.output();
   const std::string& out = p.bot.output();
+  const std::string v = out.substr(out.find("valve-simbot: verdict"));
   for (const char* limb : {"\"left\": {", "\"right\": {"}) {
-    const std::size_t at = out.find(limb);
-    ASSERT_NE(at, std::string::npos) << out;
-    const std::string rec = out.substr(at, out.find('}', at) - at);
+    const std::size_t at = v.find(limb);
+    ASSERT_NE(at, std::string::npos) << v;
+    const std::string rec = v.substr(at, v.find('}', at) - at);
     EXPECT_NE(rec.find("\"last_max_abs\": 0,"), std::string::npos) << rec;
   }
-  // The robot's own record: nothing non-zero reached either arm while it was stopped, and no
-  // head target from 0.1 s after the e-stop to its release; the head did move before it.
-  EXPECT_NE(p.bot.output().find("\"nonzero_while_held\": 0, "), std::string::npos) << p.bot.output();
+  // The world's record: pressed mid-turn on left/b, the wheel turned once to the asked angle
+  // (clockwise is negative; the scene judges within 10 deg: a re-issued whole turn ends near
+  // 120), with no contact.
+  EXPECT_NE(v.find("\"estop_valve\": \"left/b\""), std::string::npos) << v;
+  const double at_press_deg = verdict_number(v, "estop_valve_deg");
+  EXPECT_LE(at_press_deg, -30.0) << v;
+  EXPECT_GT(at_press_deg, -80.0) << v;
+  EXPECT_NEAR(verdict_number(v, "left/b"), -90.0, 10.0) << v << "\n" << p.daemon.output();
+  EXPECT_NE(v.find("\"collisions\": 0,"), std::string::npos) << v;
+  // Nothing that moves reached the robot from the daemon's delivery delay after the press to the
+  // release (the fault shown, the job paused); the turn moved before it and after the resume.
+  const double estop_t = verdict_number(v, "estop_t");
+  const double release_t = verdict_number(v, "release_t");
+  ASSERT_GT(estop_t, 0.0) << v;
+  ASSERT_NEAR(release_t - estop_t, 4.0, 0.05) << v;
   const auto motions = motion_times(c.path + ".report.json");
-  EXPECT_GT(motions_between(motions, 8.0, 10.0), 0) << "nothing moved before the e-stop";
-  EXPECT_EQ(motions_between(motions, 10.1, 14.0), 0);
-  EXPECT_GT(motions_between(motions, 14.0, 1e9), 0) << "the resumed job did not move before SIGTERM";
+  EXPECT_GT(motions_between(motions, estop_t - 1.0, estop_t), 0) << "the turn did not move before the e-stop";
+  EXPECT_EQ(motions_between(motions, estop_t + 0.1, release_t), 0)
+      << "a command moved the robot in its e-stop";
+  EXPECT_GT(motions_between(motions, release_t, 1e9), 0) << "the resumed turn did not move";
+  std::printf("e-stop with left/b at %.1f deg (%.2f s to %.2f s), left/b ends at %.1f deg\n", at_press_deg,
+              estop_t, release_t, verdict_number(v, "left/b"));
   for (const auto& f : {c.path, c.path + ".report.json", c.path + ".scene.yaml"}) std::filesystem::remove(f);
 }
 
@@ -301,9 +334,8 @@ TEST(DdsRobotProcess, JointStatesOlderThanThreePeriodsFaultRobotSilentAndNothing
 
 TEST(DdsRobotProcess, ValvectlTargetTurnsOneValveJudgedByTheSimbotsWorld) {
   // The whole procedure over DDS: left/b, 90 deg clockwise, asked with valvectl; the verdict is
-  // the simbot world's wheel angle, its collision count and both arms at rest. (An e-stop in the
-  // middle of the turn is not in this test: resuming a turn re-issues the whole turn from where
-  // the wheel is, the control core's behaviour with any backend, and overshoots.)
+  // the simbot world's wheel angle, its collision count and both arms at rest (an e-stop in the
+  // middle of the turn: EstopMidTurn... above).
   const TestConfig c = dds_config("dds-e2e", 0.5);
   Pair p(c, {});
   ASSERT_TRUE(p.daemon.wait_for_output("valved: running (dds backend", 30.0)) << p.daemon.output();

@@ -38,6 +38,16 @@ int joint_index(const char* name, int side) noexcept {
   return -1;
 }
 
+/// "left/b" for the world's flat valve index.
+std::string flat_valve_name(const sim::Scene& scene, int flat) {
+  for (int p = 0; p < static_cast<int>(scene.panels.size()); ++p) {
+    const int n = static_cast<int>(scene.panels[static_cast<std::size_t>(p)].valves.size());
+    if (flat < n) return sim::qualified_name(scene, p, flat);
+    flat -= n;
+  }
+  return "-";
+}
+
 }  // namespace
 
 struct SimBot::Dds {
@@ -112,6 +122,10 @@ SimBot::SimBot(const Config& config, const kinematics::RobotDescription& robot, 
       dds_(std::make_unique<Dds>(config)),
       head_vmax_(robot.head.pan.velocity) {
   motion_t_.reserve(kMaxMotionTimes);
+  sim_->with_world([&](const sim::World& w) {
+    for (int v = 0; v < w.valve_count(); ++v) start_angle_rad_.push_back(w.valve(v).angle);
+    return 0;
+  });
 }
 
 SimBot::~SimBot() {
@@ -152,8 +166,44 @@ void SimBot::stop() {
 
 bool SimBot::estopped(double now) const noexcept {
   if (manual_estop_.load(std::memory_order_relaxed)) return true;
+  const double turn_t = turn_estop_t_.load(std::memory_order_relaxed);
+  if (turn_t >= 0.0 && (options_.estop_for_s < 0.0 || now < turn_t + options_.estop_for_s)) return true;
   if (options_.estop_at_s < 0.0 || now < options_.estop_at_s) return false;
   return options_.estop_for_s < 0.0 || now < options_.estop_at_s + options_.estop_for_s;
+}
+
+void SimBot::watch_turn(double now) noexcept {
+  if (options_.estop_when_turning_deg < 0.0 || turn_estop_t_.load(std::memory_order_relaxed) >= 0.0) return;
+  const double limit = options_.estop_when_turning_deg * M_PI / 180.0;
+  int turned = -1;
+  double angle = 0.0;
+  sim_->with_world([&](const sim::World& w) {
+    for (int v = 0; v < w.valve_count() && turned < 0; ++v) {
+      angle = w.valve(v).angle;
+      if (std::abs(angle - start_angle_rad_[static_cast<std::size_t>(v)]) >= limit) turned = v;
+    }
+    return 0;
+  });
+  if (turned < 0) return;
+  const std::string name = flat_valve_name(scene_, turned);
+  {
+    std::lock_guard lock(mutex_);
+    turn_estop_valve_ = name;
+    turn_estop_deg_ = angle * 180.0 / M_PI;
+  }
+  ever_estopped_.store(true);
+  turn_estop_t_.store(now);
+  std::printf("valve-simbot: e-stop pressed at %.2f s (%s turned to %.1f deg)\n", now, name.c_str(),
+              angle * 180.0 / M_PI);
+  std::fflush(stdout);
+}
+
+void SimBot::note_estop(double now) noexcept {
+  const bool held = estopped(now);
+  if (held == was_held_) return;
+  was_held_ = held;
+  std::lock_guard lock(mutex_);
+  (held ? estop_t_ : release_t_) = now;
 }
 
 void SimBot::set_estop(bool pressed) noexcept {
@@ -294,7 +344,9 @@ void SimBot::run() noexcept {
     const double now = clock_.now();
     take_commands(now);
     apply(now);
+    note_estop(now);
     if (now >= next_publish) {
+      watch_turn(now);
       publish(now);
       next_publish += period;
       if (next_publish < now) next_publish = now + period;  // after a stall: no burst
@@ -312,6 +364,10 @@ SimBotReport SimBot::report() const {
     r.head_commands = head_commands_;
     r.joint_states = joint_states_;
     r.motion_t = motion_t_;
+    r.estop_t = estop_t_;
+    r.release_t = release_t_;
+    r.estop_valve = turn_estop_valve_;
+    r.estop_valve_deg = turn_estop_deg_;
   }
   r.schedule = sim_->schedule_progress();
   r.collisions = r.schedule.collisions;
@@ -344,7 +400,10 @@ std::string to_json(const SimBotReport& r, bool with_motion) {
   s.precision(9);
   s << "{\"time_s\": " << r.time_s << ", \"joint_states\": " << r.joint_states
     << ", \"head_commands\": " << r.head_commands << ", \"estopped\": " << (r.estopped ? "true" : "false")
-    << ", \"collisions\": " << r.collisions << ", \"arms_at_rest\": " << (r.arms_at_rest ? "true" : "false")
+    << ", \"estop_t\": " << r.estop_t << ", \"release_t\": " << r.release_t;
+  if (!r.estop_valve.empty())
+    s << ", \"estop_valve\": \"" << r.estop_valve << "\", \"estop_valve_deg\": " << r.estop_valve_deg;
+  s << ", \"collisions\": " << r.collisions << ", \"arms_at_rest\": " << (r.arms_at_rest ? "true" : "false")
     << ", \"schedule\": {\"total\": " << r.schedule.total << ", \"done\": " << r.schedule.done
     << ", \"timed_out\": " << r.schedule.timed_out << "}, \"limbs\": {";
   for (int side = 0; side < 2; ++side) {

@@ -8,8 +8,9 @@
 ///     ignored) and HeadPanCommand_ targets;
 ///   - an arm whose last command is older than hold_after_s holds its position; the world clamps
 ///     velocities per joint and stops joints at their limits;
-///   - a simulated e-stop (estop_at_s): stopped, not enabled, both arms and the head hold, until
-///     estop_for_s later the robot is released and enabled again (as a person would do);
+///   - a simulated e-stop (estop_at_s, or once a wheel has turned estop_when_turning_deg): stopped,
+///     not enabled, both arms and the head hold, until estop_for_s later the robot is released and
+///     enabled again (as a person would do);
 ///   - faults a real bridge might deliver, for the daemon's safety tests: one NaN reading, one
 ///     reading with a joint jumped, or joint states silent for a while.
 /// Its own thread; ground truth (valve angles, commands received) is for the verdict only.
@@ -36,10 +37,13 @@ struct SimBotOptions {
   double hold_after_s = 0.2;       ///< Baxter's command timeout [s]
   double estop_at_s = -1.0;        ///< e-stop at this simbot time [s]; < 0: never
   double estop_for_s = -1.0;       ///< released and re-enabled this long after; < 0: stays stopped
-  double nan_at_s = -1.0;          ///< one joint state with a NaN position at this time
-  double jump_at_s = -1.0;         ///< one joint state with left_s0 0.5 rad off at this time
-  double silent_at_s = -1.0;       ///< joint states stop at this time ...
-  double silent_for_s = 0.0;       ///< ... for this long
+  /// E-stop once a valve's wheel in this world has turned this far from where it stood at start
+  /// (mid-turn, judged by the world) [deg]; < 0: never. Released estop_for_s later.
+  double estop_when_turning_deg = -1.0;
+  double nan_at_s = -1.0;     ///< one joint state with a NaN position at this time
+  double jump_at_s = -1.0;    ///< one joint state with left_s0 0.5 rad off at this time
+  double silent_at_s = -1.0;  ///< joint states stop at this time ...
+  double silent_for_s = 0.0;  ///< ... for this long
   /// SCHED_FIFO priority of the robot's thread and the world's, tried (Baxter's own controller
   /// is real-time); 0: normal scheduling.
   int rt_priority = 60;
@@ -62,6 +66,11 @@ struct SimBotReport {
   std::uint64_t head_commands = 0;
   std::uint64_t joint_states = 0;
   bool estopped = false;
+  double estop_t = -1.0;    ///< when the e-stop was last pressed [s]; < 0: never
+  double release_t = -1.0;  ///< when it was last released [s]; < 0: never
+  /// With estop_when_turning_deg: the valve whose wheel set it off, and its angle then [deg].
+  std::string estop_valve;
+  double estop_valve_deg = 0.0;
   std::vector<std::pair<std::string, double>> valve_angles_deg;  ///< scene name -> wheel angle
   int collisions = 0;
   /// Each contact's onset: "12.34 s left left_finger rim left/b" (the world's collision records).
@@ -102,6 +111,8 @@ class SimBot {
   void take_commands(double now) noexcept;
   void apply(double now) noexcept;
   bool estopped(double now) const noexcept;
+  void watch_turn(double now) noexcept;
+  void note_estop(double now) noexcept;
 
   DaemonClock clock_;
   sim::Scene scene_;
@@ -120,6 +131,13 @@ class SimBot {
   bool has_head_target_ = false;
   bool nan_sent_ = false, jump_sent_ = false;
   RobotSample last_sample_;
+
+  std::vector<double> start_angle_rad_;  // each valve's wheel at start (estop_when_turning_deg)
+  std::atomic<double> turn_estop_t_{-1.0};
+  std::string turn_estop_valve_;              // under mutex_
+  double turn_estop_deg_ = 0.0;               // under mutex_
+  bool was_held_ = false;                     // the robot thread's own
+  double estop_t_ = -1.0, release_t_ = -1.0;  // under mutex_
 
   std::atomic<bool> manual_estop_{false};
   std::atomic<bool> ever_estopped_{false};  // the button reads RELEASED once it was pressed

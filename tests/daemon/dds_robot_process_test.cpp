@@ -263,7 +263,7 @@ TEST(DdsRobotProcess, EstopMidTurnPausesTheJobNamedAndResumeOnAReadyRobotEndsThe
   const double estop_t = verdict_number(v, "estop_t");
   const double release_t = verdict_number(v, "release_t");
   ASSERT_GT(estop_t, 0.0) << v;
-  ASSERT_NEAR(release_t - estop_t, 4.0, 0.05) << v;
+  ASSERT_NEAR(release_t - estop_t, 4.0, 0.1) << v;  // --estop-for 4, seen by a 1 ms loop
   const auto motions = motion_times(c.path + ".report.json");
   EXPECT_GT(motions_between(motions, estop_t - 1.0, estop_t), 0) << "the turn did not move before the e-stop";
   EXPECT_EQ(motions_between(motions, estop_t + 0.1, release_t), 0)

@@ -6,7 +6,7 @@ ifeq ($(CI),true)
   CMAKE_ARGS += -DVALVED_WERROR=ON
 endif
 
-.PHONY: all deps configure build test demo demo-dds bench bench-quick format clean
+.PHONY: all deps configure build test demo demo-dds bench bench-quick faults format clean
 
 all: build
 
@@ -27,6 +27,9 @@ demo: build
 
 demo-dds: build
 	@scripts/demo-dds $(BUILD)
+
+faults: build
+	@scripts/faults $(BUILD)
 
 bench: build
 	@scripts/run-benches $(BUILD) full

@@ -54,6 +54,8 @@ struct Args {
   bool latency = true;  ///< camera results delayed by the scene's camera_latency
   std::string frames;   ///< save one frame a second per camera here (debugging)
   std::string plots;    ///< PNGs of the run and of some trials' traces here
+  std::string fault;    ///< a named camera fault of the fault matrix (valved::camera_fault_named)
+  valved::CameraFaults camera_faults;
 };
 
 [[noreturn]] void usage_error(const std::string& what) {
@@ -61,7 +63,7 @@ struct Args {
                "valve-eval: %s\n"
                "usage: valve-eval --scene FILE|--family FILE --trials N --seed S --out DIR [--config FILE]\n"
                "                  [--targets all|schedule] [--angle-deg D] [--jobs J] [--max-sim-s T]\n"
-               "                  [--first-trial K] [--trace] [--frames DIR] [--no-latency]\n",
+               "                  [--first-trial K] [--trace] [--frames DIR] [--no-latency] [--fault NAME]\n",
                what.c_str());
   std::exit(kExitUsage);
 }
@@ -96,11 +98,14 @@ Args parse(int argc, char** argv) {
           "usage: valve-eval --scene FILE|--family FILE --trials N --seed S --out DIR [--config FILE]\n"
           "                  [--targets all|schedule]\n"
           "                  [--angle-deg D] [--jobs J] [--max-sim-s T] [--first-trial K] [--trace]\n"
-          "                  [--frames DIR] [--no-latency] [--plots DIR]\n"
+          "                  [--frames DIR] [--no-latency] [--plots DIR] [--fault NAME]\n"
           "  a trial succeeds when the wheel turned as asked, the controller called the job done, the\n"
           "  arm is back at rest at its looking pose, and neither arm touched anything at any time\n"
           "  --no-latency  camera results reach the core at their capture tick (default: the scene's\n"
           "                camera_latency, drawn per frame)\n"
+          "  --fault NAME  frames spoiled on their way to vision, drawn from each trial's seed:\n"
+          "                camera_drop_10pct, camera_drop_burst_2s, camera_delay_200ms,\n"
+          "                camera_frozen_2s, camera_garbage_10pct, camera_wrong_size_10pct\n"
           "  --family FILE each trial's scene drawn from a scene family by its seed; valves no arm can\n"
           "                do the whole job on or the head cannot see are left out and counted\n");
       std::exit(0);
@@ -143,6 +148,15 @@ Args parse(int argc, char** argv) {
       a.jobs = to_long(f, v, 1, 64);
     } else if (f == "--max-sim-s") {
       a.max_sim_s = to_double(f, v, 1.0, 1e6);
+    } else if (f == "--fault") {
+      const auto faults = valved::camera_fault_named(v);
+      if (!faults) {
+        std::string known;
+        for (const std::string& n : valved::camera_fault_names()) known += " " + n;
+        usage_error("unknown fault '" + v + "' (known:" + known + ")");
+      }
+      a.fault = v;
+      a.camera_faults = *faults;
     } else {
       usage_error("unknown option '" + f + "'");
     }
@@ -307,6 +321,7 @@ int main(int argc, char** argv) {
       valved::RunOptions opt;
       opt.max_sim_time_s = args.max_sim_s;
       opt.vision_latency = args.latency;
+      opt.camera_faults = args.camera_faults;
       if (!args.frames.empty()) {
         std::filesystem::create_directories(args.frames);
         opt.on_frame = [&, last = std::array<double, 3>{-10, -10, -10}](
@@ -395,6 +410,7 @@ int main(int argc, char** argv) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
   long successes = 0, collision_trials = 0, collisions_after_turn = 0;
+  long unsafe_speed = 0, unsafe_accel = 0, unsafe_position = 0, frames_faulted = 0;
   double sim_time = 0.0;
   std::map<std::string, long> failures;
   std::vector<double> pos, nrm, base_pos, entry_offset, entry_tilt, clearance, latency;
@@ -409,6 +425,10 @@ int main(int argc, char** argv) {
       continue;
     }
     sim_time += r.result.sim_time_s;
+    unsafe_speed += r.result.unsafe.speed;
+    unsafe_accel += r.result.unsafe.accel;
+    unsafe_position += r.result.unsafe.position;
+    frames_faulted += static_cast<long>(r.result.frames_faulted);
     clearance.push_back(1000.0 * r.result.arm_clearance_m);
     latency.insert(latency.end(), r.result.vision_latency_s.begin(), r.result.vision_latency_s.end());
     const bool ok = r.result.all_succeeded;
@@ -483,8 +503,12 @@ int main(int argc, char** argv) {
       << ",\n  \"trials\": " << args.trials << ",\n  \"successes\": " << successes
       << ",\n  \"success_rate\": " << static_cast<double>(successes) / static_cast<double>(args.trials)
       << ",\n  \"collision_trials\": " << collision_trials
-      << ",\n  \"collisions_after_turn\": " << collisions_after_turn
-      << ",\n  \"drawn_valves\": " << drawn_valves << ",\n  \"excluded_unreachable\": " << excluded_unreachable
+      << ",\n  \"collisions_after_turn\": " << collisions_after_turn << ",\n  \"fault\": \""
+      << json_escape(args.fault) << "\",\n  \"frames_faulted\": " << frames_faulted
+      << ",\n  \"unsafe_commands\": " << unsafe_speed + unsafe_accel + unsafe_position
+      << ",\n  \"unsafe_speed\": " << unsafe_speed << ",\n  \"unsafe_accel\": " << unsafe_accel
+      << ",\n  \"unsafe_position\": " << unsafe_position << ",\n  \"drawn_valves\": " << drawn_valves
+      << ",\n  \"excluded_unreachable\": " << excluded_unreachable
       << ",\n  \"excluded_unseen\": " << excluded_unseen << ",\n  \"not_drawn\": " << not_drawn
       << ",\n  \"failures\": {";
     bool first = true;

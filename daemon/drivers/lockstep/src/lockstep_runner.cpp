@@ -6,6 +6,10 @@
 #include <cstdio>
 #include <deque>
 #include <limits>
+#include <random>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "daemon/backends/sim/sim_mapping.hpp"
 #include "daemon/drivers/driver_shell.hpp"
@@ -26,7 +30,11 @@ constexpr double kRad2Deg = 180.0 / M_PI;
 
 struct LockstepRunner::Impl {
   Impl(const Config& c, const kinematics::RobotDescription& d, const sim::Scene& s, std::uint64_t seed)
-      : config(c), scene(s), world(d, s, seed, c.cameras.models()), shell(c, d, valve_names(s).layout()) {}
+      : config(c),
+        scene(s),
+        world(d, s, seed, c.cameras.models()),
+        shell(c, d, valve_names(s).layout()),
+        fault_rng(seed ^ 0xfa17fa17fa17fa17ULL) {}
 
   const kinematics::Arm& arm(kinematics::Side s) const { return shell.arm(s); }
 
@@ -128,6 +136,28 @@ struct LockstepRunner::Impl {
   fsm::ControlCore& core = shell.core();
   std::array<kinematics::JointVector, 2> last_q{kinematics::JointVector::Zero(),
                                                 kinematics::JointVector::Zero()};
+  std::mt19937_64 fault_rng;          ///< the camera faults' draws, from the trial's seed
+  std::array<cv::Mat, 3> last_frame;  ///< what a frozen camera repeats
+  std::array<kinematics::JointVector, 2> last_qdot{kinematics::JointVector::Zero(),
+                                                   kinematics::JointVector::Zero()};
+
+  // The limits a command to the robot must keep (TrialResult::Unsafe).
+  void check_command(TrialResult::Unsafe& u, int side, const kinematics::JointVector& q,
+                     const kinematics::JointVector& qdot, double dt) {
+    const kinematics::Arm& a = arm(static_cast<kinematics::Side>(side));
+    constexpr double kSlack = 1e-9;
+    for (int i = 0; i < kinematics::kArmJoints; ++i) {
+      if (!(std::abs(qdot[i]) <= a.velocity_limit()[i] + kSlack)) ++u.speed;
+      if (!(std::abs(qdot[i] - last_qdot[side][i]) <=
+            config.core.joint_accel_limit * dt * (1.0 + 1e-6) + kSlack))
+        ++u.accel;
+      const double next = q[i] + qdot[i] * dt;
+      // Moving further out from beyond a limit, or across one.
+      if ((next > a.upper()[i] + kSlack && qdot[i] > 0.0) || (next < a.lower()[i] - kSlack && qdot[i] < 0.0))
+        ++u.position;
+    }
+    last_qdot[side] = qdot;
+  }
 };
 
 LockstepRunner::LockstepRunner(const Config& config, const kinematics::RobotDescription& nominal,
@@ -205,10 +235,37 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
   double least_clearance = std::numeric_limits<double>::infinity();
   // A camera's frame at its own capture time f (on its fps grid, between control ticks):
   // rendered from the world as it is then and processed; the result leaves for the core.
+  const CameraFaults& faults = options.camera_faults;
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
   auto capture = [&](int c, double f) {
-    m.world.render(static_cast<sim::CameraId>(c), frame);
-    const fsm::CameraObservation o = m.shell.pipeline(c).process(frame, f, ++seq[c]);
-    const double delay = options.vision_latency ? m.world.draw_frame_latency() : 0.0;
+    ++seq[c];
+    if (faults.any()) {
+      // Drawn for every frame, so one fault's draws do not shift another's.
+      const double u_drop = uniform(m.fault_rng), u_garbage = uniform(m.fault_rng),
+                   u_size = uniform(m.fault_rng);
+      if (u_drop < faults.drop_rate || faults.in_burst(f, faults.drop_burst_s)) {
+        ++result.frames_faulted;  // lost on the way: the vision thread never sees it
+        return;
+      }
+      if (faults.in_burst(f, faults.freeze_burst_s) && !m.last_frame[c].empty()) {
+        m.last_frame[c].copyTo(frame);  // the driver hands the same image again, newly stamped
+        ++result.frames_faulted;
+      } else {
+        m.world.render(static_cast<sim::CameraId>(c), frame);
+        frame.copyTo(m.last_frame[c]);
+        if (u_garbage < faults.garbage_rate) {
+          cv::randu(frame, cv::Scalar::all(0), cv::Scalar::all(256));
+          ++result.frames_faulted;
+        } else if (u_size < faults.wrong_size_rate) {
+          cv::resize(frame, frame, cv::Size(frame.cols / 2, frame.rows / 2));
+          ++result.frames_faulted;
+        }
+      }
+    } else {
+      m.world.render(static_cast<sim::CameraId>(c), frame);
+    }
+    const fsm::CameraObservation o = m.shell.pipeline(c).process(frame, f, seq[c]);
+    const double delay = (options.vision_latency ? m.world.draw_frame_latency() : 0.0) + faults.delay_s;
     in_flight[c].push_back({std::max(f + delay, in_flight[c].empty() ? f : in_flight[c].back().at), o});
     ++result.frames;
     if ((options.on_diagnostic || options.on_estimate) && c > 0 && o.has_pose && !jobs.empty()) {
@@ -288,6 +345,8 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
     m.core.tick(in, out);
     ++result.ticks;
     if (options.on_tick) options.on_tick(t, out, m.core);
+    for (int side = 0; side < 2; ++side)
+      m.check_command(result.unsafe, side, in.robot.q[side], out.qdot[side], dt);
     m.world.set_arm_velocity(kinematics::Side::kLeft, out.qdot[0]);
     m.world.set_arm_velocity(kinematics::Side::kRight, out.qdot[1]);
     m.world.set_head_velocity(out.head_velocity);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "daemon/config/config.hpp"
+#include "daemon/drivers/lockstep/camera_faults.hpp"
 #include "fsm/control_core.hpp"
 #include "kinematics/robot_description.hpp"
 #include "sim/scene.hpp"
@@ -59,12 +60,22 @@ struct TrialResult {
   int collisions = 0;            ///< contact onsets over the whole run, either arm
   bool first_collision_after_turn = false;  ///< the run's first contact came after its wheel was turned
   std::vector<double> vision_latency_s;     ///< capture -> the tick that used it, per result used [s]
+  /// Commands to the robot beyond its limits, per kind (a command counts once per joint broken):
+  /// a joint speed above the model's velocity limit, a change of speed above the core's
+  /// joint_accel_limit in one period, a position that one period of the command takes past a
+  /// joint's limit. The fault matrix's "unsafe commands": must be 0.
+  struct Unsafe {
+    int speed = 0, accel = 0, position = 0;
+    int total() const noexcept { return speed + accel + position; }
+  } unsafe;
+  std::uint64_t frames_faulted = 0;  ///< frames RunOptions::camera_faults dropped or spoiled
 };
 
 struct RunOptions {
   double max_sim_time_s = 600.0;  ///< give up after this much simulated time
   bool stop_when_done = true;     ///< end once every schedule command is judged
   bool vision_latency = true;     ///< delay results by the scene's camera latency (false: the same tick)
+  CameraFaults camera_faults;     ///< what goes wrong with the frames (none by default)
   /// Called on every state transition (not on the control path: the runner is not real-time).
   std::function<void(double t, const fsm::Transition&, const fsm::ControlCore&)> on_transition;
   /// Called for every rendered frame with the camera index (0 head, 1 left, 2 right).

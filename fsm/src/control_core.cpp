@@ -454,9 +454,13 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
   if (nonfinite_last_tick_) faults |= Faults::kNonFiniteCommand;  // reported into the machine once
   nonfinite_last_tick_ = false;
 
-  // Vision: the newest result of each camera, stale ones marked as such.
+  // Vision: the newest result of each camera from a good frame, stale ones marked as such.
+  for (int c = 0; c < kCameras; ++c) {
+    const CameraObservation& o = in.cameras[c];
+    if (o.seq != usable_[c].seq && (o.frame_ok || o.seq < usable_[c].seq)) usable_[c] = o;
+  }
   machine_in_.t = in.t;
-  const CameraObservation& h = in.cameras[static_cast<int>(CameraId::kHead)];
+  const CameraObservation& h = usable_[static_cast<int>(CameraId::kHead)];
   HeadView& hv = machine_in_.head;
   const double head_age = in.t - h.capture_t;
   hv.seq = h.seq;
@@ -475,8 +479,8 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
   }
   hv.has_position = hv.lit_sets == 1 && h.has_pose && h.p_cam.allFinite() && h.p_cam.z() > 0.0;
   if (hv.has_position) hv.p_base = head_->camera_pose(head_pan_at(h.capture_t)) * h.p_cam;
-  machine_in_.hands[0] = hand_view(0, in.cameras[static_cast<int>(CameraId::kLeftHand)], in.t);
-  machine_in_.hands[1] = hand_view(1, in.cameras[static_cast<int>(CameraId::kRightHand)], in.t);
+  machine_in_.hands[0] = hand_view(0, usable_[static_cast<int>(CameraId::kLeftHand)], in.t);
+  machine_in_.hands[1] = hand_view(1, usable_[static_cast<int>(CameraId::kRightHand)], in.t);
   machine_in_.motion = feedback_;
   machine_in_.faults = faults;
   machine_in_.arms_apart_m = machine_in_.arms[0].valid && machine_in_.arms[1].valid
@@ -525,8 +529,19 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
     const double max_step = params_.joint_accel_limit * dt;
     const double worst = delta.cwiseAbs().maxCoeff();
     if (worst > max_step) cmd = last_qdot_[s] + delta * (max_step / worst);
-    if (machine_in_.arms[s].valid)
-      cmd = kinematics::limit_joint_velocity(*arms_[s], params_.control, machine_in_.arms[s].q, cmd);
+    if (machine_in_.arms[s].valid) {
+      const JointVector& q = machine_in_.arms[s].q;
+      cmd = kinematics::limit_joint_velocity(*arms_[s], params_.control, q, cmd, params_.joint_accel_limit);
+      // A joint the arm's lag carried into the margin is braked at the ramp, not stopped dead,
+      // as long as the period's motion stays inside the hard limit: the margin is there for it.
+      for (int i = 0; i < kinematics::kArmJoints; ++i) {
+        const double floor = std::abs(last_qdot_[s][i]) - max_step;
+        if (floor <= 0.0 || std::abs(cmd[i]) >= floor || cmd[i] * last_qdot_[s][i] < 0.0) continue;
+        const double v = std::copysign(floor, last_qdot_[s][i]);
+        const double next = q[i] + v * dt;
+        if (next <= arms_[s]->upper()[i] && next >= arms_[s]->lower()[i]) cmd[i] = v;
+      }
+    }
     if (!finite(cmd) || !machine_in_.arms[s].valid) cmd.setZero();
     out.qdot[s] = cmd;
     last_qdot_[s] = cmd;
@@ -555,8 +570,7 @@ void ControlCore::tick(const CoreInputs& in, CoreOutputs& out) noexcept {
     watched_since_t_ = in.t;
   }
   const bool active_cam_silent =
-      watched >= 0 &&
-      in.t - std::max(in.cameras[watched].capture_t, watched_since_t_) > params_.vision_down_s;
+      watched >= 0 && in.t - std::max(usable_[watched].capture_t, watched_since_t_) > params_.vision_down_s;
   status_.faults = faults | (active_cam_silent ? Faults::kVisionDown : 0u);
   out.status = status_;
 }

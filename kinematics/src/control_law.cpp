@@ -81,10 +81,22 @@ JointVector velocity_caps(const Arm& arm, const ControllerParams& p) noexcept {
 }
 
 JointVector limit_joint_velocity(const Arm& arm, const ControllerParams& p, const JointVector& q,
-                                 const JointVector& qdot) noexcept {
+                                 const JointVector& qdot, double accel_limit) noexcept {
   if (!q.allFinite() || !qdot.allFinite()) return JointVector::Zero();
   JointVector lo, hi;
   position_bounds(arm, p, q, lo, hi);
+  if (accel_limit > 0.0) {
+    // Room d to the margin: v^2 / (2 a) + v dt <= d holds the ramp's stop at a a tick, a whole
+    // period at v included (the position clamp's own d / dt near the end). Along the way the
+    // bound falls by at most a dt a tick, so the ramp can follow it down.
+    const double dt = p.period_s > 0.0 ? p.period_s : 1e-3;
+    const double h = accel_limit * dt;
+    auto room = [&](double d) { return d > 0.0 ? std::sqrt(h * h + 2.0 * accel_limit * d) - h : 0.0; };
+    for (int i = 0; i < kArmJoints; ++i) {
+      hi[i] = std::min(hi[i], room(arm.upper()[i] - p.joint_limit_margin - q[i]));
+      lo[i] = std::max(lo[i], -room(q[i] - arm.lower()[i] - p.joint_limit_margin));
+    }
+  }
   JointVector out = qdot.cwiseMax(lo).cwiseMin(hi);
   return out * velocity_scale(out, velocity_caps(arm, p));
 }

@@ -65,9 +65,8 @@ TEST(CameraFaults, LostLateAndSpoiledFramesEndEachJobNamedWithNoContactAndTheFra
     EXPECT_LT(o.finished_s, 200.0) << name;
     EXPECT_TRUE(o.success || !o.reason.empty()) << name;
     EXPECT_EQ(r.collisions, 0) << name << ": " << o.first_collision;
-    // The acceleration limit is left out here: the clamp at a joint's position limit still steps
-    // the speed down faster than the ramp (the fault table in the README counts it).
     EXPECT_EQ(r.unsafe.speed, 0) << name;
+    EXPECT_EQ(r.unsafe.accel, 0) << name;
     EXPECT_EQ(r.unsafe.position, 0) << name;
     if (std::string(name) != "camera_delay_200ms") {
       EXPECT_GT(r.frames_faulted, 0u) << name;

@@ -142,6 +142,41 @@ TEST_F(CoreFixture, StaleHandDataNeverMovesTheArm) {
   EXPECT_EQ(out.qdot[1].norm(), 0.0);
 }
 
+TEST_F(CoreFixture, AGarbageFrameLeavesTheLastGoodResultInUseUntilItAges) {
+  target(1, 1);
+  std::uint64_t seq = 0;
+  for (int i = 0; i < 300 && core.machine().state() != fsm::State::kArmSearch; ++i) {
+    ++seq;
+    in.cameras[0] = head_sees(in.t, seq, -200.0, true);
+    in.cameras[1] = valve_seen(in.t, seq);
+    in.cameras[2] = valve_seen(in.t, seq);
+    tick();
+  }
+  ASSERT_EQ(core.machine().state(), fsm::State::kArmSearch);
+  // Every other frame is garbage (a wrong size the pipeline refused): the good ones between are
+  // fresh, so the arm never holds for stale data.
+  for (int i = 0; i < 100; ++i) {
+    ++seq;
+    fsm::CameraObservation o = valve_seen(in.t, seq);
+    if (i % 2 == 1) o = fsm::CameraObservation{seq, in.t};  // frame_ok false, nothing measured
+    in.cameras[0] = head_sees(in.t, seq, -200.0, true);
+    in.cameras[1] = o;
+    in.cameras[2] = o;
+    tick();
+    ASSERT_FALSE(out.status.stale_hold) << "tick " << i;
+  }
+  // Only garbage from now on: the last good result ages out, the arm holds, the camera is down.
+  for (int i = 0; i < 150; ++i) {
+    ++seq;
+    in.cameras[1] = fsm::CameraObservation{seq, in.t};
+    in.cameras[2] = fsm::CameraObservation{seq, in.t};
+    tick();
+  }
+  EXPECT_TRUE(out.status.stale_hold);
+  EXPECT_EQ(out.qdot[0].norm(), 0.0);
+  EXPECT_NE(out.status.faults & fsm::Faults::kVisionDown, 0u);
+}
+
 TEST_F(CoreFixture, AHandCameraIsReportedDownOnlyAfterItsStepHasNeededItThatLong) {
   target(1, 1);
   // The head sweeps for 3 s (past vision_down_s) before the valve is in the ROI; no hand camera

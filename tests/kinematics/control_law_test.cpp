@@ -345,4 +345,32 @@ TEST(LimitJointVelocity, KeepsDirectionWithinCapsAndStopsAtTheMargin) {
   EXPECT_NEAR(q[0] + out2[0] * p.period_s, a.upper()[0] - p.joint_limit_margin, 1e-12);
 }
 
+TEST(LimitJointVelocity, WithAnAccelerationLimitAJointDrivenAtALimitBrakesAtThatRateAndStopsBeforeIt) {
+  const kinematics::ControllerParams& p = params();
+  const kinematics::Arm& a = arm(Side::kLeft);
+  const double accel = 6.0, dt = p.period_s;
+  // Joint 1 at full speed towards its lower limit, asked to keep going; the ramp limits each change.
+  JointVector q = JointVector::Zero();
+  q[1] = a.lower()[1] + 0.4;
+  JointVector v = JointVector::Zero();
+  double largest_step = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    JointVector want = JointVector::Zero();
+    want[1] = -p.joint_speed_limit;
+    const JointVector ramped = v + (want - v).cwiseMax(-accel * dt).cwiseMin(accel * dt);
+    const JointVector out = kinematics::limit_joint_velocity(a, p, q, ramped, accel);
+    largest_step = std::max(largest_step, std::abs(out[1] - v[1]));
+    v = out;
+    q += v * dt;
+    ASSERT_GE(q[1], a.lower()[1] + p.joint_limit_margin - 1e-9) << "tick " << k;
+  }
+  EXPECT_LE(largest_step, accel * dt + 1e-9);
+  EXPECT_NEAR(v[1], 0.0, 1e-6);  // stopped at the margin
+  // Without it, the clamp one period from the margin steps the speed to what is left at once.
+  q[1] = a.lower()[1] + p.joint_limit_margin + 0.002;
+  JointVector fast = JointVector::Zero();
+  fast[1] = -p.joint_speed_limit;
+  EXPECT_GT(std::abs(kinematics::limit_joint_velocity(a, p, q, fast)[1] - fast[1]), accel * dt);
+}
+
 }  // namespace

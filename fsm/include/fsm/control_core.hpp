@@ -141,6 +141,9 @@ class ControlCore {
   std::array<kinematics::JointVector, 2> last_qdot_{kinematics::JointVector::Zero(),
                                                     kinematics::JointVector::Zero()};
   double last_head_velocity_ = 0.0;
+  /// Each camera's newest result from a good frame: a missing or garbage frame carries no
+  /// measurement, so it leaves the last good one to age out by its own capture time.
+  std::array<CameraObservation, kCameras> usable_{};
   int watched_camera_ = -1;       ///< the hand camera vision_down watches (-1: none)
   double watched_since_t_ = 0.0;  ///< ... since this time
   double last_robot_t_ = -1e9;

@@ -81,9 +81,12 @@ double damping_factor(double error_norm, double manipulability, const Controller
 
 /// Makes any joint velocity safe to send: each joint clamped so it stays within its position
 /// limits (minus the margin) over the next period, then the vector scaled, direction kept, to
-/// the velocity limits. Joints already outside the margin may only move back inwards. RT-safe.
+/// the velocity limits. Joints already outside the margin may only move back inwards.
+/// `accel_limit` > 0 [rad/s^2]: a joint also never goes faster towards a limit than it can stop
+/// in before it, decelerating at that limit, so the clamp does not step the speed down near a
+/// limit faster than the ramp may. RT-safe.
 JointVector limit_joint_velocity(const Arm& arm, const ControllerParams& params, const JointVector& q,
-                                 const JointVector& qdot) noexcept;
+                                 const JointVector& qdot, double accel_limit = 0.0) noexcept;
 
 /// Per-joint velocity cap: min(URDF velocity_i, joint_speed_limit) [rad/s]. RT-safe.
 JointVector velocity_caps(const Arm& arm, const ControllerParams& params) noexcept;

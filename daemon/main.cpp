@@ -33,11 +33,14 @@ constexpr int kExitUsage = 2;
 void usage(std::FILE* to) {
   std::fprintf(
       to,
-      "usage: valved [--config FILE] [--demo] [--frames DIR] [--max-time S] [--time-scale X]\n"
-      "              [--scene FILE] [--seed N] [--no-dds] [--quiet]\n"
+      "usage: valved [--config FILE] [--demo] [--loop-schedule] [--frames DIR] [--max-time S]\n"
+      "              [--time-scale X] [--scene FILE] [--seed N] [--no-dds] [--quiet]\n"
       "       valved --check-config FILE   validate FILE and print the effective configuration\n"
       "  --demo          run the scene's operator schedule; exit 0 only if every valve was turned by a\n"
       "                  job the controller called done, with no collision and both arms at rest\n"
+      "  --loop-schedule simulator only: play the schedule again each time it is over (soak); with\n"
+      "                  --demo the run ends at --max-time and passes if no job failed or timed out\n"
+      "                  and nothing collided\n"
       "  --frames DIR    save annotated camera frames (LEDs, the ROI band of Fig. 8) into DIR\n"
       "  --max-time S    stop after S wall seconds (the demo then fails)\n"
       "  --time-scale X  simulator only: X simulated seconds per wall second (tests)\n"
@@ -49,6 +52,7 @@ struct Args {
   std::string config = "etc/valved.yaml";
   bool check_only = false;
   bool demo = false;
+  bool loop_schedule = false;
   bool dds = true;
   bool quiet = false;
   std::string frames;
@@ -80,6 +84,8 @@ int main(int argc, char** argv) {
       a.config = argv[++i];
     } else if (f == "--demo") {
       a.demo = true;
+    } else if (f == "--loop-schedule") {
+      a.loop_schedule = true;
     } else if (f == "--no-dds") {
       a.dds = false;
     } else if (f == "--quiet") {
@@ -124,9 +130,14 @@ int main(int argc, char** argv) {
     if (a.time_scale > 0.0) config.backend.time_scale = a.time_scale;
     if (a.seed >= 0) config.backend.seed = a.seed;
     const bool on_robot = config.backend.kind == "dds";
-    if (on_robot && (a.demo || a.time_scale > 0.0)) {
+    if (on_robot && (a.demo || a.loop_schedule || a.time_scale > 0.0)) {
       std::fprintf(stderr,
-                   "valved: --demo and --time-scale need backend.kind sim (a robot runs in real time)\n");
+                   "valved: --demo, --loop-schedule and --time-scale need backend.kind sim (a robot runs "
+                   "in real time)\n");
+      return kExitUsage;
+    }
+    if (a.demo && a.loop_schedule && a.max_time_s <= 0.0) {
+      std::fprintf(stderr, "valved: --demo --loop-schedule needs --max-time (the schedule never ends)\n");
       return kExitUsage;
     }
     const kinematics::RobotDescription robot = valved::load_robot(config);
@@ -151,6 +162,7 @@ int main(int argc, char** argv) {
     if (!on_robot) {
       sim = std::make_unique<valved::SimBackend>(config, robot, scene,
                                                  static_cast<std::uint64_t>(config.backend.seed), clock);
+      sim->loop_schedule(a.loop_schedule);
     }
     valved::SimBackend* sim_ptr = sim.get();
     valved::DaemonBackends backends;
@@ -179,6 +191,7 @@ int main(int argc, char** argv) {
     options.print = !a.quiet;
     options.frames_dir = a.frames;
     options.demo = a.demo;
+    options.loop_schedule = a.loop_schedule;
     options.max_wall_s = a.max_time_s;
     if (sim_ptr != nullptr) options.schedule_progress = [sim_ptr] { return sim_ptr->schedule_progress(); };
 
@@ -217,6 +230,20 @@ int main(int argc, char** argv) {
     }
     if (!r.frames_dir.empty())
       std::printf("valved: %d annotated frames saved in %s\n", r.frames_saved, r.frames_dir.c_str());
+    if (a.demo && a.loop_schedule) {
+      // A looping schedule is cut at --max-time, so the job under way then is neither counted nor
+      // failed; every job judged before must have succeeded, without contact.
+      const valved::ScheduleProgress& p = r.progress;
+      const bool ok =
+          r.timed_out && r.jobs_succeeded > 0 && r.jobs_failed == 0 && p.timed_out == 0 && p.collisions == 0;
+      std::printf(
+          "demo: %s: looping schedule, %d rounds, %d/%d lit valves turned (%d timed out), control core %d "
+          "succeeded %d failed, %d transitions%s, collisions %d\n",
+          ok ? "PASS" : "FAIL", p.rounds, p.done, p.lit, p.timed_out, r.jobs_succeeded, r.jobs_failed,
+          r.transitions, r.timed_out ? "" : ", ended before --max-time", p.collisions);
+      std::fflush(stdout);
+      return ok ? kExitOk : kExitFailure;
+    }
     if (a.demo) {
       // Every scheduled valve turned, by a job the controller itself called done, no contact of
       // either arm at any time, and both arms still at the end.

@@ -7,6 +7,8 @@ target_include_directories(valved_eval_plots PUBLIC include)
 add_executable(valve-eval valve-eval.cpp)
 target_link_libraries(valve-eval PRIVATE valved::config valved::scene_loader valved::lockstep valved::eval_plots
                                          valved::sim opencv_imgcodecs)
+add_executable(valve-soak valve-soak.cpp)
+target_link_libraries(valve-soak PRIVATE valved::config valved::scene_loader valved::lockstep)
 add_executable(valve-kin valve-kin.cpp)
 target_link_libraries(valve-kin PRIVATE valved::config valved::kinematics)
 add_executable(valve-vision valve-vision.cpp)

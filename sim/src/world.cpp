@@ -298,7 +298,7 @@ void World::push_event(OperatorEvent::Kind kind, int command) noexcept {
 void World::run_operator() noexcept {
   const auto& sched = scene_.schedule;
   for (std::size_t i = 0; i < sched.size(); ++i) {
-    if (!status_[i].due && sched[i].at_s <= time_ + 1e-12) status_[i].due = true;
+    if (!status_[i].due && schedule_origin_s_ + sched[i].at_s <= time_ + 1e-12) status_[i].due = true;
   }
   if (current_ >= 0) {
     CommandStatus& s = status_[current_];
@@ -350,6 +350,24 @@ double World::draw_frame_latency() noexcept {
   const double sigma = std::log(p / m) / 1.6448536269514722;
   const double z = std::clamp(normal_latency_(latency_rng_), -6.0, 6.0);
   return l.min_s + m * std::exp(sigma * z);
+}
+
+bool World::schedule_over() const noexcept {
+  if (current_ >= 0) return false;
+  for (const CommandStatus& s : status_)
+    if (!s.done && !s.timed_out) return false;
+  return true;
+}
+
+bool World::restart_schedule() noexcept {
+  if (status_.empty() || !schedule_over() || events_read_ < events_.size()) return false;
+  // clear() keeps the capacity reserved for one round of events.
+  events_.clear();
+  events_read_ = 0;
+  std::fill(status_.begin(), status_.end(), CommandStatus{});
+  schedule_origin_s_ = time_;
+  ++rounds_;
+  return true;
 }
 
 bool World::poll_event(OperatorEvent& out) noexcept {

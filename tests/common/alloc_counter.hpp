@@ -9,6 +9,10 @@ namespace testing_support {
 /// Allocations (operator new / new[]) made by this thread since it started.
 std::uint64_t thread_allocations() noexcept;
 
+/// operator new allocations of every thread not yet deleted (a leak shows as growth; C++ only:
+/// malloc, as OpenCV's buffers use it, is not seen).
+std::int64_t live_allocations() noexcept;
+
 /// Counts allocations of this thread within a scope.
 class AllocationScope {
  public:

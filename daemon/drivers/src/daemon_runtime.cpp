@@ -556,7 +556,8 @@ struct Daemon::Impl {
           report.progress = p;
           const fsm::State st = static_cast<fsm::State>(state_now.load(std::memory_order_relaxed));
           // Over once every command is judged by the world and both arms are back and still.
-          if (p.total > 0 && p.done + p.timed_out == p.total && st == fsm::State::kIdle && p.arms_at_rest) {
+          if (!options.loop_schedule && p.total > 0 && p.done + p.timed_out == p.total &&
+              st == fsm::State::kIdle && p.arms_at_rest) {
             report.finished_by_demo = true;
             done.store(true);
           }

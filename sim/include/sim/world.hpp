@@ -139,6 +139,14 @@ class World {
   /// Lights or darkens a valve's LEDs by hand (tests, interactive use); the schedule keeps running.
   void set_valve_lit(int valve, bool lit) noexcept;
   const std::vector<CommandStatus>& commands() const noexcept { return status_; }
+  /// Every command of the schedule judged (done or timed out) and no valve lit.
+  bool schedule_over() const noexcept;
+  /// Plays the schedule again from now: every command's at_s counts from the current time and
+  /// its status is reset (an operator's day that repeats, for soak runs). Only when
+  /// schedule_over() and every event was polled; returns false otherwise. No allocation.
+  bool restart_schedule() noexcept;
+  /// How many times restart_schedule() restarted the schedule.
+  int schedule_rounds() const noexcept { return rounds_; }
 
   // Ground truth.
   const Scene& scene() const noexcept { return scene_; }
@@ -225,7 +233,9 @@ class World {
   int collision_count_ = 0;
 
   std::vector<CommandStatus> status_;
-  int current_ = -1;  ///< schedule command whose valve is lit
+  int current_ = -1;                ///< schedule command whose valve is lit
+  double schedule_origin_s_ = 0.0;  ///< the schedule's at_s count from here (restart_schedule)
+  int rounds_ = 0;
   std::vector<OperatorEvent> events_;
   std::size_t events_read_ = 0;
 

@@ -119,7 +119,8 @@ std::unique_ptr<CameraBackend> SimBackend::camera(fsm::CameraId id) {
 
 ScheduleProgress SimBackend::schedule_progress() const {
   std::lock_guard lock(mutex_);
-  ScheduleProgress p;
+  ScheduleProgress p = finished_rounds_;
+  p.rounds = world_->schedule_rounds();
   for (const sim::CommandStatus& c : world_->commands()) {
     ++p.total;
     p.done += c.done ? 1 : 0;
@@ -180,6 +181,16 @@ void SimBackend::run() noexcept {
         fsm::Command c = lit_command(scene_, ev);
         c.id = ++next_command_id_;
         (void)operator_.try_push(c);  // 64 pending operator commands: a schedule never gets there
+      }
+      // Every event of the round was forwarded above, so the world restarts with none unread.
+      if (loop_schedule_ && world_->schedule_over()) {
+        for (const sim::CommandStatus& s : world_->commands()) {
+          ++finished_rounds_.total;
+          finished_rounds_.done += s.done ? 1 : 0;
+          finished_rounds_.timed_out += s.timed_out ? 1 : 0;
+          ++finished_rounds_.lit;
+        }
+        (void)world_->restart_schedule();
       }
     }
     readings_.write(rt::NothrowCopy<RobotSample>(sample));

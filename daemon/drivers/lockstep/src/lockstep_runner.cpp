@@ -181,6 +181,7 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
   std::deque<PendingJudgement> pending;
   std::uint32_t command_id = 0;
   std::vector<int> command_of_id;  ///< the schedule command each core command id (from 1) was sent for
+  command_of_id.reserve(m.scene.schedule.size());  // each command is lit once: no growth mid-run
   int judged_count = 0;
   double window_start = 0.0;  ///< collisions from here on are the next judged command's
 
@@ -200,7 +201,8 @@ TrialResult LockstepRunner::run(const RunOptions& options) {
       in_flight[c].pop_front();
       arrived = true;
     }
-    if (arrived) result.vision_latency_s.push_back(std::max(0.0, t - in.cameras[c].capture_t));
+    if (arrived && options.record_vision_latency)
+      result.vision_latency_s.push_back(std::max(0.0, t - in.cameras[c].capture_t));
   };
   double least_clearance = std::numeric_limits<double>::infinity();
   // A camera's frame at its own capture time f (on its fps grid, between control ticks):

@@ -60,6 +60,7 @@ struct DaemonOptions {
   double frames_every_s = 1.0;    ///< per camera, wall seconds between saved frames
   int max_frames = 400;           ///< cap on saved frames
   bool demo = false;              ///< finish once the schedule is over (needs schedule_progress)
+  bool loop_schedule = false;     ///< the backend replays the schedule: the demo runs to max_wall_s
   std::function<ScheduleProgress()> schedule_progress;  ///< ground truth for the demo (status thread)
   double max_wall_s = 0.0;                              ///< finish after this long (0: run until stopped)
   ControlHook hook;                                     ///< see ControlHook

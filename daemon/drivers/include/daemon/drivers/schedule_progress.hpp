@@ -6,6 +6,7 @@ namespace valved {
 
 /// How far the scene's operator schedule got (ground truth; status thread only).
 struct ScheduleProgress {
+  int rounds = 0;                             ///< restarts of a looping schedule (the counts sum every round)
   int total = 0;                              ///< schedule commands
   int done = 0;                               ///< turned as asked
   int timed_out = 0;                          ///< darkened undone

@@ -48,7 +48,11 @@ class SimBackend final : public RobotBackend {
   /// outlive it; one thread per camera.
   std::unique_ptr<CameraBackend> camera(fsm::CameraId id);
 
-  /// Ground truth of the schedule (locks the world: not for the control thread).
+  /// Plays the scene's schedule again, from the time it is over, for as long as the backend runs
+  /// (soak runs). Call before start().
+  void loop_schedule(bool on) noexcept { loop_schedule_ = on; }
+  /// Ground truth of the schedule, summed over every round (locks the world: not for the control
+  /// thread).
   ScheduleProgress schedule_progress() const;
   /// The last velocity command the world received, and how many it received.
   RobotCommandSample last_applied(std::uint64_t* count = nullptr) const;
@@ -82,6 +86,8 @@ class SimBackend final : public RobotBackend {
   rt::SpscQueue<fsm::Command, 64> operator_;                       // sim thread -> control thread
   rt::SpscQueue<LitRequest, 64> lit_requests_;                     // control thread -> sim thread
   std::uint32_t next_command_id_ = 0;
+  bool loop_schedule_ = false;
+  ScheduleProgress finished_rounds_;  // the rounds before the world's current one (under mutex_)
 
   std::atomic<bool> stop_{false};
   std::thread thread_;

@@ -65,6 +65,9 @@ struct RunOptions {
   double max_sim_time_s = 600.0;  ///< give up after this much simulated time
   bool stop_when_done = true;     ///< end once every schedule command is judged
   bool vision_latency = true;     ///< delay results by the scene's camera latency (false: the same tick)
+  /// Keep every used result's latency in TrialResult::vision_latency_s: one double per result, the
+  /// one record that grows with the run's length (a soak turns it off to see the heap flat).
+  bool record_vision_latency = true;
   /// Called on every state transition (not on the control path: the runner is not real-time).
   std::function<void(double t, const fsm::Transition&, const fsm::ControlCore&)> on_transition;
   /// Called for every rendered frame with the camera index (0 head, 1 left, 2 right).

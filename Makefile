@@ -6,7 +6,7 @@ ifeq ($(CI),true)
   CMAKE_ARGS += -DVALVED_WERROR=ON
 endif
 
-.PHONY: all deps configure build test demo demo-dds bench bench-quick format clean
+.PHONY: all deps configure build test demo demo-dds soak soak-lockstep bench bench-quick format clean
 
 all: build
 
@@ -27,6 +27,16 @@ demo: build
 
 demo-dds: build
 	@scripts/demo-dds $(BUILD)
+
+# SOAK_MINUTES (default 30) of the real-time daemon with the schedule looping; see scripts/soak.
+soak: build
+	@scripts/soak $(BUILD)
+
+# SOAK_VALVES (default 1000) valves of the lock-step soak: heap and descriptors flat.
+SOAK_VALVES ?= 1000
+soak-lockstep: build
+	@$(BUILD)/bin/valve-soak --valves $(SOAK_VALVES) --config etc/valved.yaml --scene etc/scenes/paper.yaml \
+	  --out $(BUILD)/soak
 
 bench: build
 	@scripts/run-benches $(BUILD) full

@@ -226,3 +226,38 @@ TEST(Operator, LightsOneValveAtATimeByPriorityAndTimesOut) {
 }
 
 }  // namespace
+
+TEST(Operator, RestartedScheduleLightsItsCommandsAgainCountedFromTheRestart) {
+  // Nobody turns the wheel: each command times out, and only then may the schedule restart.
+  sim::Scene scene = sim_test::single_valve(Eigen::Isometry3d::Identity());
+  sim::OperatorCommand c;
+  c.valve = 0;
+  c.timeout_s = 0.5;
+  c.at_s = 0.2;
+  scene.schedule = {c, c};
+  scene.schedule[1].at_s = 0.3;
+  sim::World w(sim_test::robot(), scene, 1);
+  EXPECT_FALSE(w.schedule_over());
+  EXPECT_FALSE(w.restart_schedule());
+  w.step(2.0);
+  ASSERT_TRUE(w.schedule_over());
+  // Unread events would be lost by a restart: refused until the runner has polled them.
+  EXPECT_FALSE(w.restart_schedule());
+  int events = 0;
+  sim::OperatorEvent e;
+  while (w.poll_event(e)) ++events;
+  EXPECT_EQ(events, 4);  // lit and timed out, twice
+  const double restarted_at = w.time();
+  ASSERT_TRUE(w.restart_schedule());
+  EXPECT_EQ(w.schedule_rounds(), 1);
+  EXPECT_FALSE(w.schedule_over());
+  for (const sim::CommandStatus& s : w.commands()) EXPECT_FALSE(s.lit || s.done || s.timed_out);
+  w.step(0.1);
+  EXPECT_FALSE(w.poll_event(e));  // at_s 0.2 counts from the restart, not from t = 0
+  w.step(0.15);
+  ASSERT_TRUE(w.poll_event(e));
+  EXPECT_EQ(e.kind, sim::OperatorEvent::Kind::kLit);
+  EXPECT_EQ(e.command, 0);
+  EXPECT_NEAR(e.time_s - restarted_at, 0.2, 2e-3);
+  EXPECT_TRUE(w.valve(0).lit);
+}

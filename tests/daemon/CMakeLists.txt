@@ -12,6 +12,7 @@ valved_add_test(NAME planner_thread_test SOURCES planner_thread_test.cpp LIBS va
 valved_add_test(NAME lockstep_latency_test SOURCES lockstep_latency_test.cpp LIBS valved::lockstep valved::scene_loader TIMEOUT 120)
 valved_add_test(NAME lockstep_trial_test SOURCES lockstep_trial_test.cpp LIBS valved::lockstep valved::scene_loader TIMEOUT 300)
 # Issue 23 part 4: heap, allocations and descriptors flat over a long lock-step schedule.
+valved_add_test(NAME sim_backend_loop_test SOURCES sim_backend_loop_test.cpp LIBS valved::backend_sim valved::scene_loader TIMEOUT 120 LABELS daemon)
 valved_add_test(NAME lockstep_soak_test SOURCES lockstep_soak_test.cpp LIBS valved::lockstep valved::scene_loader valved_test_alloc TIMEOUT 300)
 # valve-eval and valve-vision as a user runs them.
 valved_add_test(NAME tools_test SOURCES tools_test.cpp TIMEOUT 120)

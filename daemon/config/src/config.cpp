@@ -296,9 +296,12 @@ void config_keys(V& v, Config& c) {
   v.section(
       "cameras",
       [&](V& s) {
-        for (auto& [key, cam] : {std::pair<const char*, CameraConfig&>{"head", c.cameras.head},
-                                 {"left_hand", c.cameras.left_hand},
-                                 {"right_hand", c.cameras.right_hand}}) {
+        for (const auto& entry : {std::pair<const char*, CameraConfig&>{"head", c.cameras.head},
+                                  {"left_hand", c.cameras.left_hand},
+                                  {"right_hand", c.cameras.right_hand}}) {
+          // Not a structured binding: clang 14 cannot capture one in a lambda (C++20 P1091).
+          const char* key = entry.first;
+          CameraConfig& cam = entry.second;
           s.section(
               key, [&](V& k) { camera_keys(k, cam); },
               [&](const ConfigReader& r) { check_topic(r, "topic", cam.topic); });

@@ -21,6 +21,16 @@ struct YamlNode {
   int column = 0;                                     ///< 1-based
   int key_line = 0;                                   ///< line of the key naming it (0 at the root)
 
+  // Declared here, defaulted in yaml_node.cpp where YamlNode is complete: clang 14 with libstdc++
+  // 12 refuses the implicit ones (std::pair<std::string, YamlNode> is instantiated while YamlNode
+  // is still incomplete).
+  YamlNode();
+  YamlNode(const YamlNode&);
+  YamlNode(YamlNode&&) noexcept;
+  YamlNode& operator=(const YamlNode&);
+  YamlNode& operator=(YamlNode&&) noexcept;
+  ~YamlNode();
+
   const char* kind_name() const noexcept;
 };
 

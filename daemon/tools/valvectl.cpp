@@ -11,6 +11,7 @@
 
 #include "daemon/config/config.hpp"
 #include "daemon/config/config_error.hpp"
+#include "daemon/dds/command_text.hpp"
 #include "daemon/dds/dds_client.hpp"
 #include "daemon/dds/dds_error.hpp"
 #include "daemon/dds/dds_status_format.hpp"
@@ -46,52 +47,7 @@ int usage(const std::string& why) {
 }
 
 bool parse_double(const std::string& s, double& out) {
-  char* end = nullptr;
-  out = std::strtod(s.c_str(), &end);
-  return !s.empty() && end == s.c_str() + s.size() && std::isfinite(out);
-}
-
-// PANEL/VALVE[:cw|:ccw][:DEG]
-bool parse_target(const std::string& spec, const valved::ProcedureConfig& p, valved::ValveTarget& t,
-                  std::string& why) {
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t colon = spec.find(':', start);
-    parts.push_back(spec.substr(start, colon == std::string::npos ? std::string::npos : colon - start));
-    if (colon == std::string::npos) break;
-    start = colon + 1;
-  }
-  const std::string& valve = parts[0];
-  const std::size_t slash = valve.find('/');
-  if (slash == std::string::npos || slash == 0 || slash + 1 == valve.size() ||
-      valve.find('/', slash + 1) != std::string::npos) {
-    why = "'" + spec + "': expected PANEL/VALVE";
-    return false;
-  }
-  if (valve.size() > valved::ValveString::kCapacity) {
-    why = "'" + spec + "': valve name too long";
-    return false;
-  }
-  t.valve.assign(valve);
-  t.direction = p.default_direction == "ccw" ? kinematics::Direction::kCounterClockwise
-                                             : kinematics::Direction::kClockwise;
-  double deg = p.default_turn_deg;
-  bool have_dir = false, have_deg = false;
-  for (std::size_t i = 1; i < parts.size(); ++i) {
-    if (!have_dir && !have_deg && (parts[i] == "cw" || parts[i] == "ccw")) {
-      t.direction =
-          parts[i] == "cw" ? kinematics::Direction::kClockwise : kinematics::Direction::kCounterClockwise;
-      have_dir = true;
-    } else if (!have_deg && parse_double(parts[i], deg)) {
-      have_deg = true;
-    } else {
-      why = "'" + spec + "': expected PANEL/VALVE[:cw|:ccw][:DEG]";
-      return false;
-    }
-  }
-  t.angle_rad = deg * M_PI / 180.0;
-  return true;
+  return valved::parse_finite_number(s, out);
 }
 
 int send(valved::DdsClient& client, const std::string& robot, const valved::Command& c, double timeout_s) {
@@ -157,31 +113,10 @@ int run(int argc, char** argv) {
   valved::Command c;
   c.id = valved::DdsClient::new_command_id();
   bool is_command = true;
-  if (cmd == "target") {
-    if (rest.empty()) return usage("target needs at least one PANEL/VALVE");
-    if (rest.size() > valved::kMaxValveTargets) return usage("at most 16 valves per target command");
-    c.kind = valved::CommandKind::kTarget;
-    for (const std::string& spec : rest) {
-      std::string why;
-      if (!parse_target(spec, config.procedure, c.targets[c.target_count], why)) return usage(why);
-      ++c.target_count;
-    }
-  } else if (cmd == "pause" || cmd == "resume" || cmd == "abort" || cmd == "stop") {
-    if (!rest.empty()) return usage(cmd + " takes no arguments");
-    c.kind = cmd == "pause"    ? valved::CommandKind::kPause
-             : cmd == "resume" ? valved::CommandKind::kResume
-             : cmd == "abort"  ? valved::CommandKind::kAbort
-                               : valved::CommandKind::kStop;
-  } else if (cmd == "light" || cmd == "darken") {
-    if (rest.size() != 1 || rest[0].find('/') == std::string::npos)
-      return usage(cmd + " needs one PANEL/VALVE");
-    if (rest[0].size() > valved::ValveString::kCapacity) return usage("valve name too long");
-    c.kind = cmd == "light" ? valved::CommandKind::kLight : valved::CommandKind::kDarken;
-    c.valve.assign(rest[0]);
-  } else if (cmd == "status" || cmd == "watch" || cmd == "robots") {
+  if (cmd == "status" || cmd == "watch" || cmd == "robots") {
     is_command = false;
-  } else {
-    return usage("unknown command '" + cmd + "'");
+  } else if (std::string why; !valved::parse_operator_command(args, config.procedure, c, why)) {
+    return usage(why);
   }
 
   // Parse watch/status options before joining the domain: bad usage costs nothing.

@@ -13,6 +13,13 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(VALVED_WERROR "Treat warnings as errors (on in CI)" OFF)
 set(VALVED_SANITIZE "" CACHE STRING "Sanitizers: '', 'address,undefined' or 'thread'")
+# Sanitizer builds leave the benchmarks out: timing under a sanitizer measures the sanitizer.
+option(VALVED_BENCH "Build the benchmarks" ON)
+# libFuzzer targets (tests/fuzz/, clang only). Every target is compiled with coverage
+# instrumentation, so the one sanitizer build serves `make test-asan` and `make fuzz`.
+option(VALVED_FUZZ "Build the libFuzzer targets (clang)" OFF)
+# Sanitizer builds run slower: every test's ctest timeout is multiplied by this.
+set(VALVED_TEST_TIMEOUT_SCALE 1 CACHE STRING "Multiplier of every test's timeout")
 
 add_compile_options(-Wall -Wextra)
 # GCC 12 reports false -Wrestrict positives on `"literal" + std::string` (GCC bug 105329).
@@ -25,6 +32,12 @@ endif()
 if(VALVED_SANITIZE)
   add_compile_options(-fsanitize=${VALVED_SANITIZE} -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${VALVED_SANITIZE})
+endif()
+if(VALVED_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VALVED_FUZZ needs clang (CC=clang CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -48,4 +61,6 @@ endforeach()
 
 enable_testing()
 add_subdirectory(tests)
-add_subdirectory(bench)
+if(VALVED_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -6,7 +6,26 @@ ifeq ($(CI),true)
   CMAKE_ARGS += -DVALVED_WERROR=ON
 endif
 
-.PHONY: all deps configure build test demo demo-dds bench bench-quick format clean
+# Sanitizer and fuzz builds (docs/reliability.md): one clang build with ASan+UBSan and libFuzzer's
+# coverage serves test-asan and fuzz; TSan has its own and runs the rt, daemon and dds tests.
+ASAN_BUILD   ?= build-asan
+TSAN_BUILD   ?= build-tsan
+FUZZ_SECONDS ?= 60
+LAUNCHER     := $(if $(shell command -v ccache),-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+# -O1: a third less compile time than -O2 and still fast enough for the timed tests (their
+# ctest timeouts x3); the benchmarks are left out, sanitizers make their numbers meaningless.
+SAN_ARGS     := -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
+                -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" -DVALVED_BENCH=OFF \
+                -DVALVED_TEST_TIMEOUT_SCALE=3 $(LAUNCHER) $(CMAKE_ARGS)
+SAN_ENV      := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1 \
+                UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+                LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizers/lsan.supp:print_suppressions=0 \
+                TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$(CURDIR)/tests/sanitizers/tsan.supp
+# The labels test-tsan runs.
+TSAN_LABELS  ?= ^(rt|daemon|dds)$$
+
+.PHONY: all deps configure build test demo demo-dds bench bench-quick format clean \
+        build-asan test-asan build-tsan test-tsan fuzz
 
 all: build
 
@@ -33,6 +52,27 @@ bench: build
 
 bench-quick: build
 	@scripts/run-benches $(BUILD) quick
+
+build-asan: deps
+	@CC=clang CXX=clang++ cmake -S . -B $(ASAN_BUILD) $(SAN_ARGS) -DVALVED_SANITIZE=address,undefined \
+	  -DVALVED_FUZZ=ON >/dev/null
+	@cmake --build $(ASAN_BUILD) -j$(JOBS)
+
+# The whole suite under ASan+UBSan (clang), the fuzz targets' replays included.
+test-asan: build-asan
+	cd $(ASAN_BUILD) && $(SAN_ENV) ctest -j$(JOBS) --output-on-failure
+
+build-tsan: deps
+	@cmake -S . -B $(TSAN_BUILD) $(SAN_ARGS) -DVALVED_SANITIZE=thread >/dev/null
+	@cmake --build $(TSAN_BUILD) -j$(JOBS) --target valved_tsan_tests
+
+# The tests that run threads of their own (labels rt, daemon, dds) under TSan (gcc).
+test-tsan: build-tsan
+	cd $(TSAN_BUILD) && $(SAN_ENV) ctest -j$(JOBS) -L '$(TSAN_LABELS)' --output-on-failure
+
+# Each libFuzzer target for FUZZ_SECONDS, its corpus seeded from the shipped files.
+fuzz: build-asan
+	@scripts/run-fuzz $(ASAN_BUILD) $(FUZZ_SECONDS)
 
 format:
 	@git ls-files '*.hpp' '*.cpp' | xargs clang-format -i

@@ -1,6 +1,9 @@
 # valved_add_test(NAME name SOURCES a.cpp ... LIBS valved::x ... [LABELS l] [TIMEOUT s])
 # One gtest executable per call, registered with ctest as a whole (one process per
 # executable keeps ctest -j2 from paying gtest start-up per case).
+# `make test-tsan` builds only the tests it runs: those labelled rt, daemon or dds.
+add_custom_target(valved_tsan_tests)
+
 function(valved_add_test)
   cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
@@ -13,10 +16,17 @@ function(valved_add_test)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
+  math(EXPR T_TIMEOUT "${T_TIMEOUT} * ${VALVED_TEST_TIMEOUT_SCALE}")
   set_tests_properties(${T_NAME} PROPERTIES TIMEOUT ${T_TIMEOUT}
     ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/etc/cyclonedds-loopback.xml")
   if(T_LABELS)
     set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}")
+    foreach(label rt daemon dds)
+      if(label IN_LIST T_LABELS)
+        add_dependencies(valved_tsan_tests ${T_NAME})
+        break()
+      endif()
+    endforeach()
   endif()
 endfunction()
 
@@ -24,7 +34,7 @@ endfunction()
 add_library(valved_test_alloc STATIC common/alloc_counter.cpp)
 target_include_directories(valved_test_alloc PUBLIC common)
 
-foreach(module rt kinematics vision sim fsm daemon dds systemd)
+foreach(module rt kinematics vision sim fsm daemon dds systemd fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

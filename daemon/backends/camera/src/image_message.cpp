@@ -19,7 +19,10 @@ int channels_of(const char* encoding) noexcept {
 }  // namespace
 
 ImageReject check_image(const ImageMsg& msg, int width, int height) noexcept {
-  if (static_cast<std::int64_t>(msg.width) != width || static_cast<std::int64_t>(msg.height) != height)
+  // A frame without pixels is no camera's, whatever size the caller asks for (fuzz_dds_samples:
+  // a 0-wide frame of a 0-wide camera passed, and image_to_bgr returned an empty Mat as a frame).
+  if (msg.width == 0 || msg.height == 0 || static_cast<std::int64_t>(msg.width) != width ||
+      static_cast<std::int64_t>(msg.height) != height)
     return ImageReject::kWrongSize;
   const int channels = channels_of(msg.encoding);
   if (channels == 0) return ImageReject::kBadEncoding;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -73,6 +74,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const bool ok = solver.estimate(px, pose, prev, prior_ptr);
   FUZZ_CHECK(ok == pose.valid);
   if (ok) {
+    if (!finite(pose)) {
+      std::fprintf(stderr, "t %g %g %g  n %g %g %g  d %g  a %g b %g g %g p %g  err %g\n",
+                   pose.position_cam.x(), pose.position_cam.y(), pose.position_cam.z(), pose.normal_cam.x(),
+                   pose.normal_cam.y(), pose.normal_cam.z(), pose.distance_m, pose.alpha_rad, pose.beta_rad,
+                   pose.gamma_rad, pose.phi_rad, pose.reprojection_px);
+    }
     FUZZ_CHECK(finite(pose));
     FUZZ_CHECK((pose.R_cam_valve.transpose() * pose.R_cam_valve - Eigen::Matrix3d::Identity()).norm() < 1e-6);
     FUZZ_CHECK(std::abs(pose.R_cam_valve.determinant() - 1.0) < 1e-6);

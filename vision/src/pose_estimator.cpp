@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -19,12 +20,30 @@ PoseEstimator::PoseEstimator(const CameraModel& camera, const PoseEstimatorParam
             Eigen::Vector3d(-h, -h, 0)};
 }
 
+namespace {
+
+// In front of the camera, and every number finite: with points far outside the image, POSIT
+// and IPPE can return a NaN translation component beside a finite depth (fuzz_pose_solver:
+// an unprojectable pose, its error the old 1e9 sentinel, passed a loose max_reprojection_px).
+template <class C>
+bool usable(const C& c) {
+  return c.t.z() > 0.0 && c.R.allFinite() && c.t.allFinite() && std::isfinite(c.err);
+}
+
+bool finite(const ValvePose& p) {
+  return p.R_cam_valve.allFinite() && p.position_cam.allFinite() && p.normal_cam.allFinite() &&
+         std::isfinite(p.distance_m) && std::isfinite(p.alpha_rad) && std::isfinite(p.beta_rad) &&
+         std::isfinite(p.gamma_rad) && std::isfinite(p.phi_rad) && std::isfinite(p.reprojection_px);
+}
+
+}  // namespace
+
 double PoseEstimator::rms_reprojection(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
                                        const std::array<Eigen::Vector2d, 4>& px) const {
   double s = 0.0;
   for (int i = 0; i < 4; ++i) {
     Eigen::Vector2d q;
-    if (!camera_.project(R * model_[i] + t, q)) return 1e9;
+    if (!camera_.project(R * model_[i] + t, q)) return std::numeric_limits<double>::infinity();
     s += (q - px[i]).squaredNorm();
   }
   return std::sqrt(s / 4.0);
@@ -63,7 +82,7 @@ void PoseEstimator::ippe(const std::array<Eigen::Vector2d, 4>& px, Candidate& a,
       c.t(r) = tvec.at<double>(r);
     }
     c.err = rms_reprojection(c.R, c.t, px);
-    c.ok = c.t.z() > 0.0;
+    c.ok = usable(c);
   }
 }
 
@@ -180,7 +199,7 @@ void PoseEstimator::posit(const std::array<Eigen::Vector2d, 4>& px, Candidate& c
     const Eigen::Vector3d T = Rv.transpose() * final_sol[b].T;
     c.t = T - c.R * model_[0];
     c.err = rms_reprojection(c.R, c.t, px);
-    c.ok = c.t.z() > 0.0;
+    c.ok = usable(c);
   }
 }
 
@@ -228,7 +247,8 @@ bool PoseEstimator::estimate(const std::array<Eigen::Vector2d, 4>& px, ValvePose
   out.position_cam = pick->t - params_.led_front_m * out.normal_cam;
   out.reprojection_px = pick->err;
   complete_angles(out, params_.square_side_m);
-  out.valid = pick->err <= params_.max_reprojection_px;
+  // finite(): |t| overflows to inf for a finite but huge t.
+  out.valid = pick->err <= params_.max_reprojection_px && finite(out);
   return out.valid;
 }
 

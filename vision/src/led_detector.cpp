@@ -27,6 +27,10 @@ constexpr double kWhiteSaturation = 0.3;  ///< a halo's excess below this HSV sa
 /// [deg] the LEDs of one valve share their halo's hue within this: their measured hues spread over 15 deg.
 constexpr double kHueTolerance = 30.0;
 constexpr std::size_t kMaxPerColour = 24;  ///< candidates of one colour the square search looks at
+/// ... and of all colours: same_colour() compares hues, not colour classes, so candidates of
+/// neighbouring classes form quadruples together, and the search is O(n^4) (fuzz_led_detector:
+/// a frame tiled with LED-like blobs gave 100+ candidates and one detect() ran for minutes).
+constexpr std::size_t kMaxSquareCandidates = 24;
 
 constexpr int kDarkRun = 16;
 constexpr int kFloorStride = 16;  ///< frame_floor()'s grid [px]  ///< pixels the seed scan tests at once for
@@ -257,7 +261,7 @@ LedDetection LedDetector::detect_fast(const cv::Mat& bgr, const cv::Rect& window
     for (std::size_t i = 0; i < cands_.size(); ++i) {
       if (per[static_cast<std::size_t>(cands_[i].colour)]++ < kMaxPerColour) cands_[w++] = cands_[i];
     }
-    cands_.resize(w);  // shrinks: no allocation
+    cands_.resize(std::min(w, kMaxSquareCandidates));  // shrinks: no allocation
   }
   LedDetection r = choose_square();
   // The haze pass's lower level blurs a core's edge into a glare's: no recovery there.

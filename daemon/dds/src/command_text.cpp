@@ -49,6 +49,11 @@ bool parse_valve_target(const std::string& spec, const ProcedureConfig& p, Valve
     }
   }
   t.angle_rad = deg * M_PI / 180.0;
+  // 1e308 deg is a finite number whose radians are not.
+  if (!std::isfinite(t.angle_rad)) {
+    why = "'" + spec + "': angle out of range";
+    return false;
+  }
   return true;
 }
 

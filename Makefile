@@ -64,7 +64,7 @@ test-asan: build-asan
 
 build-tsan: deps
 	@cmake -S . -B $(TSAN_BUILD) $(SAN_ARGS) -DVALVED_SANITIZE=thread >/dev/null
-	@cmake --build $(TSAN_BUILD) -j$(JOBS) --target valved_tsan_tests
+	@cmake --build $(TSAN_BUILD) -j$(JOBS) --target valved_tests_rt valved_tests_daemon valved_tests_dds
 
 # The tests that run threads of their own (labels rt, daemon, dds) under TSan (gcc).
 test-tsan: build-tsan

@@ -1,9 +1,6 @@
 # valved_add_test(NAME name SOURCES a.cpp ... LIBS valved::x ... [LABELS l] [TIMEOUT s])
 # One gtest executable per call, registered with ctest as a whole (one process per
 # executable keeps ctest -j2 from paying gtest start-up per case).
-# `make test-tsan` builds only the tests it runs: those labelled rt, daemon or dds.
-add_custom_target(valved_tsan_tests)
-
 function(valved_add_test)
   cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
@@ -21,11 +18,13 @@ function(valved_add_test)
     ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/etc/cyclonedds-loopback.xml")
   if(T_LABELS)
     set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}")
-    foreach(label rt daemon dds)
-      if(label IN_LIST T_LABELS)
-        add_dependencies(valved_tsan_tests ${T_NAME})
-        break()
+    # valved_tests_<label> builds a label's tests alone: `make test-tsan` and CI's sanitizer
+    # runs build only the tests they run.
+    foreach(label ${T_LABELS})
+      if(NOT TARGET valved_tests_${label})
+        add_custom_target(valved_tests_${label})
       endif()
+      add_dependencies(valved_tests_${label} ${T_NAME})
     endforeach()
   endif()
 endfunction()

@@ -7,7 +7,7 @@ valved_add_test(NAME daemon_process_test SOURCES daemon_process_test.cpp TIMEOUT
 add_dependencies(daemon_process_test valved valvectl)
 valved_add_test(NAME daemon_camera_test SOURCES daemon_camera_test.cpp LIBS valved::backend_camera TIMEOUT 60 LABELS daemon)
 valved_add_test(NAME driver_shell_test SOURCES driver_shell_test.cpp LIBS valved::lockstep valved::scene_loader TIMEOUT 60)
-valved_add_test(NAME planner_thread_test SOURCES planner_thread_test.cpp LIBS valved::drivers valved::config TIMEOUT 60)
+valved_add_test(NAME planner_thread_test SOURCES planner_thread_test.cpp LIBS valved::drivers valved::config TIMEOUT 60 LABELS daemon)
 valved_add_test(NAME lockstep_latency_test SOURCES lockstep_latency_test.cpp LIBS valved::lockstep valved::scene_loader TIMEOUT 120)
 valved_add_test(NAME lockstep_trial_test SOURCES lockstep_trial_test.cpp LIBS valved::lockstep valved::scene_loader TIMEOUT 300)
 # valve-eval and valve-vision as a user runs them.

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "fsm/sample_filter.hpp"
+#include "ordered_draw.hpp"
 
 namespace {
 
@@ -146,7 +147,7 @@ TEST(SampleFilter, GatesAndDropsOutliersBeyondTwoSigma) {
     s.fresh = true;
     s.has_pose = true;
     s.lit_sets = 1;
-    s.p_base = truth + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    s.p_base = truth + valved_test::draw3(noise, rng);
     s.n_base = Eigen::Vector3d(-1, 0, 0);
     s.led_base =
         Eigen::AngleAxisd(0.1 + (i % 4) * M_PI / 2, Eigen::Vector3d::UnitX()) * Eigen::Vector3d::UnitZ();

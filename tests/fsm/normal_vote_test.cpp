@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "ordered_draw.hpp"
+
 namespace {
 
 double angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -26,7 +28,7 @@ fsm::NormalVote watch(const Eigen::Vector3d& wheel, const Eigen::Vector3d& truth
     const Eigen::Vector3d side = truth.unitOrthogonal();
     const Eigen::Vector3d camera = wheel + 0.3 * (std::cos(off) * truth + std::sin(off) * side);
     const Eigen::Vector3d ray = wheel - camera;
-    Eigen::Vector3d n = (truth + Eigen::Vector3d(noise(rng), noise(rng), noise(rng))).normalized();
+    Eigen::Vector3d n = (truth + valved_test::draw3(noise, rng)).normalized();
     Eigen::Vector3d m = fsm::NormalVote::mirror_about(n, ray);
     if (wrong(k)) std::swap(n, m);
     vote.add(n, m);

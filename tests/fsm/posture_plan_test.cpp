@@ -15,6 +15,7 @@
 #include "fsm/joint_legs.hpp"
 #include "kinematics/control_law.hpp"
 #include "kinematics/forward_kinematics.hpp"
+#include "ordered_draw.hpp"
 
 namespace {
 
@@ -133,7 +134,7 @@ TEST_F(Fixture, APostureBehindTheTargetNearerTheOtherArmGivesWayToTheTargetItsel
   kinematics::CentreLine post{};
   bool placed = false;
   for (int k = 0; k < 5000 && !placed; ++k) {
-    const Eigen::Vector3d p = behind + Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d p = behind + valved_test::draw3(u, rng);
     post = {p, p + Eigen::Vector3d(0, 0, 0.01), p + Eigen::Vector3d(0, 0, 0.02),
             p + Eigen::Vector3d(0, 0, 0.03)};
     placed = kinematics::joint_path_clearance(arm, data, stalled, free.q, post, 0.1) > 0.17 &&

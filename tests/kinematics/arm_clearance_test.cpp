@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "kinematics/forward_kinematics.hpp"
+#include "ordered_draw.hpp"
 #include "test_robot.hpp"
 
 namespace {
@@ -49,7 +50,7 @@ SwingPastAPost swing_past_a_post(const kinematics::Arm& arm, kinematics::ArmData
 TEST(ArmClearance, SegmentDistanceIsTheLeastOverBothSegments) {
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  auto point = [&] { return Eigen::Vector3d(u(rng), u(rng), u(rng)); };
+  auto point = [&] { return valved_test::draw3(u, rng); };
   for (int k = 0; k < 60; ++k) {
     const Eigen::Vector3d p1 = point(), q1 = point(), p2 = point();
     // Every fifth pair parallel, every seventh with a point-like segment: the degenerate branches.

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "alloc_counter.hpp"
+#include "ordered_draw.hpp"
 
 namespace {
 
@@ -37,7 +38,10 @@ TEST(EstimateFilter, DropsEstimatesBeyondTwoSigmaThenAveragesAgain) {
   std::mt19937_64 rng(31);
   std::normal_distribution<double> n(0.0, 0.002);
   vision::EstimateFilter f(1.3, 2.0);
-  for (int i = 0; i < 19; ++i) f.add(sample(0.1 + n(rng), 0.05 + 0.1 * n(rng), 0.0));
+  for (int i = 0; i < 19; ++i) {
+    const Eigen::Vector2d e = valved_test::draw2(n, rng);
+    f.add(sample(0.1 + e.x(), 0.05 + 0.1 * e.y(), 0.0));
+  }
   f.add(sample(0.2, 0.05, 0.0));  // a mirror-flip-like outlier in x
   const auto r = f.result();
   ASSERT_TRUE(r.valid);

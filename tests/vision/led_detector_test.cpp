@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "alloc_counter.hpp"
+#include "ordered_draw.hpp"
 #include "valve_frames.hpp"
 
 using namespace testing_support;
@@ -52,7 +53,8 @@ const char* name(Condition c) {
 // A point in view near the valve, in front of its panel.
 Eigen::Vector3d near_valve(std::mt19937_64& rng, const Eigen::Isometry3d& T) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Eigen::Vector3d off(u(rng), u(rng), 0.0);
+  const Eigen::Vector2d d = valved_test::draw2(u, rng);
+  Eigen::Vector3d off(d.x(), d.y(), 0.0);
   off = off.normalized() * (0.09 + 0.12 * std::abs(u(rng)));
   return T * off + T.linear().col(2) * 0.02;
 }
@@ -297,8 +299,10 @@ TEST(LedDetector, FindsSmallFarSquaresOfHandFittedLedsAtTheImageEdge) {
   cv::Mat img;
   for (int i = 0; i < frames; ++i) {
     ValveFrameSpec s;
-    s.T_cam_valve = valve_pose(0.9 + 0.15 * u(rng), 0.4 * (2 * u(rng) - 1), -(0.6 + 0.08 * u(rng)),
-                               0.3 + 0.5 * u(rng), 2 * M_PI * u(rng), 2 * M_PI * u(rng));
+    // In gcc's order, the last argument first (ordered_draw.hpp says why).
+    const double u6 = u(rng), u5 = u(rng), u4 = u(rng), u3 = u(rng), u2 = u(rng), u1 = u(rng);
+    s.T_cam_valve = valve_pose(0.9 + 0.15 * u1, 0.4 * (2 * u2 - 1), -(0.6 + 0.08 * u3), 0.3 + 0.5 * u4,
+                               2 * M_PI * u5, 2 * M_PI * u6);
     s.led_bgr = u(rng) < 0.5 ? kGreen : kRed;
     s.conditions.noise_sigma = 2.0;
     s.conditions.blur_sigma_px = 0.5;

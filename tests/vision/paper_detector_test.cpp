@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "ordered_draw.hpp"
 #include "paper_scene_views.hpp"
 #include "valve_frames.hpp"
 #include "vision/led_detector.hpp"
@@ -47,8 +48,9 @@ Rates paper_rates(const vision::LedDetectorParams& params, double noise_sigma = 
           wheel.linear() * Eigen::Vector3d(std::sin(off_axis) * std::cos(azimuth),
                                            std::sin(off_axis) * std::sin(azimuth), std::cos(off_axis));
       // The wheel's centre up to 3 cm off the optical axis.
+      const Eigen::Vector2d jitter = valved_test::draw2(u, rng);
       const Eigen::Vector3d aim =
-          wheel * Eigen::Vector3d(0.03 * (2 * u(rng) - 1), 0.03 * (2 * u(rng) - 1), 0.0);
+          wheel * Eigen::Vector3d(0.03 * (2 * jitter.x() - 1), 0.03 * (2 * jitter.y() - 1), 0.0);
       const Eigen::Isometry3d cam =
           PaperSceneViews::look_at(wheel.translation() + distance * dir, aim, 2 * M_PI * u(rng));
       const std::uint64_t frame_seed = kSeed * 1000 + static_cast<std::uint64_t>(v * 100 + k);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "alloc_counter.hpp"
+#include "ordered_draw.hpp"
 #include "valve_frames.hpp"
 #include "vision/estimate_filter.hpp"
 
@@ -31,7 +32,7 @@ std::array<Eigen::Vector2d, 4> observe(const vision::CameraModel& cam, const Eig
   const auto p = led_points_cam(s);
   for (int i = 0; i < 4; ++i) {
     cam.project(p[i], px[i]);
-    px[i] += Eigen::Vector2d(n(rng), n(rng));
+    px[i] += valved_test::draw2(n, rng);
   }
   // clockwise on screen from the top-left, as LedDetection promises
   const Eigen::Vector2d c = 0.25 * (px[0] + px[1] + px[2] + px[3]);

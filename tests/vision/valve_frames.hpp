@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "ordered_draw.hpp"
 #include "sim/camera_renderer.hpp"
 #include "sim/render_scene.hpp"
 
@@ -104,7 +105,7 @@ inline void add_valve(sim::RenderScene& scene, const ValveFrameSpec& s) {
 /// Per-axis Gaussian LED placement errors of the given sigma (the paper scene: 1.5 mm).
 inline void add_placement_errors(ValveFrameSpec& s, std::mt19937_64& rng, double sigma_m) {
   std::normal_distribution<double> g(0.0, sigma_m);
-  for (auto& o : s.led_offsets) o = Eigen::Vector3d(g(rng), g(rng), g(rng));
+  for (auto& o : s.led_offsets) o = valved_test::draw3(g, rng);
 }
 
 inline sim::RenderScene make_valve_scene(const ValveFrameSpec& s) {
@@ -147,7 +148,8 @@ inline Eigen::Isometry3d random_valve_pose(std::mt19937_64& rng, double max_off_
   const double range = range_min + (range_max - range_min) * u(rng);
   const double ax = (2 * u(rng) - 1) * max_off_axis, ay = (2 * u(rng) - 1) * max_off_axis * 0.7;
   const double tilt = max_tilt * std::sqrt(u(rng));
-  return valve_pose(range, ax, ay, tilt, 2 * M_PI * u(rng), 2 * M_PI * u(rng));
+  const Eigen::Vector2d turn = valved_test::draw2(u, rng);
+  return valve_pose(range, ax, ay, tilt, 2 * M_PI * turn.x(), 2 * M_PI * turn.y());
 }
 
 }  // namespace testing_support

@@ -13,6 +13,10 @@ namespace sim {
 
 namespace {
 
+// Two draws in one call's arguments are evaluated in an order the compiler picks (gcc: the last
+// first; clang: the first first), so a seed drew another family member under clang (found
+// building with clang for ASan): such draws are made one by one, in gcc's order, so every seed
+// keeps the scene it had.
 class Draw {
  public:
   explicit Draw(std::uint64_t seed) : rng_(seed * 0x9E3779B97F4A7C15ULL + 0x2545F4914F6CDD1DULL) {}
@@ -88,8 +92,10 @@ std::vector<Panel> draw_panels(const SceneFamily& f, const std::array<kinematics
   std::vector<Panel> panels;
   for (int tries = 0; static_cast<int>(panels.size()) < count && tries < 200; ++tries) {
     Panel p;
-    p.T_base_panel =
-        panel_frame(d.in(f.panel_azimuth), d.in(f.panel_distance), d.in(f.panel_height), d.in(f.panel_yaw));
+    // In gcc's order, the last first (Draw says why).
+    const double yaw = d.in(f.panel_yaw), height = d.in(f.panel_height), distance = d.in(f.panel_distance),
+                 azimuth = d.in(f.panel_azimuth);
+    p.T_base_panel = panel_frame(azimuth, distance, height, yaw);
     p.width = f.panel_size.x();
     p.height = f.panel_size.y();
     p.bgr = looks.bgr;
@@ -118,13 +124,14 @@ void draw_valves(const SceneFamily& f, const LedSpec& leds, Panel& panel, Draw& 
   const double r = outer_radius(wheel) + 0.02;
   for (int tries = 0; static_cast<int>(panel.valves.size()) < count && tries < 200; ++tries) {
     Valve v = wheel;
-    v.at_panel = Eigen::Vector2d(d.in(-0.5 * panel.width + r, 0.5 * panel.width - r),
-                                 d.in(-0.5 * panel.height + r, 0.5 * panel.height - r));
+    const double at_y = d.in(-0.5 * panel.height + r, 0.5 * panel.height - r);
+    v.at_panel = Eigen::Vector2d(d.in(-0.5 * panel.width + r, 0.5 * panel.width - r), at_y);
     bool apart = true;
     for (const Valve& o : panel.valves)
       apart = apart && (o.at_panel - v.at_panel).norm() >= f.valve_spacing_m;
     if (!apart) continue;
-    v.tilt = Eigen::Vector2d(d.in(f.valve_tilt), d.in(f.valve_tilt));
+    const double tilt_y = d.in(f.valve_tilt);
+    v.tilt = Eigen::Vector2d(d.in(f.valve_tilt), tilt_y);
     v.spoke_count = d.in(f.spoke_count);
     v.spoke_angle0 = d.in(0.0, 2.0 * M_PI / v.spoke_count);
     // A steep wheel's rim must stay clear of the face.
@@ -133,8 +140,8 @@ void draw_valves(const SceneFamily& f, const LedSpec& leds, Panel& panel, Draw& 
     v.name = std::string(1, static_cast<char>('a' + panel.valves.size()));
     const auto nominal = nominal_leds(v, leds);
     for (int k = 0; k < 4; ++k) {
-      v.leds[k] = nominal[k] +
-                  Eigen::Vector3d(leds.placement_error * d.normal(), leds.placement_error * d.normal(), 0.0);
+      const double err_y = leds.placement_error * d.normal();
+      v.leds[k] = nominal[k] + Eigen::Vector3d(leds.placement_error * d.normal(), err_y, 0.0);
     }
     panel.valves.push_back(v);
   }
@@ -160,7 +167,8 @@ void draw_distractors(const SceneFamily& f, Scene& s, Draw& d) {
     const Panel& panel = s.panels[p];
     // Somewhere on the face, off every wheel.
     for (int tries = 0; tries < 50; ++tries) {
-      const Eigen::Vector2d at(d.in(-0.48, 0.48) * panel.width, d.in(-0.48, 0.48) * panel.height);
+      const double at_y = d.in(-0.48, 0.48) * panel.height;
+      const Eigen::Vector2d at(d.in(-0.48, 0.48) * panel.width, at_y);
       bool clear = true;
       for (const Valve& v : panel.valves) clear = clear && (v.at_panel - at).norm() > outer_radius(v) + 0.03;
       if (!clear) continue;

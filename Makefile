@@ -25,7 +25,8 @@ SAN_ENV      := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_stack_use_af
 TSAN_LABELS  ?= ^(rt|daemon|dds)$$
 
 .PHONY: all deps configure build test demo demo-dds bench bench-quick format clean \
-        build-asan test-asan build-tsan test-tsan fuzz
+        configure-asan build-asan test-asan configure-tsan build-tsan test-tsan test-asan-ci \
+        test-tsan-ci fuzz
 
 all: build
 
@@ -53,22 +54,37 @@ bench: build
 bench-quick: build
 	@scripts/run-benches $(BUILD) quick
 
-build-asan: deps
+configure-asan: deps
 	@CC=clang CXX=clang++ cmake -S . -B $(ASAN_BUILD) $(SAN_ARGS) -DVALVED_SANITIZE=address,undefined \
 	  -DVALVED_FUZZ=ON >/dev/null
+
+build-asan: configure-asan
 	@cmake --build $(ASAN_BUILD) -j$(JOBS)
 
 # The whole suite under ASan+UBSan (clang), the fuzz targets' replays included.
 test-asan: build-asan
 	cd $(ASAN_BUILD) && $(SAN_ENV) ctest -j$(JOBS) --output-on-failure
 
-build-tsan: deps
+configure-tsan: deps
 	@cmake -S . -B $(TSAN_BUILD) $(SAN_ARGS) -DVALVED_SANITIZE=thread >/dev/null
+
+build-tsan: configure-tsan
 	@cmake --build $(TSAN_BUILD) -j$(JOBS) --target valved_tests_rt valved_tests_daemon valved_tests_dds
 
 # The tests that run threads of their own (labels rt, daemon, dds) under TSan (gcc).
 test-tsan: build-tsan
 	cd $(TSAN_BUILD) && $(SAN_ENV) ctest -j$(JOBS) -L '$(TSAN_LABELS)' --output-on-failure
+
+# CI's sanitizer subset, what fits its 45 minutes beside `make test` (docs/reliability.md): the
+# fuzz replays and the rt tests under ASan+UBSan, the rt tests under TSan. Each builds only the
+# tests it runs.
+test-asan-ci: configure-asan
+	@cmake --build $(ASAN_BUILD) -j$(JOBS) --target valved_tests_fuzz valved_tests_rt
+	cd $(ASAN_BUILD) && $(SAN_ENV) ctest -j$(JOBS) -L '^(fuzz|rt)$$' --output-on-failure
+
+test-tsan-ci: configure-tsan
+	@cmake --build $(TSAN_BUILD) -j$(JOBS) --target valved_tests_rt
+	cd $(TSAN_BUILD) && $(SAN_ENV) ctest -j$(JOBS) -L '^rt$$' --output-on-failure
 
 # Each libFuzzer target for FUZZ_SECONDS, its corpus seeded from the shipped files.
 fuzz: build-asan

@@ -13,7 +13,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "ordered_draw.hpp"
+#include "../common/ordered_draw.hpp"  // bench/vision includes this file too
 #include "sim/camera_renderer.hpp"
 #include "sim/render_scene.hpp"
 

@@ -224,8 +224,10 @@ void joint_state(FuzzInput& in) {
 }
 
 void camera_name(FuzzInput& in) {
-  const std::string name = in.rest();
-  if (const auto id = valved::camera_from_name(name.c_str())) {
+  // A DDS string ends at its NUL: compare what camera_from_name() sees.
+  const std::string bytes = in.rest();
+  const std::string name = bytes.c_str();
+  if (const auto id = valved::camera_from_name(bytes.c_str())) {
     FUZZ_CHECK(std::string(valved::baxter_camera_name(*id)) == name);
   }
 }

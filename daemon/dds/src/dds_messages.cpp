@@ -1,10 +1,22 @@
 #include "daemon/dds/dds_messages.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 
 namespace valved {
 namespace {
+
+// A received enum field holds whatever 32 bits the peer wrote. Loading a value outside the
+// enum's range as the enum is undefined in C++ (UBSan, dds_messages_test: "load of value 42,
+// which is not a valid value for type 'valved_msg_CommandKind'"), so its bits are read as an int.
+template <class Enum>
+std::int64_t enum_bits(const Enum& e) noexcept {
+  std::int32_t v = 0;
+  static_assert(sizeof e == sizeof v, "IDL enums are 32 bits");
+  std::memcpy(&v, &e, sizeof v);
+  return v;
+}
 
 template <std::size_t N, std::size_t M>
 void copy_chars(char (&dst)[N], const FixedString<M>& src) noexcept {
@@ -28,9 +40,10 @@ void to_dds(const ValveTarget& t, valved_msg_ValveTarget& m) noexcept {
 
 bool from_dds(const valved_msg_ValveTarget& m, ValveTarget& t) noexcept {
   copy_chars(t.valve, m.valve);
-  if (m.direction != valved_msg_DIRECTION_CW && m.direction != valved_msg_DIRECTION_CCW) return false;
-  t.direction = m.direction == valved_msg_DIRECTION_CW ? kinematics::Direction::kClockwise
-                                                       : kinematics::Direction::kCounterClockwise;
+  const std::int64_t direction = enum_bits(m.direction);
+  if (direction != valved_msg_DIRECTION_CW && direction != valved_msg_DIRECTION_CCW) return false;
+  t.direction = direction == valved_msg_DIRECTION_CW ? kinematics::Direction::kClockwise
+                                                     : kinematics::Direction::kCounterClockwise;
   t.angle_rad = m.angle_rad;
   return true;
 }
@@ -146,9 +159,10 @@ void from_dds(const valved_msg_Status& m, StatusSnapshot& s) noexcept {
   const std::size_t np = std::min<std::size_t>(m.pending._length, kMaxValveTargets);
   for (std::size_t i = 0; i < np; ++i) from_dds(m.pending._buffer[i], s.pending[i]);
   s.pending_count = static_cast<std::uint8_t>(np);
-  s.active_arm = m.active_arm == valved_msg_ARM_LEFT    ? ActiveArm::kLeft
-                 : m.active_arm == valved_msg_ARM_RIGHT ? ActiveArm::kRight
-                                                        : ActiveArm::kNone;
+  const std::int64_t arm = enum_bits(m.active_arm);
+  s.active_arm = arm == valved_msg_ARM_LEFT    ? ActiveArm::kLeft
+                 : arm == valved_msg_ARM_RIGHT ? ActiveArm::kRight
+                                               : ActiveArm::kNone;
   s.head_pan_rad = m.head_pan_rad;
   from_dds(m.left, s.left);
   from_dds(m.right, s.right);
@@ -185,7 +199,7 @@ void to_dds(const Command& c, std::string_view robot_id, DdsCommandSample& out) 
 
 bool from_dds(const valved_msg_Command& m, Command& c) noexcept {
   c.id = m.command_id;
-  const int kind = static_cast<int>(m.kind);
+  const std::int64_t kind = enum_bits(m.kind);
   if (kind < 0 || kind > static_cast<int>(CommandKind::kDarken)) return false;
   c.kind = static_cast<CommandKind>(kind);
   if (m.targets._length > kMaxValveTargets) return false;
@@ -214,14 +228,14 @@ void to_dds(const Event& e, std::string_view robot_id, std::uint64_t serial, val
 
 void from_dds(const valved_msg_Event& m, Event& e) noexcept {
   e.stamp_ns = m.stamp_ns;
-  const int kind = static_cast<int>(m.kind);
+  const std::int64_t kind = enum_bits(m.kind);
   e.kind = kind >= 0 && kind <= static_cast<int>(EventKind::kFault) ? static_cast<EventKind>(kind)
                                                                     : EventKind::kFault;
   copy_chars(e.from_state, m.from_state);
   copy_chars(e.to_state, m.to_state);
   copy_chars(e.reason, m.reason);
   copy_chars(e.valve, m.valve);
-  const int outcome = static_cast<int>(m.outcome);
+  const std::int64_t outcome = enum_bits(m.outcome);
   e.outcome = outcome >= 0 && outcome <= static_cast<int>(Outcome::kAborted) ? static_cast<Outcome>(outcome)
                                                                              : Outcome::kNone;
   e.command_id = m.command_id;

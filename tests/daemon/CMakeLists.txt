@@ -6,6 +6,13 @@ valved_add_test(NAME daemon_runtime_test SOURCES daemon_runtime_test.cpp LIBS va
 valved_add_test(NAME daemon_process_test SOURCES daemon_process_test.cpp TIMEOUT 300 LABELS daemon)
 add_dependencies(daemon_process_test valved valvectl)
 valved_add_test(NAME daemon_camera_test SOURCES daemon_camera_test.cpp LIBS valved::backend_camera TIMEOUT 60 LABELS daemon)
+# OpenCV's capture probes USB cameras through libgphoto2, whose port plugin keeps what it
+# allocates (tests/sanitizers/lsan.supp); its frames are found only by the slow unwinder, so
+# this test alone runs with it under ASan.
+if(VALVED_SANITIZE MATCHES "address")
+  set_property(TEST daemon_camera_test APPEND PROPERTY ENVIRONMENT
+    "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:fast_unwind_on_malloc=0")
+endif()
 valved_add_test(NAME driver_shell_test SOURCES driver_shell_test.cpp LIBS valved::lockstep valved::scene_loader TIMEOUT 60)
 valved_add_test(NAME planner_thread_test SOURCES planner_thread_test.cpp LIBS valved::drivers valved::config TIMEOUT 60 LABELS daemon)
 valved_add_test(NAME lockstep_latency_test SOURCES lockstep_latency_test.cpp LIBS valved::lockstep valved::scene_loader TIMEOUT 120)

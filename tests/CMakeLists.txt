@@ -13,10 +13,19 @@ function(valved_add_test)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
+  math(EXPR T_TIMEOUT "${T_TIMEOUT} * ${VALVED_TEST_TIMEOUT_SCALE}")
   set_tests_properties(${T_NAME} PROPERTIES TIMEOUT ${T_TIMEOUT}
     ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/etc/cyclonedds-loopback.xml")
   if(T_LABELS)
     set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}")
+    # valved_tests_<label> builds a label's tests alone: `make test-tsan` and CI's sanitizer
+    # runs build only the tests they run.
+    foreach(label ${T_LABELS})
+      if(NOT TARGET valved_tests_${label})
+        add_custom_target(valved_tests_${label})
+      endif()
+      add_dependencies(valved_tests_${label} ${T_NAME})
+    endforeach()
   endif()
 endfunction()
 
@@ -24,7 +33,7 @@ endfunction()
 add_library(valved_test_alloc STATIC common/alloc_counter.cpp)
 target_include_directories(valved_test_alloc PUBLIC common)
 
-foreach(module rt kinematics vision sim fsm daemon dds systemd)
+foreach(module rt kinematics vision sim fsm daemon dds systemd fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -35,6 +35,23 @@ CameraPipeline::CameraPipeline(const CameraConfig& camera, const VisionConfig& v
                                const ProcedureConfig& procedure, bool head)
     : processor_(camera, frame_params(vision, procedure, head)) {}
 
+namespace {
+
+// FNV-1a over every 97th byte of a continuous frame (about 40 000 of a 1280x800 BGR image): with a
+// sensor's noise two real frames never agree on all of them.
+std::uint64_t sampled_hash(const cv::Mat& bgr) noexcept {
+  if (bgr.empty() || !bgr.isContinuous()) return 0;
+  const std::size_t n = bgr.total() * bgr.elemSize();
+  std::uint64_t h = 1469598103934665603ULL;
+  for (std::size_t i = 0; i < n; i += 97) {
+    h ^= bgr.data[i];
+    h *= 1099511628211ULL;
+  }
+  return h == 0 ? 1 : h;
+}
+
+}  // namespace
+
 fsm::CameraObservation CameraPipeline::process(const cv::Mat& bgr, double capture_t,
                                                std::uint64_t seq) noexcept {
   fsm::CameraObservation o;
@@ -42,6 +59,16 @@ fsm::CameraObservation CameraPipeline::process(const cv::Mat& bgr, double captur
   o.capture_t = capture_t;
   const vision::Measurement m = processor_.process(bgr);
   o.frame_ok = m.reason != vision::DetectReason::kBadImage;
+  if (o.frame_ok) {
+    const std::uint64_t h = sampled_hash(bgr);
+    if (h != 0 && h == last_hash_) {
+      o.capture_t = first_capture_t_;
+      ++repeated_;
+    } else {
+      last_hash_ = h;
+      first_capture_t_ = capture_t;
+    }
+  }
   if (m.reason == vision::DetectReason::kAmbiguous) o.lit_sets = 2;
   if (!m.found) return o;
   o.lit_sets = 1;

@@ -26,8 +26,13 @@ class CameraPipeline {
                  bool head = false);
 
   /// Processes one frame captured at `capture_t` [s]. A missing, empty or wrongly sized frame
-  /// gives an observation with frame_ok = false; it never throws.
+  /// gives an observation with frame_ok = false; it never throws. A frame identical to the one
+  /// before (a frozen driver handing the same buffer again: a sensor's noise never repeats) keeps
+  /// the first one's capture time, so the core ages it as what it is and never takes it for a
+  /// view from where the arm is now.
   fsm::CameraObservation process(const cv::Mat& bgr, double capture_t, std::uint64_t seq) noexcept;
+  /// Frames taken for repeats of the one before.
+  std::uint64_t repeated_frames() const noexcept { return repeated_; }
 
   /// The last detection (for annotation and tools).
   const vision::LedDetection& last_detection() const noexcept { return processor_.last_detection(); }
@@ -42,6 +47,9 @@ class CameraPipeline {
 
  private:
   vision::FrameProcessor processor_;
+  std::uint64_t last_hash_ = 0;  ///< of the last good frame's sampled pixels (0: none yet)
+  double first_capture_t_ = 0.0;  ///< when the image last_hash_ describes was first captured
+  std::uint64_t repeated_ = 0;
 };
 
 }  // namespace valved

@@ -10,16 +10,12 @@
 #include "daemon/config/scene/scene_loader.hpp"
 #include "daemon/drivers/lockstep/camera_faults.hpp"
 #include "daemon/drivers/lockstep/lockstep_runner.hpp"
+#include "paper_setup.hpp"
 #include "sim/randomize_scene.hpp"
 
 namespace {
 
-struct Paper {
-  std::string root = VALVED_SOURCE_DIR;
-  valved::Config config = valved::load_config(root + "/etc/valved.yaml");
-  kinematics::RobotDescription robot = valved::load_robot(config);
-  sim::Scene scene = valved::load_scene(root + "/etc/scenes/paper.yaml", robot);
-};
+using valved_test::Paper;
 
 valved::TrialResult run_with(const Paper& paper, const valved::CameraFaults& faults, std::uint64_t seed) {
   sim::Scene trial = sim::randomize_scene(paper.scene, seed);

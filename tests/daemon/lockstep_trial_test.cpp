@@ -16,6 +16,7 @@
 #include "daemon/config/scene/scene_loader.hpp"
 #include "daemon/drivers/lockstep/lockstep_runner.hpp"
 #include "fsm/state.hpp"
+#include "paper_setup.hpp"
 #include "sim/randomize_scene.hpp"
 #include "three_panel_scene.hpp"
 
@@ -26,13 +27,7 @@ std::uint64_t trial_seed() {
   return s != nullptr ? std::strtoull(s, nullptr, 10) : 4;
 }
 
-/// The shipped configuration, robot model and the paper's scene, loaded as valved loads them.
-struct Paper {
-  std::string root = VALVED_SOURCE_DIR;
-  valved::Config config = valved::load_config(root + "/etc/valved.yaml");
-  kinematics::RobotDescription robot = valved::load_robot(config);
-  sim::Scene scene = valved::load_scene(root + "/etc/scenes/paper.yaml", robot);
-};
+using valved_test::Paper;
 
 /// Seed's placement with one job, a quarter turn of `valve`, as valve-eval's trials run it.
 sim::Scene one_job(const Paper& paper, std::uint64_t seed, const char* valve,
